@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Builds pkg/: the npm package `ecodrive` (ESM, typings) from the release wasm.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+WASM=target/wasm32-unknown-unknown/release/ecodrive.wasm
+rm -rf pkg
+wasm-bindgen --target web --out-dir pkg --out-name ecodrive "$WASM"
+if command -v wasm-opt >/dev/null; then
+  wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int -o pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm && mv pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm
+fi
+VERSION=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
+cat > pkg/package.json <<JSON
+{
+  "name": "ecodrive",
+  "version": "$VERSION",
+  "description": "Energy-optimal speed plans for vehicles, in WebAssembly: fit a model from a driving log, plan by temporal optimisation, track in a simulated closed loop.",
+  "type": "module",
+  "main": "ecodrive.js",
+  "module": "ecodrive.js",
+  "types": "ecodrive.d.ts",
+  "exports": {
+    ".": { "types": "./ecodrive.d.ts", "default": "./ecodrive.js" },
+    "./ecodrive_bg.wasm": "./ecodrive_bg.wasm"
+  },
+  "files": ["ecodrive.js", "ecodrive.d.ts", "ecodrive_bg.wasm", "ecodrive_bg.wasm.d.ts", "README.md"],
+  "sideEffects": false,
+  "license": "MIT OR Apache-2.0"
+}
+JSON
+cp README.md pkg/README.md
+echo "pkg/ built: $(du -k pkg/ecodrive_bg.wasm | cut -f1) KiB wasm" >&2

@@ -1,0 +1,116 @@
+//! The paper's built-in cases, ready to run.
+//!
+//! * **Case A** (section 7.1): the electric truck on a 20 km route with varying speed limits
+//!   and a sinusoidal slope.
+//! * **Case B** (section 7.2): the BMW i3 on the 1000 m LongiControl deterministic track.
+
+use crate::data::Route;
+use crate::sim::{CarParams, TruckParams};
+
+/// km/h → m/s.
+pub const KMH: f64 = 1.0 / 3.6;
+
+/// Builds a route from speed-limit signs `(from_x [m], limit [km/h])`, a slope function and
+/// a sampling step [m]; the route points are the step grid plus every sign position.
+pub fn route_from_signs(
+    length: f64,
+    signs: &[(f64, f64)],
+    slope: impl Fn(f64) -> f64,
+    step: f64,
+) -> Route {
+    let mut xs: Vec<f64> = (0..)
+        .map(|i| i as f64 * step)
+        .take_while(|&x| x < length)
+        .collect();
+    xs.extend(signs.iter().map(|s| s.0).filter(|&x| x > 0.0 && x < length));
+    xs.push(length);
+    xs.sort_by(f64::total_cmp);
+    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let limit = |x: f64| {
+        signs
+            .iter()
+            .rev()
+            .find(|s| s.0 <= x + 1e-9)
+            .map_or(signs[0].1, |s| s.1)
+            * KMH
+    };
+    Route {
+        speed_limit: xs.iter().map(|&x| limit(x)).collect(),
+        slope: xs.iter().map(|&x| slope(x)).collect(),
+        x: xs,
+        start_speed: 0.0,
+        end_speed: 0.0,
+    }
+}
+
+/// Case A slope α(x) = 0.02 sin(2πx/3000) + 0.01 sin(2πx/1100 + 0.5) [rad].
+pub fn case_a_slope(x: f64) -> f64 {
+    use std::f64::consts::PI;
+    0.02 * (2.0 * PI * x / 3000.0).sin() + 0.01 * (2.0 * PI * x / 1100.0 + 0.5).sin()
+}
+
+/// Case A speed-limit signs (from [m], limit [km/h]).
+pub const CASE_A_SIGNS: [(f64, f64); 6] = [
+    (0.0, 50.0),
+    (1000.0, 80.0),
+    (6000.0, 60.0),
+    (8000.0, 80.0),
+    (14000.0, 70.0),
+    (16000.0, 80.0),
+];
+
+/// Case A route: 20 000 m, [`CASE_A_SIGNS`], [`case_a_slope`] sampled every 10 m, at rest at both ends.
+pub fn case_a_route() -> Route {
+    route_from_signs(20_000.0, &CASE_A_SIGNS, case_a_slope, 10.0)
+}
+
+/// Case A truck (paper table TruckParameters, T_m = 1 s).
+pub fn case_a_truck() -> TruckParams {
+    TruckParams::default()
+}
+
+/// Case A limits: |v̇| ≤ 0.8 m/s², |u| ≤ 4000 N·m.
+pub const CASE_A_ACCEL_MAX: f64 = 0.8;
+/// Case A torque limit [N·m].
+pub const CASE_A_INPUT_MAX: f64 = 4000.0;
+/// The paper's case A slowdowns (table TruckEnergy).
+pub const CASE_A_SLOWDOWNS: [f64; 4] = [0.0, 0.0256, 0.077, 0.128];
+/// The paper's relative energies Ê at those slowdowns.
+pub const CASE_A_PAPER_ENERGY: [f64; 4] = [1.0, 0.94, 0.91, 0.86];
+
+/// Case B speed-limit signs (LongiControl deterministic track).
+pub const CASE_B_SIGNS: [(f64, f64); 4] =
+    [(0.0, 50.0), (250.0, 80.0), (500.0, 40.0), (750.0, 50.0)];
+
+/// Case B route: 1000 m flat, [`CASE_B_SIGNS`], 10 m grid, at rest at both ends.
+pub fn case_b_route() -> Route {
+    route_from_signs(1000.0, &CASE_B_SIGNS, |_| 0.0, 10.0)
+}
+
+/// Case B car (paper table BMWParameters).
+pub fn case_b_car() -> CarParams {
+    CarParams::default()
+}
+
+/// Case B limits: |v̇| ≤ 3 m/s², power in [−50, 75] kW.
+pub const CASE_B_ACCEL_MAX: f64 = 3.0;
+/// Case B power limits [W] (min, max).
+pub const CASE_B_POWER: (f64, f64) = (-50_000.0, 75_000.0);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn case_a_route_has_the_papers_limits() {
+        let r = case_a_route();
+        assert_eq!(r.length(), 20_000.0);
+        assert_eq!(r.x.len(), 2001);
+        assert!((r.limit_at(999.0) - 50.0 * KMH).abs() < 1e-12);
+        assert!((r.limit_at(1000.0) - 80.0 * KMH).abs() < 1e-12);
+        assert!((r.limit_at(7000.0) - 60.0 * KMH).abs() < 1e-12);
+        assert!((r.limit_at(15000.0) - 70.0 * KMH).abs() < 1e-12);
+        assert!((r.limit_at(20000.0) - 80.0 * KMH).abs() < 1e-12);
+        assert!((r.slope_at(1234.0) - case_a_slope(1234.0)).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,85 @@
+//! A route: speed limits and slope along position.
+
+use serde::{Deserialize, Serialize};
+
+/// A route in SI units.
+///
+/// `x` are strictly increasing positions [m] starting at 0. `speed_limit[i]` [m/s] applies from
+/// its sign at `x[i]` up to `x[i+1]` (piecewise constant, the last value applying at the end);
+/// `slope[i]` [rad, positive uphill] is the slope at `x[i]`, linearly interpolated between points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct Route {
+    /// Positions [m], strictly increasing, first 0.
+    pub x: Vec<f64>,
+    /// Speed limit from each position on [m/s], > 0.
+    pub speed_limit: Vec<f64>,
+    /// Slope at each position [rad].
+    pub slope: Vec<f64>,
+    /// Speed at x = 0 [m/s] (default 0: start at rest).
+    #[serde(default)]
+    pub start_speed: f64,
+    /// Speed at the end [m/s] (default 0: stop at the end).
+    #[serde(default)]
+    pub end_speed: f64,
+}
+
+impl Route {
+    /// Route length [m].
+    pub fn length(&self) -> f64 {
+        self.x.last().copied().unwrap_or(0.0)
+    }
+
+    /// Index of the last route point at or before position `p` (0 before the start).
+    fn segment(&self, p: f64) -> usize {
+        match self.x.partition_point(|&xi| xi <= p) {
+            0 => 0,
+            i => i - 1,
+        }
+    }
+
+    /// Speed limit in force at position `p` [m/s] (the sign at `x[i]` applies from `x[i]` on).
+    pub fn limit_at(&self, p: f64) -> f64 {
+        self.speed_limit[self.segment(p)]
+    }
+
+    /// Lowest speed limit on the closed interval [a, b] [m/s].
+    pub fn min_limit_on(&self, a: f64, b: f64) -> f64 {
+        let (i, j) = (self.segment(a), self.segment(b));
+        self.speed_limit[i..=j]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Slope at position `p` [rad], linear between points, constant beyond the ends.
+    pub fn slope_at(&self, p: f64) -> f64 {
+        let i = self.segment(p);
+        if i + 1 >= self.x.len() || p <= self.x[0] {
+            return self.slope[i];
+        }
+        let w = (p - self.x[i]) / (self.x[i + 1] - self.x[i]);
+        self.slope[i] + w * (self.slope[i + 1] - self.slope[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limit_applies_from_its_sign_and_slope_interpolates() {
+        let r = Route {
+            x: vec![0.0, 100.0, 200.0],
+            speed_limit: vec![10.0, 5.0, 5.0],
+            slope: vec![0.0, 0.02, 0.0],
+            start_speed: 0.0,
+            end_speed: 0.0,
+        };
+        assert_eq!(r.limit_at(99.9), 10.0);
+        assert_eq!(r.limit_at(100.0), 5.0);
+        assert_eq!(r.min_limit_on(50.0, 100.0), 5.0);
+        assert!((r.slope_at(50.0) - 0.01).abs() < 1e-15);
+        assert_eq!(r.slope_at(500.0), 0.0);
+    }
+}

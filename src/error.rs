@@ -1,0 +1,186 @@
+//! The one error type of ecodrive.
+//!
+//! Only *bad input* is an error. Solver outcomes (an infeasible final time, an iteration limit)
+//! are data: a `status` field on the result. Every variant names what is wrong (row, column,
+//! field, limit) and its message says what to do. [`Error::code`] gives a stable,
+//! machine-readable code that the JS bindings put on the thrown `Error`.
+//!
+//! Rows are 1-based data rows (the header is row 0), as a spreadsheet user counts them.
+
+/// `Result` with ecodrive's [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Everything that can be wrong with an input to ecodrive.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The input holds no data rows at all.
+    #[error("{what} is empty: give a header line and at least one data row")]
+    Empty {
+        /// What was empty (`"log"`, `"route"`, …).
+        what: String,
+    },
+    /// A required column is not in the header.
+    #[error(
+        "missing column `{column}` (header has: {available}); map it with the `columns` option"
+    )]
+    MissingColumn {
+        /// The column that was looked for.
+        column: String,
+        /// The header names that were found, comma separated.
+        available: String,
+    },
+    /// A cell could not be read as a number.
+    #[error("row {row}, column `{column}`: `{value}` is not a number")]
+    NonNumeric {
+        /// 1-based data row.
+        row: usize,
+        /// Column name.
+        column: String,
+        /// The offending cell text.
+        value: String,
+    },
+    /// A cell is NaN or infinite.
+    #[error("row {row}, column `{column}`: value is NaN or infinite")]
+    NonFinite {
+        /// 1-based data row.
+        row: usize,
+        /// Column name.
+        column: String,
+    },
+    /// Time does not increase from one row to the next.
+    #[error("row {row}, column `{column}`: time {value} is not after the previous row's {previous}; sort the log by time")]
+    NonIncreasingTime {
+        /// 1-based data row.
+        row: usize,
+        /// Column name.
+        column: String,
+        /// This row's time [s].
+        value: f64,
+        /// The previous row's time [s].
+        previous: f64,
+    },
+    /// Two rows carry the same time stamp.
+    #[error("row {row}, column `{column}`: time {value} repeats the previous row; remove duplicated samples or set `mergeDuplicateTimes`")]
+    DuplicateTime {
+        /// 1-based data row.
+        row: usize,
+        /// Column name.
+        column: String,
+        /// The repeated time [s].
+        value: f64,
+    },
+    /// Fewer rows than the task needs.
+    #[error("{what} has {rows} usable rows but needs at least {needed}")]
+    TooFewRows {
+        /// What was too short.
+        what: String,
+        /// Rows present.
+        rows: usize,
+        /// Rows needed.
+        needed: usize,
+    },
+    /// A value lies outside its physically meaningful range.
+    #[error("row {row}, column `{column}`: {value} is outside [{min}, {max}] {unit}; check the unit option ({hint})")]
+    OutOfRange {
+        /// 1-based data row (0 when not from a table).
+        row: usize,
+        /// Column or field name.
+        column: String,
+        /// The value, in SI units after conversion.
+        value: f64,
+        /// Least allowed value.
+        min: f64,
+        /// Largest allowed value.
+        max: f64,
+        /// SI unit of the range.
+        unit: String,
+        /// What is probably wrong.
+        hint: String,
+    },
+    /// A CSV or JSON document could not be read at all.
+    #[error("cannot read {what}: {message}")]
+    Format {
+        /// What was being read.
+        what: String,
+        /// The reader's message, with line and position where known.
+        message: String,
+    },
+    /// An option or field has an invalid value.
+    #[error("invalid `{field}`: {message}")]
+    InvalidOption {
+        /// The option or field name (JS spelling, e.g. `limits.accelMax`).
+        field: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// A model is not usable for the requested task.
+    #[error("invalid model: {message}")]
+    InvalidModel {
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A route is not usable.
+    #[error("invalid route at point {index}: {message}")]
+    InvalidRoute {
+        /// 0-based route point (or segment) index.
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The data do not determine the requested parameters (no excitation, collinear terms).
+    #[error("cannot identify the model: {message}")]
+    NotIdentifiable {
+        /// Why, and which terms.
+        message: String,
+    },
+}
+
+impl Error {
+    /// A stable machine-readable code for the JS `Error.code` property.
+    pub fn code(&self) -> &'static str {
+        match self {
+            Error::Empty { .. } => "EMPTY",
+            Error::MissingColumn { .. } => "MISSING_COLUMN",
+            Error::NonNumeric { .. } => "NON_NUMERIC",
+            Error::NonFinite { .. } => "NON_FINITE",
+            Error::NonIncreasingTime { .. } => "NON_INCREASING_TIME",
+            Error::DuplicateTime { .. } => "DUPLICATE_TIME",
+            Error::TooFewRows { .. } => "TOO_FEW_ROWS",
+            Error::OutOfRange { .. } => "OUT_OF_RANGE",
+            Error::Format { .. } => "FORMAT",
+            Error::InvalidOption { .. } => "INVALID_OPTION",
+            Error::InvalidModel { .. } => "INVALID_MODEL",
+            Error::InvalidRoute { .. } => "INVALID_ROUTE",
+            Error::NotIdentifiable { .. } => "NOT_IDENTIFIABLE",
+        }
+    }
+
+    /// Shorthand for [`Error::InvalidOption`].
+    pub fn option(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::InvalidOption {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_row_and_column() {
+        let e = Error::NonNumeric {
+            row: 7,
+            column: "v".into(),
+            value: "abc".into(),
+        };
+        assert_eq!(e.code(), "NON_NUMERIC");
+        let m = e.to_string();
+        assert!(
+            m.contains("row 7") && m.contains("`v`") && m.contains("abc"),
+            "{m}"
+        );
+    }
+}

@@ -1,0 +1,1 @@
+//! Parameter estimation: equation-error least squares, prediction-error method, ARX.

@@ -1,0 +1,81 @@
+//! Drive/regen efficiency η (paper eq. efficiency, smoothed as in eq. TO).
+
+use serde::{Deserialize, Serialize};
+
+/// Efficiency map from mechanical to battery power: P_batt = η(u) · P_mech.
+///
+/// Exact form (paper eq. efficiency): η = θ7 when u ≥ 0 (traction), θ8 when u < 0 (regeneration).
+/// A loss of 10 % in traction gives θ7 = 1.1 (more battery energy than delivered); 90 %
+/// regeneration gives θ8 = 0.9. The optimiser uses the smooth form
+///
+/// ```text
+/// η_γ(u) = ½(θ7 + θ8) + ½(θ7 − θ8) tanh(γ u)
+/// ```
+///
+/// which is the paper's 1 + 0.1 tanh(γ u) for θ7 = 1.1, θ8 = 0.9; γ [1/unit of u] sets how
+/// sharp the step is and should be matched to the range of u (γ·|u|_typical ≈ 5–20).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct Efficiency {
+    /// θ7: factor on positive (traction) mechanical power. Default 1.1.
+    pub drive: f64,
+    /// θ8: factor on negative (regenerated) mechanical power. Default 0.9.
+    pub regen: f64,
+}
+
+impl Default for Efficiency {
+    fn default() -> Self {
+        Efficiency {
+            drive: 1.1,
+            regen: 0.9,
+        }
+    }
+}
+
+impl Efficiency {
+    /// Ideal drive train: η = 1 both ways.
+    pub const IDEAL: Efficiency = Efficiency {
+        drive: 1.0,
+        regen: 1.0,
+    };
+
+    /// Exact η(u): `drive` for u ≥ 0, `regen` for u < 0.
+    #[inline]
+    pub fn exact(&self, u: f64) -> f64 {
+        if u >= 0.0 {
+            self.drive
+        } else {
+            self.regen
+        }
+    }
+
+    /// Smooth η_γ(u) = ½(θ7 + θ8) + ½(θ7 − θ8) tanh(γ u).
+    #[inline]
+    pub fn smooth(&self, u: f64, gamma: f64) -> f64 {
+        0.5 * (self.drive + self.regen) + 0.5 * (self.drive - self.regen) * (gamma * u).tanh()
+    }
+
+    /// dη_γ/du.
+    #[inline]
+    pub fn smooth_du(&self, u: f64, gamma: f64) -> f64 {
+        let t = (gamma * u).tanh();
+        0.5 * (self.drive - self.regen) * gamma * (1.0 - t * t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smooth_is_the_papers_form_and_tends_to_exact() {
+        let e = Efficiency::default();
+        assert!((e.smooth(0.0, 1.0) - 1.0).abs() < 1e-15);
+        assert!((e.smooth(3.0, 0.01) - (1.0 + 0.1 * (0.03f64).tanh())).abs() < 1e-15);
+        assert!((e.smooth(100.0, 1.0) - 1.1).abs() < 1e-12);
+        assert!((e.smooth(-100.0, 1.0) - 0.9).abs() < 1e-12);
+        let h = 1e-6;
+        let fd = (e.smooth(2.0 + h, 0.3) - e.smooth(2.0 - h, 0.3)) / (2.0 * h);
+        assert!((fd - e.smooth_du(2.0, 0.3)).abs() < 1e-8);
+    }
+}

@@ -1,0 +1,1 @@
+//! Speed planning by temporal optimisation (paper section 6).

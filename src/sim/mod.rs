@@ -1,0 +1,9 @@
+//! Truth plants, integration and simulation.
+//!
+//! The truth plants are the paper's vehicles *as they are*, with dynamics that the fitted model
+//! neglects (the truck's motor lag T_m, the exact slope force m g (sin α + c_r cos α)). They are
+//! integrated with classic RK4 at a fine internal step under a zero-order-hold input.
+
+mod plant;
+
+pub use plant::{CarParams, PlantState, TruckParams, TruthPlant};

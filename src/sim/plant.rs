@@ -1,0 +1,324 @@
+//! The truck of case A and the BMW i3 of case B (paper section 7).
+
+use crate::model::{InputKind, Model, Term, POWER_INPUT_MIN_SPEED};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the electric truck of case A (paper table TruckParameters).
+///
+/// ```text
+/// ṡ = v
+/// m v̇ = u_m/R − ½ ρ_a c_d A_f v² − m g (sin α + c_r cos α)
+/// T_m u̇_m = u − u_m
+/// ```
+/// with u the commanded wheel torque [N·m] and u_m the torque the motor delivers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct TruckParams {
+    /// Vehicle mass m [kg]. Paper: 40 000.
+    pub mass: f64,
+    /// Effective radius R [m] between motor torque and traction force. Paper: 0.1.
+    pub radius: f64,
+    /// Air density ρ_a [kg/m³]. Paper: 1.29.
+    pub air_density: f64,
+    /// Drag coefficient c_d. Paper: 0.5.
+    pub drag_coefficient: f64,
+    /// Frontal area A_f [m²]. Paper: 10.
+    pub frontal_area: f64,
+    /// Gravitational acceleration g [m/s²]. Paper: 9.81.
+    pub gravity: f64,
+    /// Rolling resistance coefficient c_r. Paper: 0.006.
+    pub rolling_resistance: f64,
+    /// Closed-loop motor time constant T_m [s]. Paper: 1.
+    pub motor_lag: f64,
+}
+
+impl Default for TruckParams {
+    fn default() -> Self {
+        TruckParams {
+            mass: 40_000.0,
+            radius: 0.1,
+            air_density: 1.29,
+            drag_coefficient: 0.5,
+            frontal_area: 10.0,
+            gravity: 9.81,
+            rolling_resistance: 0.006,
+            motor_lag: 1.0,
+        }
+    }
+}
+
+impl TruckParams {
+    /// The model the paper fits, with the values its physics implies (small-angle slope,
+    /// no lag): v̇ = θ_u u + θ_1 + θ_v² v² + θ_α α with θ_u = 1/(mR), θ_1 = −c_r g,
+    /// θ_v² = −ρ c_d A_f/(2m), θ_α = −g.
+    pub fn true_model(&self) -> Model {
+        let mut m = Model::new(
+            vec![Term::U, Term::One, Term::V2, Term::Alpha],
+            vec![
+                1.0 / (self.mass * self.radius),
+                -self.rolling_resistance * self.gravity,
+                -self.air_density * self.drag_coefficient * self.frontal_area / (2.0 * self.mass),
+                -self.gravity,
+            ],
+            InputKind::Torque {
+                radius: self.radius,
+            },
+        )
+        .expect("physical truck parameters give a valid model");
+        m.input_lag = (self.motor_lag > 0.0).then_some(self.motor_lag);
+        m
+    }
+}
+
+/// Parameters of the BMW i3 of case B (paper table BMWParameters, after LongiControl).
+///
+/// ```text
+/// m v̇ = u_m / max(v, 1 m/s) − ½ ρ_a c_d A_f v² − m g (c_r cos α + sin α)
+/// ```
+/// with u the motor power [W]; `motor_lag` 0 means u_m = u.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct CarParams {
+    /// Vehicle mass m [kg]. Paper: 1443.
+    pub mass: f64,
+    /// Air density ρ_a [kg/m³]. Paper: 1.2.
+    pub air_density: f64,
+    /// Drag coefficient c_d. Paper: 0.29.
+    pub drag_coefficient: f64,
+    /// Frontal area A_f [m²]. Paper: 2.38.
+    pub frontal_area: f64,
+    /// Gravitational acceleration g [m/s²]: 9.81.
+    pub gravity: f64,
+    /// Rolling resistance coefficient c_r. Paper: 0.015.
+    pub rolling_resistance: f64,
+    /// Power lag T [s] (0: none, the paper's case B).
+    pub motor_lag: f64,
+}
+
+impl Default for CarParams {
+    fn default() -> Self {
+        CarParams {
+            mass: 1443.0,
+            air_density: 1.2,
+            drag_coefficient: 0.29,
+            frontal_area: 2.38,
+            gravity: 9.81,
+            rolling_resistance: 0.015,
+            motor_lag: 0.0,
+        }
+    }
+}
+
+impl CarParams {
+    /// The exact model in power form: v̇ = θ_p u/v + θ_1 + θ_v² v² with θ_p = 1/m,
+    /// θ_1 = −c_r g, θ_v² = −ρ c_d A_f/(2m).
+    pub fn true_model(&self) -> Model {
+        Model::new(
+            vec![Term::UOverV, Term::One, Term::V2],
+            vec![
+                1.0 / self.mass,
+                -self.rolling_resistance * self.gravity,
+                -self.air_density * self.drag_coefficient * self.frontal_area / (2.0 * self.mass),
+            ],
+            InputKind::Power,
+        )
+        .expect("physical car parameters give a valid model")
+    }
+}
+
+/// A truth plant: what the simulated vehicle really is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", tag = "kind", deny_unknown_fields)]
+pub enum TruthPlant {
+    /// The truck of case A (input: wheel torque [N·m]).
+    Truck(TruckParams),
+    /// The BMW i3 of case B (input: power [W]).
+    Car(CarParams),
+}
+
+/// State of a truth plant: position x [m], speed v [m/s], delivered input u_m.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PlantState {
+    /// Position along the route [m].
+    pub x: f64,
+    /// Speed [m/s], never negative.
+    pub v: f64,
+    /// Input delivered by the motor (after its lag), in the unit of u.
+    pub um: f64,
+}
+
+impl TruthPlant {
+    /// The paper's truck (T_m = 1 s).
+    pub fn truck() -> TruthPlant {
+        TruthPlant::Truck(TruckParams::default())
+    }
+
+    /// The paper's BMW i3.
+    pub fn car() -> TruthPlant {
+        TruthPlant::Car(CarParams::default())
+    }
+
+    /// Unit of the input.
+    pub fn input_kind(&self) -> InputKind {
+        match self {
+            TruthPlant::Truck(p) => InputKind::Torque { radius: p.radius },
+            TruthPlant::Car(_) => InputKind::Power,
+        }
+    }
+
+    /// Motor lag [s] (0: none).
+    pub fn motor_lag(&self) -> f64 {
+        match self {
+            TruthPlant::Truck(p) => p.motor_lag,
+            TruthPlant::Car(p) => p.motor_lag,
+        }
+    }
+
+    /// Mass [kg].
+    pub fn mass(&self) -> f64 {
+        match self {
+            TruthPlant::Truck(p) => p.mass,
+            TruthPlant::Car(p) => p.mass,
+        }
+    }
+
+    /// The model the plant implies (see [`TruckParams::true_model`], [`CarParams::true_model`]).
+    pub fn true_model(&self) -> Model {
+        match self {
+            TruthPlant::Truck(p) => p.true_model(),
+            TruthPlant::Car(p) => p.true_model(),
+        }
+    }
+
+    /// Acceleration [m/s²] with delivered input u_m at speed v on slope α, before the
+    /// standstill rule.
+    #[inline]
+    fn raw_accel(&self, um: f64, v: f64, alpha: f64) -> f64 {
+        match self {
+            TruthPlant::Truck(p) => {
+                let m = p.mass;
+                (um / p.radius
+                    - 0.5 * p.air_density * p.drag_coefficient * p.frontal_area * v * v
+                    - m * p.gravity * (alpha.sin() + p.rolling_resistance * alpha.cos()))
+                    / m
+            }
+            TruthPlant::Car(p) => {
+                let m = p.mass;
+                (um / v.max(POWER_INPUT_MIN_SPEED)
+                    - 0.5 * p.air_density * p.drag_coefficient * p.frontal_area * v * v
+                    - m * p.gravity * (alpha.sin() + p.rolling_resistance * alpha.cos()))
+                    / m
+            }
+        }
+    }
+
+    /// Time derivative of the state under command u, with slope α(x) from `slope`.
+    ///
+    /// At standstill (v ≤ 0) the vehicle does not roll backwards: a negative net acceleration
+    /// is held at zero (brakes / static friction), so v stays ≥ 0.
+    #[inline]
+    pub fn derivative(&self, s: &PlantState, u: f64, slope: &dyn Fn(f64) -> f64) -> PlantState {
+        let lag = self.motor_lag();
+        let um = if lag > 0.0 { s.um } else { u };
+        let mut a = self.raw_accel(um, s.v, slope(s.x));
+        if s.v <= 0.0 && a < 0.0 {
+            a = 0.0;
+        }
+        PlantState {
+            x: s.v.max(0.0),
+            v: a,
+            um: if lag > 0.0 { (u - s.um) / lag } else { 0.0 },
+        }
+    }
+
+    /// One classic RK4 step of length dt [s] with u held constant (zero-order hold).
+    /// Speed is clipped at zero afterwards; with no lag, `um` is set to u.
+    pub fn rk4_step(
+        &self,
+        s: &PlantState,
+        u: f64,
+        dt: f64,
+        slope: &dyn Fn(f64) -> f64,
+    ) -> PlantState {
+        let add = |a: &PlantState, k: &PlantState, h: f64| PlantState {
+            x: a.x + h * k.x,
+            v: a.v + h * k.v,
+            um: a.um + h * k.um,
+        };
+        let k1 = self.derivative(s, u, slope);
+        let k2 = self.derivative(&add(s, &k1, 0.5 * dt), u, slope);
+        let k3 = self.derivative(&add(s, &k2, 0.5 * dt), u, slope);
+        let k4 = self.derivative(&add(s, &k3, dt), u, slope);
+        let mut n = PlantState {
+            x: s.x + dt / 6.0 * (k1.x + 2.0 * k2.x + 2.0 * k3.x + k4.x),
+            v: s.v + dt / 6.0 * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v),
+            um: s.um + dt / 6.0 * (k1.um + 2.0 * k2.um + 2.0 * k3.um + k4.um),
+        };
+        n.v = n.v.max(0.0);
+        if self.motor_lag() <= 0.0 {
+            n.um = u;
+        }
+        n
+    }
+
+    /// Integrates over `h` [s] with u held, in `substeps` RK4 steps.
+    pub fn advance(
+        &self,
+        s: &PlantState,
+        u: f64,
+        h: f64,
+        substeps: usize,
+        slope: &dyn Fn(f64) -> f64,
+    ) -> PlantState {
+        let n = substeps.max(1);
+        let dt = h / n as f64;
+        let mut st = *s;
+        for _ in 0..n {
+            st = self.rk4_step(&st, u, dt, slope);
+        }
+        st
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn truck_without_lag_matches_its_model_on_flat_road() {
+        let p = TruthPlant::Truck(TruckParams {
+            motor_lag: 0.0,
+            ..Default::default()
+        });
+        let m = p.true_model();
+        let s = PlantState {
+            x: 0.0,
+            v: 15.0,
+            um: 0.0,
+        };
+        let d = p.derivative(&s, 3000.0, &|_| 0.0);
+        assert!((d.v - m.accel(3000.0, 15.0, 0.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rk4_converges_at_fourth_order() {
+        let p = TruthPlant::truck();
+        let slope = |x: f64| 0.02 * (x / 300.0).sin();
+        let s0 = PlantState {
+            x: 0.0,
+            v: 10.0,
+            um: 2000.0,
+        };
+        let exact = p.advance(&s0, 3000.0, 2.0, 4096, &slope);
+        let e1 = (p.advance(&s0, 3000.0, 2.0, 8, &slope).v - exact.v).abs();
+        let e2 = (p.advance(&s0, 3000.0, 2.0, 16, &slope).v - exact.v).abs();
+        assert!(e1 / e2 > 12.0, "ratio {}", e1 / e2);
+    }
+
+    #[test]
+    fn standstill_does_not_roll_back() {
+        let p = TruthPlant::car();
+        let s = p.advance(&PlantState::default(), -1000.0, 5.0, 50, &|_| 0.0);
+        assert_eq!(s.v, 0.0);
+    }
+}
