@@ -12,8 +12,9 @@ lint: setup
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
 
+# The core must stay wasm-clean.
 wasm: setup
-	cargo build --target wasm32-unknown-unknown --release
+	cargo build --target wasm32-unknown-unknown --release --lib
 
 # The npm package: wasm-bindgen --target web output plus package.json and typings.
 pkg: wasm
@@ -22,7 +23,22 @@ pkg: wasm
 test-native: setup
 	cargo test --release
 
-test: lint wasm test-native
+# The native fixtures recomputed by the wasm build in Node must agree to 1e-9.
+test-wasm: setup
+	mkdir -p target/fixtures
+	cargo run --quiet --release --example fixtures > target/fixtures/native.json
+	cargo test --release --target wasm32-unknown-unknown --test wasm
+
+# The built package, imported as a user imports it, plus a type check of a sample consumer.
+test-js: pkg
+	node --test tests/js/
+	npx --no-install tsc -p tests/js
+
+# Debian Chromium through playwright-core against the demo server.
+test-e2e: pkg
+	node --test --test-concurrency=1 tests/e2e/
+
+test: lint test-native test-wasm test-js test-e2e
 	@echo "all test suites passed"
 
 demo: pkg

@@ -9,6 +9,7 @@ const root = resolve(fileURLToPath(new URL("..", import.meta.url)));
 const args = process.argv.slice(2);
 const portArg = args.indexOf("--port");
 const port = portArg >= 0 ? Number(args[portArg + 1]) : 8080;
+
 const types = {
   ".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
   ".mjs": "text/javascript; charset=utf-8", ".css": "text/css; charset=utf-8",
@@ -28,7 +29,9 @@ function resolvePath(url) {
   return file;
 }
 
-const server = createServer(async (req, res) => {
+/** Starts the server on 127.0.0.1:`port` (0: any free port); resolves to the http.Server. */
+export function serve(port) {
+  const server = createServer(async (req, res) => {
   try {
     let file = resolvePath(req.url);
     if (!file) { res.writeHead(403).end(); return; }
@@ -44,6 +47,10 @@ const server = createServer(async (req, res) => {
     res.writeHead(404, { "content-type": "text/plain" }).end("not found");
   }
 });
-server.listen(port, "127.0.0.1", () => {
-  console.log(`ecodrive demo: http://127.0.0.1:${server.address().port}/`);
-});
+  return new Promise((ok) => server.listen(port, "127.0.0.1", () => ok(server)));
+}
+
+if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.url)) {
+  const server = await serve(port);
+  console.log(`ecodrive demo: http://127.0.0.1:${server.address().port}/ (Ctrl-C to stop)`);
+}

@@ -114,3 +114,65 @@ mod tests {
         assert!((r.slope_at(1234.0) - case_a_slope(1234.0)).abs() < 1e-4);
     }
 }
+
+/// A built-in case as the page and the JS API see it (`cases()`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct CaseInfo {
+    /// Stable identifier (`"truckA"`, `"carB"`).
+    pub id: String,
+    /// Human-readable title.
+    pub title: String,
+    /// Paper section the case comes from.
+    pub section: String,
+    /// The truth plant that generates logs and closes the loop.
+    pub plant: crate::sim::TruthPlant,
+    /// The route.
+    pub route: Route,
+    /// |v̇| limit [m/s²].
+    pub accel_max: f64,
+    /// Input limits (min, max) in the unit of the plant's input.
+    pub input_limits: (f64, f64),
+    /// Mechanical power limits (min, max) [W], when the case has them.
+    pub power_limits: Option<(f64, f64)>,
+    /// Slowdowns of the paper's sweep.
+    pub slowdowns: Vec<f64>,
+    /// What the paper reports for this case (free-form numbers for display).
+    pub paper: serde_json::Value,
+}
+
+/// All built-in cases.
+pub fn all() -> Vec<CaseInfo> {
+    vec![
+        CaseInfo {
+            id: "truckA".into(),
+            title: "Electric truck, 20 km route with slope (case A)".into(),
+            section: "7.1".into(),
+            plant: crate::sim::TruthPlant::Truck(case_a_truck()),
+            route: case_a_route(),
+            accel_max: CASE_A_ACCEL_MAX,
+            input_limits: (-CASE_A_INPUT_MAX, CASE_A_INPUT_MAX),
+            power_limits: None,
+            slowdowns: CASE_A_SLOWDOWNS.to_vec(),
+            paper: serde_json::json!({
+                "finalTimes": [975.0, 1000.0, 1050.0, 1100.0],
+                "relativeEnergy": CASE_A_PAPER_ENERGY,
+                "thetaErrorPercentBelow": 0.5
+            }),
+        },
+        CaseInfo {
+            id: "carB".into(),
+            title: "BMW i3, 1000 m LongiControl track (case B)".into(),
+            section: "7.2".into(),
+            plant: crate::sim::TruthPlant::Car(case_b_car()),
+            route: case_b_route(),
+            accel_max: CASE_B_ACCEL_MAX,
+            input_limits: CASE_B_POWER,
+            power_limits: Some(CASE_B_POWER),
+            slowdowns: vec![0.0, 0.05, 0.1, 0.2],
+            paper: serde_json::json!({
+                "energyKwh": 0.181, "finalTime": 75.2, "td3EnergyKwh": 0.197
+            }),
+        },
+    ]
+}
