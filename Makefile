@@ -11,6 +11,7 @@ setup:
 lint: setup
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
+	cargo clippy --target wasm32-unknown-unknown --lib -- -D warnings
 
 # The core must stay wasm-clean.
 wasm: setup
