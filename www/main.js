@@ -1,4 +1,504 @@
-import init, * as eco from "/pkg/ecodrive.js";
-await init();
-document.getElementById("status").textContent =
-  `ecodrive ${eco.version()}: ${eco.cases().map((c) => c.title).join("; ")}`;
+// The ecodrive page: a consumer of the npm package (through a Web Worker), never a second
+// implementation. State the user entered is kept in localStorage, so a reload loses nothing.
+import { Engine } from "./worker-client.js";
+import { lineChart } from "./charts.js";
+import { loadState, saveState } from "./state.js";
+
+const $ = (id) => document.getElementById(id);
+const engine = new Engine();
+const KMH = 3.6;
+const TERMS_FORCE = ["u", "1", "v", "v2", "alpha", "alpha2"];
+const TERMS_POWER = ["u/v", "1", "v", "v2", "alpha", "alpha2"];
+
+const st = loadState();
+const live = { case: null, log: null, header: [], rows: [], fit: null, route: null, tmin: null, plan: null, trace: null, controller: null };
+let busyCount = 0;
+
+function busy(on) {
+  busyCount += on ? 1 : -1;
+  $("busy").hidden = busyCount <= 0;
+}
+
+async function run(op, args, onProgress) {
+  busy(true);
+  try { return await engine.call(op, args, onProgress); } finally { busy(false); }
+}
+
+function showError(id, err) {
+  const el = $(id);
+  if (!err) { el.hidden = true; el.textContent = ""; return; }
+  el.hidden = false;
+  el.textContent = err.code ? `${err.message} [${err.code}]` : String(err.message ?? err);
+}
+
+const fmt = (x, d = 3) => (x === null || x === undefined || Number.isNaN(x) ? "–" : Number(x).toPrecision(d));
+const fixed = (x, d = 1) => (x === null || x === undefined || Number.isNaN(x) ? "–" : Number(x).toFixed(d));
+
+// ---------------------------------------------------------------- log
+function splitCsvLine(line) { return line.split(",").map((s) => s.trim().replace(/^"|"$/g, "")); }
+
+function guess(header, names) {
+  const low = header.map((h) => h.toLowerCase());
+  for (const n of names) { const i = low.indexOf(n); if (i >= 0) return header[i]; }
+  for (const n of names) { const i = low.findIndex((h) => h.startsWith(n)); if (i >= 0) return header[i]; }
+  return "";
+}
+
+function fillSelect(sel, header, value, allowNone) {
+  sel.innerHTML = "";
+  if (allowNone) sel.append(new Option("(none)", ""));
+  for (const h of header) sel.append(new Option(h, h));
+  sel.value = value ?? "";
+}
+
+function readHeader(text) {
+  const lines = text.split(/\r?\n/).filter((l) => l.trim() !== "");
+  live.header = lines.length ? splitCsvLine(lines[0]) : [];
+  live.rows = lines.slice(1, 9).map(splitCsvLine);
+  const h = live.header;
+  const m = st.mapping ?? {};
+  const inHeader = (c) => (c && h.includes(c) ? c : "");
+  fillSelect($("col-time"), h, inHeader(m.time) || guess(h, ["t", "t_s", "time", "time_s", "time_ms"]));
+  fillSelect($("col-speed"), h, inHeader(m.speed) || guess(h, ["v", "v_mps", "speed", "speed_kmh", "speed_mps"]));
+  fillSelect($("col-input"), h, inHeader(m.input) || guess(h, ["u", "torque", "force", "power", "input"]));
+  fillSelect($("col-alpha"), h, inHeader(m.alpha) ?? guess(h, ["alpha", "slope", "grade"]), true);
+  if (!m.alpha) $("col-alpha").value = guess(h, ["alpha", "slope", "grade"]);
+  fillSelect($("col-power"), h, inHeader(m.power) || guess(h, ["power", "power_w", "batt_power_w"]), true);
+  const sp = $("col-speed").value.toLowerCase();
+  if (!m.speedUnit) $("unit-speed").value = sp.endsWith("kmh") ? "km/h" : "m/s";
+  if (!m.timeUnit) $("unit-time").value = $("col-time").value.toLowerCase().endsWith("ms") ? "ms" : "s";
+  const pv = $("log-preview");
+  pv.innerHTML = "";
+  const tr = pv.createTHead().insertRow();
+  for (const c of h) { const th = document.createElement("th"); th.textContent = c; tr.append(th); }
+  const body = pv.createTBody();
+  for (const r of live.rows) { const row = body.insertRow(); for (const c of r) row.insertCell().textContent = c; }
+}
+
+function logOptions() {
+  const kind = $("unit-input").value;
+  const m = {
+    time: $("col-time").value, speed: $("col-speed").value, input: $("col-input").value,
+    alpha: $("col-alpha").value, power: $("col-power").value,
+    timeUnit: $("unit-time").value, speedUnit: $("unit-speed").value, inputKind: kind,
+    radius: Number($("unit-radius").value), slopeUnit: $("unit-slope").value,
+  };
+  st.mapping = m;
+  const columns = { time: m.time, speed: m.speed, input: m.input };
+  if (m.alpha) columns.alpha = m.alpha;
+  if (m.power) columns.power = m.power;
+  return {
+    columns, timeUnit: m.timeUnit, speedUnit: m.speedUnit, slopeUnit: m.slopeUnit,
+    inputKind: kind === "torque" ? { kind, radius: m.radius } : { kind },
+  };
+}
+
+function restoreMapping() {
+  const m = st.mapping;
+  if (!m) return;
+  if (m.timeUnit) $("unit-time").value = m.timeUnit;
+  if (m.speedUnit) $("unit-speed").value = m.speedUnit;
+  if (m.inputKind) $("unit-input").value = m.inputKind;
+  if (m.radius) $("unit-radius").value = m.radius;
+  if (m.slopeUnit) $("unit-slope").value = m.slopeUnit;
+}
+
+async function readLog(text, name) {
+  // A failed read keeps the previous log and every result derived from it.
+  readHeader(text);
+  let log;
+  try {
+    log = await run("parseLog", [text, logOptions()]);
+  } catch (e) {
+    showError("log-error", e);
+    return false;
+  }
+  showError("log-error", null);
+  live.log = log;
+  st.logText = text.length < 1_500_000 ? text : null;
+  st.logName = name;
+  saveState(st);
+  const dur = log.t[log.t.length - 1] - log.t[0];
+  $("log-summary").textContent = `${name}: ${log.t.length} samples over ${fixed(dur, 1)} s` +
+    (log.warnings?.length ? ` — warnings: ${log.warnings.join("; ")}` : "");
+  renderTermChoices();
+  return true;
+}
+
+function renderTermChoices() {
+  const power = live.log?.input?.kind === "power";
+  const terms = power ? TERMS_POWER : TERMS_FORCE;
+  const chosen = new Set(st.terms ?? terms);
+  const box = $("terms");
+  box.innerHTML = "";
+  for (const t of terms) {
+    const l = document.createElement("label");
+    const c = document.createElement("input");
+    c.type = "checkbox"; c.value = t; c.checked = chosen.has(t); c.className = "term";
+    l.append(c, ` ${t}`);
+    box.append(l);
+  }
+}
+
+// ---------------------------------------------------------------- fit
+function fitSpec() {
+  const manual = document.querySelector("input[name=structure]:checked").value === "manual";
+  const spec = { inputLag: $("fit-lag").checked };
+  if (manual) {
+    spec.terms = [...document.querySelectorAll("input.term:checked")].map((c) => c.value);
+    st.terms = spec.terms;
+  }
+  st.structure = manual ? "manual" : "auto";
+  st.inputLag = spec.inputLag;
+  return spec;
+}
+
+async function doFit() {
+  if (!live.log) return false;
+  let fit;
+  try {
+    fit = await run("fitModel", [live.log, fitSpec()]);
+  } catch (e) {
+    showError("fit-error", e);
+    return false;
+  }
+  showError("fit-error", null);
+  live.fit = fit;
+  saveState(st);
+  renderFit();
+  return true;
+}
+
+function renderFit() {
+  const f = live.fit;
+  const tb = $("theta-table");
+  tb.innerHTML = "";
+  const head = tb.createTHead().insertRow();
+  for (const h of ["term", "θ̂", "std. error", "95 % interval", "rel. std. error"]) {
+    const th = document.createElement("th"); th.textContent = h; head.append(th);
+  }
+  const body = tb.createTBody();
+  f.terms.forEach((t, i) => {
+    const r = body.insertRow();
+    r.dataset.term = t;
+    r.insertCell().textContent = t;
+    r.insertCell().textContent = fmt(f.theta[i], 6);
+    r.insertCell().textContent = fmt(f.stderr[i], 3);
+    r.insertCell().textContent = `[${fmt(f.ci95[i][0], 5)}, ${fmt(f.ci95[i][1], 5)}]`;
+    r.insertCell().textContent = `${fixed(100 * Math.abs(f.stderr[i] / f.theta[i]), 3)} %`;
+  });
+  if (f.inputLag) {
+    const r = body.insertRow();
+    r.dataset.term = "lag";
+    r.insertCell().textContent = "input lag T [s]";
+    r.insertCell().textContent = fmt(f.inputLag.value, 4);
+    r.insertCell().textContent = fmt(f.inputLag.stderr, 3);
+    r.insertCell().textContent = "";
+    r.insertCell().textContent = "";
+  }
+  const dropped = (f.dropped ?? []).map((d) => `${d.term} (${d.reason})`).join("; ");
+  $("fit-summary").textContent = `fit ${fixed(f.fitPercent, 2)} %, RMSE ${fmt(f.rmse, 3)} m/s, ` +
+    `AIC ${fixed(f.aic, 1)}, ${f.samplesUsed} samples, ${f.iterations} iterations (${f.status})` +
+    (dropped ? ` — dropped: ${dropped}` : "");
+  const t = live.log.t;
+  lineChart($("chart-fit"), "Speed: measured and simulated by the fitted model", "t [s]",
+    [Array.from(t), Array.from(live.log.v), Array.from(f.simulated)],
+    [{ label: "measured v [m/s]", stroke: "#9aa5b1" }, { label: "simulated v̂ [m/s]", stroke: "#0b6e4f" }]);
+}
+
+// ---------------------------------------------------------------- route
+function segmentsFromRoute(route) {
+  // Piecewise-constant limits → rows (from, to, km/h): a new row wherever the limit changes.
+  const x = route.x, lim = route.speedLimit, segs = [];
+  let from = x[0], cur = lim[0];
+  for (let i = 1; i < x.length; i++) {
+    if (lim[i] !== cur || i === x.length - 1) {
+      segs.push({ from, to: x[i], kmh: Math.round(cur * KMH * 100) / 100 });
+      from = x[i]; cur = lim[i];
+    }
+  }
+  return segs;
+}
+
+function renderSegments() {
+  const tb = $("limits-table").tBodies[0];
+  tb.innerHTML = "";
+  st.segments.forEach((s, i) => {
+    const r = tb.insertRow();
+    for (const k of ["from", "to", "kmh"]) {
+      const inp = document.createElement("input");
+      inp.type = "number"; inp.step = "any"; inp.value = s[k]; inp.dataset.k = k; inp.dataset.i = i;
+      inp.setAttribute("aria-label", `segment ${i + 1} ${k}`);
+      inp.addEventListener("change", () => { st.segments[i][k] = Number(inp.value); saveState(st); });
+      r.insertCell().append(inp);
+    }
+    const del = document.createElement("button");
+    del.type = "button"; del.textContent = "remove";
+    del.addEventListener("click", () => { st.segments.splice(i, 1); renderSegments(); saveState(st); });
+    r.insertCell().append(del);
+  });
+}
+
+function slopePoints() {
+  if (st.slopeSource === "flat" || !live.baseRoute) return null;
+  const r = live.baseRoute;
+  return Array.from(r.x, (x, i) => [x, r.slope[i]]);
+}
+
+async function buildRoute() {
+  const doc = { segments: st.segments.map((s) => ({ from: s.from, to: s.to, limitKmh: s.kmh })) };
+  const slope = slopePoints();
+  if (slope) doc.slope = slope;
+  try {
+    live.route = await run("parseRoute", [JSON.stringify(doc), { format: "json" }]);
+  } catch (e) {
+    showError("route-error", e);
+    return false;
+  }
+  showError("route-error", null);
+  return true;
+}
+
+function limits() {
+  st.limits = { accelMax: Number($("accel-max").value), inputMin: Number($("input-min").value), inputMax: Number($("input-max").value) };
+  saveState(st);
+  return { ...st.limits };
+}
+
+// ---------------------------------------------------------------- plan + closed loop
+async function doMinTime() {
+  const mt = await run("minimumTime", [live.route, live.fit.model, limits()]);
+  live.tmin = mt.time;
+  $("tmin").textContent = fixed(mt.time, 1);
+  return mt;
+}
+
+function syncTf(fromSlider) {
+  if (!live.tmin) return;
+  if (fromSlider) {
+    st.tf = live.tmin * (1 + Number($("tf-slider").value) / 100);
+    $("tf").value = fixed(st.tf, 1);
+  }
+  const s = 100 * (st.tf / live.tmin - 1);
+  $("tf-slowdown").textContent = `slowdown ${fixed(s, 2)} %`;
+  if (!fromSlider && s >= 0 && s <= 30) $("tf-slider").value = s;
+  saveState(st);
+}
+
+async function doPlan() {
+  showError("route-error", null);
+  if (!live.fit) return;
+  try {
+    if (!(await buildRoute())) return;
+    await doMinTime();
+    if (!st.tf) st.tf = live.tmin * 1.0256;
+    $("tf").value = fixed(st.tf, 1);
+    syncTf(false);
+    const plan = await run("planSpeed", [live.route, live.fit.model, { finalTime: st.tf, limits: limits() }]);
+    live.plan = plan;
+    if (plan.status === "infeasible") {
+      $("plan-status").textContent = `T_f = ${fixed(st.tf, 1)} s is below the minimum time T_min = ${fixed(plan.minTime ?? live.tmin, 1)} s: no plan can keep the limits. Choose T_f ≥ T_min.`;
+      $("plan-status").dataset.status = "infeasible";
+      $("plan-numbers").innerHTML = "";
+      return;
+    }
+    $("plan-status").dataset.status = plan.status;
+    const ctrl = await run("designController", [live.fit.model, { inputMin: st.limits.inputMin, inputMax: st.limits.inputMax }]);
+    live.controller = ctrl;
+    const trace = await run("simulate", [{ plant: live.case.plant, model: live.fit.model, plan, controller: ctrl, route: live.route, seed: 1 }]);
+    live.trace = trace;
+    renderPlan();
+  } catch (e) {
+    showError("route-error", e);
+  }
+}
+
+function kpi(label, value, id) {
+  const d = document.createElement("div");
+  const dt = document.createElement("dt"); dt.textContent = label;
+  const dd = document.createElement("dd"); dd.textContent = value; if (id) dd.id = id;
+  d.append(dt, dd);
+  return d;
+}
+
+function interp(xs, ys, x) {
+  let lo = 0, hi = xs.length - 1;
+  if (x <= xs[0]) return ys[0];
+  if (x >= xs[hi]) return ys[hi];
+  while (hi - lo > 1) { const m = (lo + hi) >> 1; if (xs[m] <= x) lo = m; else hi = m; }
+  const w = (x - xs[lo]) / (xs[hi] - xs[lo]);
+  return ys[lo] + w * (ys[hi] - ys[lo]);
+}
+
+function renderPlan() {
+  const p = live.plan, tr = live.trace, m = tr.metrics;
+  $("plan-status").textContent = `plan ${p.status} in ${p.iterations} iterations (${fixed(p.solveTimeMs, 0)} ms), T_f = ${fixed(p.finalTime, 1)} s`;
+  const dl = $("plan-numbers");
+  dl.innerHTML = "";
+  dl.append(
+    kpi("planned energy", `${fixed(p.energy / 3.6e6, 3)} kWh`, "kpi-energy"),
+    kpi("realised energy", `${fixed(m.energy / 3.6e6, 3)} kWh`, "kpi-realised"),
+    kpi("time", `${fixed(m.finalTime, 1)} s`, "kpi-time"),
+    kpi("peak power", `${fixed(p.peakPower / 1000, 1)} kW`, "kpi-peak"),
+    kpi("optimality gap", p.reference ? `${fixed(100 * p.reference.gap, 2)} %` : "–", "kpi-gap"),
+    kpi("tracking RMS", `${fixed(m.rmsError, 3)} m/s`, "kpi-rms"),
+    kpi("max limit excess", `${fixed(m.maxLimitExcess * KMH, 2)} km/h`, "kpi-excess"),
+    kpi("feedback share", `${fixed(100 * m.feedbackShare, 1)} %`, "kpi-feedback"),
+  );
+  // Speed against position on the plan's nodes (segment speeds drawn at segment midpoints).
+  const xs = Array.from(p.x);
+  const mid = xs.slice(0, -1).map((x, i) => 0.5 * (x + xs[i + 1]));
+  const route = live.route;
+  const lim = mid.map((x) => interp(route.x, route.speedLimit, x) * KMH);
+  const slope = mid.map((x) => interp(route.x, route.slope, x) * 100);
+  const vref = Array.from(p.v, (v) => v * KMH);
+  const vreal = mid.map((x) => interp(tr.x, tr.v, x) * KMH);
+  lineChart($("chart-speed"), "Speed against position", "x [m]",
+    [mid, lim, vref, vreal, slope],
+    [{ label: "limit [km/h]", stroke: "#c0392b" }, { label: "plan [km/h]", stroke: "#1f5fa8", dash: [6, 4] },
+      { label: "realised [km/h]", stroke: "#1f5fa8" }, { label: "slope [%]", stroke: "#8e44ad", scale: "slope" }],
+    { slope: true });
+  lineChart($("chart-control"), "Control signals", "t [s]",
+    [Array.from(tr.t), Array.from(tr.u), Array.from(tr.uRef), Array.from(tr.du)],
+    [{ label: "u (applied)", stroke: "#1f5fa8" }, { label: "u^r (feedforward)", stroke: "#27ae60" }, { label: "Δu (feedback)", stroke: "#c0392b" }]);
+}
+
+// ---------------------------------------------------------------- sweep
+async function doSweep() {
+  if (!live.fit || !live.route) return;
+  const slowdowns = $("slowdowns").value.split(/[,\s]+/).filter(Boolean).map((s) => Number(s) / 100);
+  st.slowdowns = $("slowdowns").value;
+  saveState(st);
+  const bar = $("sweep-progress");
+  bar.hidden = false; bar.value = 0; bar.max = slowdowns.length;
+  $("sweep-run").disabled = true;
+  showError("sweep-error", null);
+  try {
+    const sweep = await run("sweepFinalTime", [live.route, live.fit.model, { slowdowns, limits: limits() }],
+      (done, total) => { bar.max = total; bar.value = done; });
+    bar.value = bar.max;
+    renderSweep(sweep);
+  } catch (e) {
+    showError("sweep-error", e);
+  } finally {
+    $("sweep-run").disabled = false;
+  }
+}
+
+function renderSweep(sw) {
+  const tb = $("sweep-table");
+  tb.innerHTML = "";
+  const head = tb.createTHead().insertRow();
+  for (const h of ["T [s]", "slowdown", "energy [kWh]", "Ê", "peak power [kW]", "peak reduction", "gap to reference"]) {
+    const th = document.createElement("th"); th.textContent = h; head.append(th);
+  }
+  const body = tb.createTBody();
+  for (const r of sw.rows) {
+    const tr = body.insertRow();
+    tr.insertCell().textContent = fixed(r.finalTime, 1);
+    tr.insertCell().textContent = `${fixed(100 * r.slowdown, 2)} %`;
+    tr.insertCell().textContent = fixed(r.energy / 3.6e6, 4);
+    tr.insertCell().textContent = fixed(r.relativeEnergy, 3);
+    tr.insertCell().textContent = fixed(r.peakPower / 1000, 1);
+    tr.insertCell().textContent = `${fixed(100 * (r.peakPowerReduction ?? 0), 1)} %`;
+    tr.insertCell().textContent = r.gap === null || r.gap === undefined ? "–" : `${fixed(100 * r.gap, 2)} %`;
+  }
+  lineChart($("chart-sweep"), "Energy relative to T_min against slowdown", "slowdown [%]",
+    [sw.rows.map((r) => 100 * r.slowdown), sw.rows.map((r) => r.relativeEnergy)],
+    [{ label: "Ê = E / E(T_min)", stroke: "#0b6e4f", points: true }]);
+}
+
+// ---------------------------------------------------------------- export
+function download(name, text, type) {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  const a = document.createElement("a");
+  a.href = url; a.download = name; a.click();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+const plain = (o) => JSON.stringify(o, (k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : v), 2);
+
+function exportPlanCsv() {
+  const p = live.plan;
+  if (!p || p.status === "infeasible") return;
+  const lines = ["x_m,t_s,v_mps,vdot_mps2,u,power_W"];
+  for (let i = 0; i < p.x.length; i++) {
+    const seg = i < p.v.length;
+    lines.push([p.x[i], p.t[i], seg ? p.v[i] : "", seg ? p.vdot[i] : "", seg ? p.u[i] : "", seg ? p.power[i] : ""].join(","));
+  }
+  download("plan.csv", lines.join("\n") + "\n", "text/csv");
+}
+
+// ---------------------------------------------------------------- wiring
+async function loadExampleLog() {
+  const text = await (await fetch("examples/truck_log.csv")).text();
+  return readLog(text, "example truck log (case A)");
+}
+
+async function pipeline() {
+  if (await doFit()) await doPlan();
+}
+
+function wire() {
+  const drop = $("drop");
+  const take = async (file) => { if (await readLog(await file.text(), file.name)) await pipeline(); };
+  $("log-file").addEventListener("change", (e) => e.target.files[0] && take(e.target.files[0]));
+  drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
+  drop.addEventListener("dragleave", () => drop.classList.remove("over"));
+  drop.addEventListener("drop", (e) => { e.preventDefault(); drop.classList.remove("over"); if (e.dataTransfer.files[0]) take(e.dataTransfer.files[0]); });
+  $("use-example").addEventListener("click", async () => { st.mapping = null; restoreMapping(); if (await loadExampleLog()) await pipeline(); });
+  $("apply-mapping").addEventListener("click", async () => { if (st.logText && (await readLog(st.logText, st.logName))) await pipeline(); });
+  $("fit-run").addEventListener("click", pipeline);
+  $("add-segment").addEventListener("click", () => {
+    const last = st.segments[st.segments.length - 1];
+    st.segments.push({ from: last ? last.to : 0, to: (last ? last.to : 0) + 1000, kmh: 50 });
+    renderSegments(); saveState(st);
+  });
+  $("apply-route").addEventListener("click", doPlan);
+  $("plan-run").addEventListener("click", doPlan);
+  $("slope-source").addEventListener("change", () => { st.slopeSource = $("slope-source").value; saveState(st); });
+  $("tf").addEventListener("change", () => { st.tf = Number($("tf").value); syncTf(false); });
+  $("tf-slider").addEventListener("input", () => syncTf(true));
+  $("tf-slider").addEventListener("change", doPlan);
+  $("sweep-run").addEventListener("click", doSweep);
+  $("route-file").addEventListener("change", async (e) => {
+    const f = e.target.files[0];
+    if (!f) return;
+    try {
+      const r = await run("parseRoute", [await f.text(), {}]);
+      live.baseRoute = r;
+      st.segments = segmentsFromRoute(r);
+      st.slopeSource = "file";
+      $("slope-source").value = "file";
+      renderSegments(); saveState(st);
+      showError("route-error", null);
+      await doPlan();
+    } catch (err) { showError("route-error", err); }
+  });
+  $("export-model").addEventListener("click", () => live.fit && download("model.json", plain({ model: live.fit.model, fit: live.fit }), "application/json"));
+  $("export-plan-json").addEventListener("click", () => live.plan && download("plan.json", plain(live.plan), "application/json"));
+  $("export-plan-csv").addEventListener("click", exportPlanCsv);
+}
+
+async function main() {
+  wire();
+  restoreMapping();
+  $("version").textContent = await run("version", []);
+  const cases = await run("cases", []);
+  live.case = cases.find((c) => c.id === "truckA");
+  live.baseRoute = live.case.route;
+  if (!st.segments) st.segments = segmentsFromRoute(live.case.route);
+  st.slopeSource ??= "file";
+  $("slope-source").value = st.slopeSource;
+  const lim = st.limits ?? { accelMax: live.case.accelMax, inputMin: live.case.inputLimits[0], inputMax: live.case.inputLimits[1] };
+  $("accel-max").value = lim.accelMax; $("input-min").value = lim.inputMin; $("input-max").value = lim.inputMax;
+  if (st.slowdowns) $("slowdowns").value = st.slowdowns;
+  if (st.structure === "manual") document.querySelector("input[name=structure][value=manual]").checked = true;
+  $("fit-lag").checked = !!st.inputLag;
+  renderSegments();
+  const ok = st.logText ? await readLog(st.logText, st.logName ?? "stored log") : await loadExampleLog();
+  if (ok) await pipeline();
+  document.body.dataset.ready = "1";
+}
+
+main().catch((e) => { showError("log-error", e); document.body.dataset.ready = "error"; });

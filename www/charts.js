@@ -1,0 +1,35 @@
+// Thin wrappers over uPlot (served from the repo's node_modules, never from a CDN).
+import uPlot from "/node_modules/uplot/dist/uPlot.esm.js";
+
+const charts = new WeakMap();
+
+function width(el) { return Math.max(280, Math.floor(el.clientWidth || el.parentElement.clientWidth || 600)); }
+
+/**
+ * Draws (or redraws) a line chart in `el`. `data` is [x, y1, y2, …] (arrays of equal length),
+ * `series` the options of y1, y2, … ({label, stroke, dash, scale, points}).
+ */
+export function lineChart(el, title, xLabel, data, series, opts = {}) {
+  charts.get(el)?.destroy();
+  el.innerHTML = "";
+  const axes = [{ label: xLabel }, { label: "" }];
+  const scales = { x: { time: false } };
+  if (opts.slope) { axes.push({ side: 1, scale: "slope", label: "slope [%]", grid: { show: false } }); scales.slope = {}; }
+  const u = new uPlot({
+    title, width: width(el), height: el.clientWidth < 420 ? 200 : 260, scales, axes,
+    series: [{ label: xLabel }, ...series.map((s) => ({
+      label: s.label, stroke: s.stroke, width: 1.5, dash: s.dash, scale: s.scale ?? "y",
+      points: { show: !!s.points },
+    }))],
+  }, data, el);
+  el.dataset.points = String(data[0].length);
+  charts.set(el, u);
+  return u;
+}
+
+addEventListener("resize", () => {
+  for (const el of document.querySelectorAll(".chart")) {
+    const u = charts.get(el);
+    if (u) u.setSize({ width: width(el), height: u.height });
+  }
+});
