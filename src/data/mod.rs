@@ -2,9 +2,31 @@
 //!
 //! Everything is converted to SI units on reading: time [s], speed [m/s], slope [rad],
 //! input in the unit of [`crate::model::InputKind`], power [W], position [m].
+//!
+//! * [`Log::parse`] / [`Log::from_csv`] / [`Log::from_json`] with [`LogOptions`];
+//!   [`Log::resample`], [`Log::require_rows`].
+//! * [`Route::parse`] / [`Route::from_csv`] / [`Route::from_json`] with [`RouteOptions`];
+//!   [`Route::from_segments`], [`Route::validate`].
 
+mod elevation;
 mod log;
+mod log_checks;
+mod log_read;
+mod options;
+mod resample;
 mod route;
+mod route_read;
+mod route_segments;
+mod route_validate;
+mod table;
 
 pub use log::Log;
+pub use log_checks::{HELD_SHARE, MAX_GAP, MIN_PLAUSIBLE_POWER, MOVING_SPEED};
+pub use log_read::{SPEED_MAX, SPEED_MIN, STANDSTILL_SPEED};
+pub use options::{
+    Format, LogColumns, LogOptions, PowerUnit, RouteColumns, RouteOptions, SlopeUnit, SpeedUnit,
+    TimeUnit,
+};
+pub use resample::MAX_RESAMPLED_ROWS;
 pub use route::Route;
+pub use route_validate::MAX_SLOPE;

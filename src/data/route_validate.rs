@@ -1,0 +1,105 @@
+//! [`Route::validate`]: the invariants every planner relies on.
+
+use super::Route;
+use crate::{Error, Result};
+
+/// Largest |slope| [rad] accepted (≈ 27 °, 55 % grade): anything steeper is a unit mistake.
+pub const MAX_SLOPE: f64 = 0.5;
+
+impl Route {
+    /// Checks the route: at least 2 points; `x`, `speedLimit`, `slope` of equal length; x
+    /// finite, starting at 0 and strictly increasing; limits finite and > 0; |slope| < 0.5 rad;
+    /// 0 ≤ startSpeed ≤ first limit and 0 ≤ endSpeed ≤ last limit (all speeds in m/s).
+    ///
+    /// Errors: no points → `Empty`; a bad point or length mismatch → `InvalidRoute{index}`
+    /// (0-based point); a slope beyond ±0.5 rad → `OutOfRange` (row = index + 1, column
+    /// `slope`); a start or end speed out of range → `OutOfRange` (row 0, column `startSpeed` /
+    /// `endSpeed`).
+    pub fn validate(&self) -> Result<()> {
+        let n = self.x.len();
+        if n == 0 {
+            return Err(Error::Empty {
+                what: "route".into(),
+            });
+        }
+        let bad = |index: usize, message: String| Err(Error::InvalidRoute { index, message });
+        for (name, len) in [
+            ("speedLimit", self.speed_limit.len()),
+            ("slope", self.slope.len()),
+        ] {
+            if len != n {
+                return bad(
+                    len.min(n),
+                    format!("`{name}` has {len} values but `x` has {n}"),
+                );
+            }
+        }
+        if n < 2 {
+            return bad(0, "a route needs at least 2 points (start and end)".into());
+        }
+        for i in 0..n {
+            let (x, lim, a) = (self.x[i], self.speed_limit[i], self.slope[i]);
+            if !x.is_finite() {
+                return bad(i, format!("position {x} is not finite"));
+            }
+            if i == 0 && x != 0.0 {
+                return bad(
+                    0,
+                    format!("the route starts at x = {x} m; positions must start at 0"),
+                );
+            }
+            if i > 0 && x <= self.x[i - 1] {
+                return bad(
+                    i,
+                    format!(
+                        "position {x} m is not after the previous point's {} m; positions must strictly increase",
+                        self.x[i - 1]
+                    ),
+                );
+            }
+            if !(lim.is_finite() && lim > 0.0) {
+                return bad(i, format!("speed limit {lim} m/s must be finite and > 0"));
+            }
+            if !a.is_finite() {
+                return bad(i, format!("slope {a} is not finite"));
+            }
+            if a.abs() >= MAX_SLOPE {
+                return Err(Error::OutOfRange {
+                    row: i + 1,
+                    column: "slope".into(),
+                    value: a,
+                    min: -MAX_SLOPE,
+                    max: MAX_SLOPE,
+                    unit: "rad".into(),
+                    hint: "is the slope in percent or degrees? set slopeUnit".into(),
+                });
+            }
+        }
+        for (field, speed, limit) in [
+            ("startSpeed", self.start_speed, self.speed_limit[0]),
+            ("endSpeed", self.end_speed, self.speed_limit[n - 1]),
+        ] {
+            if !(speed.is_finite() && (0.0..=limit).contains(&speed)) {
+                return Err(Error::OutOfRange {
+                    row: 0,
+                    column: field.into(),
+                    value: speed,
+                    min: 0.0,
+                    max: limit,
+                    unit: "m/s".into(),
+                    hint: format!("`{field}` must lie between 0 and the speed limit there"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn built_in_case_routes_validate() {
+        crate::cases::case_a_route().validate().unwrap();
+        crate::cases::case_b_route().validate().unwrap();
+    }
+}
