@@ -19,7 +19,7 @@ pub const MAX_GAP: f64 = 60.0;
 /// Median |P| [W] of a moving vehicle below which the power column is probably in kW.
 pub const MIN_PLAUSIBLE_POWER: f64 = 100.0;
 /// Share of moving samples repeating the previous speed above which speed is "held".
-pub const HELD_SHARE: f64 = 0.3;
+pub const HELD_SHARE: f64 = 0.2;
 
 /// `NotIdentifiable` when the log never moves or its input is identically zero.
 pub(crate) fn check_identifiable(log: &Log, u_head: &str) -> Result<()> {
