@@ -1,5 +1,8 @@
 //! Reading a [`Log`] from CSV or JSON text: column mapping, units, time and speed checks.
 //!
+//! The result is the data (t_k, v_k, u_k, α_k) of the paper's section 5.1 estimation, in SI
+//! units, plus the measured power P_k for the efficiency (paper eq. efficiency).
+//!
 //! Pipeline (each step's failure mode in brackets):
 //! 1. read the table (`Empty`, `Format` for a ragged row or bad JSON);
 //! 2. find the columns (`MissingColumn` listing the headers) and read them as numbers

@@ -3,6 +3,13 @@
 //! Everything is converted to SI units on reading: time [s], speed [m/s], slope [rad],
 //! input in the unit of [`crate::model::InputKind`], power [W], position [m].
 //!
+//! A log supplies what the paper's prediction-error fit needs (section 5.1, "given the velocity
+//! v_k, slope α_k and control input u_k for a number of discrete-time instances t_k = kh"):
+//! here sampling may be irregular, and [`Log::resample`] produces the uniform t_k = kh with an
+//! anti-alias filter (the paper's conclusions note the estimate's sensitivity to unmodelled
+//! high-frequency content). A route supplies what temporal optimisation holds fixed at each
+//! position x_k (section 6.3): the speed limit and the slope.
+//!
 //! * [`Log::parse`] / [`Log::from_csv`] / [`Log::from_json`] with [`LogOptions`];
 //!   [`Log::resample`], [`Log::require_rows`].
 //! * [`Route::parse`] / [`Route::from_csv`] / [`Route::from_json`] with [`RouteOptions`];

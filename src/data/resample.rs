@@ -1,5 +1,7 @@
 //! Resampling a log onto a uniform time grid with anti-alias filtering.
 //!
+//! The paper's estimation (section 5.1) assumes samples at t_k = kh; this produces them.
+//!
 //! Each channel y (v, u, α, P) is taken as the piecewise-linear interpolant ŷ(t) of its
 //! samples. The resampled value at grid time τ_k = t_0 + k/f is the mean of ŷ over the centred
 //! window [τ_k − T/2, τ_k + T/2], T = 1/f (clipped to the data segment):

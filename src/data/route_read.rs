@@ -1,5 +1,8 @@
 //! Reading a [`Route`] from CSV or JSON text.
 //!
+//! A route is the fixed position grid of the paper's temporal optimisation (section 6.3): limits
+//! and slope depend only on position x_k and so stay constant during the optimisation.
+//!
 //! Table form (CSV, or JSON `{ x, speedLimit, slope?, startSpeed?, endSpeed? }`, or an array of
 //! row objects): position x [m]; speed limit, piecewise constant from each point on, converted
 //! by `speedUnit` (detected from `_kmh`/`_mph`, else m/s); slope converted by `slopeUnit`
