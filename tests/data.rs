@@ -498,6 +498,46 @@ fn resample_keeps_energy_and_gives_a_uniform_grid() {
     assert!(((d1 - d0) / d0).abs() < 0.005, "{d0} {d1}");
 }
 
+#[test]
+fn serialized_log_and_route_read_back() {
+    let log = parse("t,v,u,alpha\n0,0,1,0.01\n1,1,2,0.02\n2,2,3,0\n").unwrap();
+    let back = parse(&serde_json::to_string(&log).unwrap()).unwrap();
+    assert_eq!(back, log);
+    let r = ecodrive::cases::case_b_route();
+    let back = Route::parse(
+        &serde_json::to_string(&r).unwrap(),
+        &RouteOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(back, r);
+}
+
+#[test]
+fn resample_rejects_malformed_hand_built_logs() {
+    let mut log = parse(GOOD).unwrap();
+    log.u.pop();
+    assert!(
+        matches!(log.resample(1.0), Err(Error::Format { ref message, .. }) if message.contains("`u`"))
+    );
+    let mut log = parse(GOOD).unwrap();
+    log.v[2] = f64::NAN;
+    assert!(matches!(
+        log.resample(1.0),
+        Err(Error::NonFinite { row: 3, .. })
+    ));
+    let mut log = parse(GOOD).unwrap();
+    log.t[2] = 0.5;
+    assert!(matches!(
+        log.resample(1.0),
+        Err(Error::NonIncreasingTime { row: 3, .. })
+    ));
+    let log = parse(GOOD).unwrap();
+    assert!(
+        matches!(log.resample(1e9), Err(Error::InvalidOption { ref field, .. }) if field == "resampleHz")
+    );
+    assert!(matches!(log.resample(0.01), Err(Error::TooFewRows { .. })));
+}
+
 // ---------------------------------------------------------------- real data in data/
 
 /// MOTIVES BEV logs: speed in km/h (suffix), power from battery V·I with current negative on
@@ -954,6 +994,28 @@ proptest! {
         if let Ok(r) = Route::parse(&text, &RouteOptions::default()) {
             prop_assert!(r.validate().is_ok());
         }
+    }
+
+    #[test]
+    fn random_segment_routes_never_panic(segs in prop::collection::vec((-10f64..500.0, prop::option::of(-10f64..600.0), prop::option::of(-5f64..150.0)), 0..6),
+                                         length in prop::option::of(0f64..2000.0),
+                                         slope in prop::option::of(-1f64..1.0)) {
+        let items: Vec<String> = segs.iter().map(|(f, t, l)| {
+            let mut o = format!("{{\"from\":{f}");
+            if let Some(t) = t { o.push_str(&format!(",\"to\":{t}")); }
+            if let Some(l) = l { o.push_str(&format!(",\"limitKmh\":{l}")); }
+            o.push('}');
+            o
+        }).collect();
+        let mut text = format!("{{\"segments\":[{}]", items.join(","));
+        if let Some(l) = length { text.push_str(&format!(",\"length\":{l}")); }
+        if let Some(a) = slope { text.push_str(&format!(",\"slope\":{a}")); }
+        text.push('}');
+        if let Ok(r) = Route::parse(&text, &RouteOptions::default()) {
+            prop_assert!(r.validate().is_ok());
+        }
+        let tuples: Vec<(f64, f64, f64)> = segs.iter().map(|(f, t, l)| (*f, t.unwrap_or(f + 100.0), l.unwrap_or(10.0))).collect();
+        let _ = Route::from_segments(&tuples, None);
     }
 
     #[test]
