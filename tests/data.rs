@@ -484,6 +484,15 @@ fn semicolon_csv_and_power_as_input() {
 }
 
 #[test]
+fn crlf_bom_comments_and_padded_headers() {
+    let log =
+        parse("\u{feff}# exported by a logger\r\n t , v , u \r\n0, 0 ,1\r\n1,1.5,2\r\n").unwrap();
+    assert_eq!(log.t, vec![0.0, 1.0]);
+    assert_eq!(log.v, vec![0.0, 1.5]);
+    assert_eq!(log.u, vec![1.0, 2.0]);
+}
+
+#[test]
 fn resample_keeps_energy_and_gives_a_uniform_grid() {
     let text = read("data/logs/bev_motives_road_001_urban_2hz.csv");
     let log = Log::parse(&text, &car_options()).unwrap();
