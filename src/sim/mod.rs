@@ -4,6 +4,11 @@
 //! neglects (the truck's motor lag T_m, the exact slope force m g (sin α + c_r cos α)). They are
 //! integrated with classic RK4 at a fine internal step under a zero-order-hold input.
 
+mod loggen;
 mod plant;
 
+pub use loggen::{
+    drive_cycle, generate_log, plant_input_limits, CustomCycle, InputNoise, LogGenOptions,
+    SlopeProfile, CYCLE_NAMES,
+};
 pub use plant::{CarParams, PlantState, TruckParams, TruthPlant};

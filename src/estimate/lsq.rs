@@ -1,0 +1,209 @@
+//! Equation-error least squares on a smoothed numerical derivative (the initial guess of PEM).
+//!
+//! For each used sample k a quadratic v ≈ c₀ + c₁τ + c₂τ² (τ = t_j − t_k) is fitted by least
+//! squares to the samples of the same segment with |τ| ≤ w (the derivative window; a
+//! Savitzky–Golay filter that also works for irregular sampling), giving v̇_k ≈ c₁. For a
+//! symmetric window c₁ = Σ τ_j v_j / Σ τ_j², the average of v̇ under the kernel K(τ) ∝ w² − τ²;
+//! each regressor is smoothed with the same kernel, φ̄_{i,k} = Σ K_j φ_i(u_j, v_j, α_j) / Σ K_j,
+//! so that both sides of v̇ = Σ θ_i φ_i see the same averaging. Then
+//!
+//! ```text
+//! θ̂ = argmin Σ_k (v̇_k − Σ_i θ_i φ̄_{i,k})²       (normal equations, Jacobi-scaled Cholesky)
+//! ```
+//!
+//! With an input lag T the regressors use the lag-filtered input u_m (exact under the ZOH:
+//! u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}, see [`lag_filter`]).
+//!
+//! Samples with fewer than 5 neighbours in their window are skipped. The equation errors are
+//! correlated by the smoothing, so the covariance σ̂²(ΦᵀΦ)⁻¹ reported for `method: "lsq"` is
+//! optimistic; the noise in φ̄ (errors in variables) biases θ̂ slightly towards zero.
+
+use super::lm::spd_inverse;
+use super::prepare::Data;
+use crate::model::Term;
+use crate::{Error, Result};
+use nalgebra::{DMatrix, DVector};
+
+/// Regressors and regressand of the equation-error problem.
+pub(crate) struct Regression {
+    /// φ̄ per term (same order as the terms given to [`Regression::new`]), per row.
+    pub phi: Vec<Vec<f64>>,
+    /// v̇ estimate per row.
+    pub y: Vec<f64>,
+    /// Smoothed speed at every sample (measured v where it could not be smoothed).
+    pub v_smooth: Vec<f64>,
+}
+
+impl Regression {
+    /// Builds the regression for `terms` with derivative half-window `w` [s], using `input`
+    /// (e.g. a lag-filtered u_m) instead of the logged u when given.
+    pub(crate) fn new(data: &Data, terms: &[Term], w: f64, input: Option<&[f64]>) -> Regression {
+        let uu = input.unwrap_or(&data.u);
+        let mut phi = vec![Vec::new(); terms.len()];
+        let mut y = Vec::new();
+        let mut v_smooth = data.v.clone();
+        let power = terms.contains(&Term::UOverV);
+        for &(s0, s1) in &data.segments {
+            let mut lo = s0;
+            let mut hi = s0;
+            for k in s0..s1 {
+                let tk = data.t[k];
+                while data.t[lo] < tk - w {
+                    lo += 1;
+                }
+                while hi < s1 && data.t[hi] <= tk + w {
+                    hi += 1;
+                }
+                if hi - lo < 5 || !data.used[k] {
+                    continue;
+                }
+                // Local quadratic fit: normal equations in (1, τ, τ²).
+                let mut m = [[0.0f64; 3]; 3];
+                let mut b = [0.0f64; 3];
+                for j in lo..hi {
+                    let tau = data.t[j] - tk;
+                    let z = [1.0, tau, tau * tau];
+                    for r in 0..3 {
+                        b[r] += z[r] * data.v[j];
+                        for c in 0..3 {
+                            m[r][c] += z[r] * z[c];
+                        }
+                    }
+                }
+                let mm = nalgebra::Matrix3::from_fn(|r, c| m[r][c]);
+                let Some(sol) = mm
+                    .try_inverse()
+                    .map(|inv| inv * nalgebra::Vector3::new(b[0], b[1], b[2]))
+                else {
+                    continue;
+                };
+                if !sol.iter().all(|x| x.is_finite()) {
+                    continue;
+                }
+                v_smooth[k] = sol[0];
+                let mut ksum = 0.0;
+                let mut acc = vec![0.0; terms.len()];
+                for j in lo..hi {
+                    let tau = data.t[j] - tk;
+                    let kw = (w * w - tau * tau).max(0.0) + 1e-12 * w * w;
+                    ksum += kw;
+                    let vj = if power {
+                        data.v[j].max(data.vmin)
+                    } else {
+                        data.v[j]
+                    };
+                    for (i, t) in terms.iter().enumerate() {
+                        acc[i] += kw * t.eval(uu[j], vj, data.alpha[j]);
+                    }
+                }
+                for i in 0..terms.len() {
+                    phi[i].push(acc[i] / ksum);
+                }
+                y.push(sol[1]);
+            }
+        }
+        Regression { phi, y, v_smooth }
+    }
+
+    /// Number of rows.
+    pub(crate) fn rows(&self) -> usize {
+        self.y.len()
+    }
+
+    /// Relative residual ‖(I − P)φ_i‖/‖φ_i‖ of column `i` after projection on columns `on`.
+    pub(crate) fn residual_fraction(&self, i: usize, on: &[usize]) -> f64 {
+        let col = &self.phi[i];
+        let norm2: f64 = col.iter().map(|x| x * x).sum();
+        if norm2 == 0.0 || !norm2.is_finite() {
+            return 0.0;
+        }
+        if on.is_empty() {
+            return 1.0;
+        }
+        let p = on.len();
+        let mut a = DMatrix::zeros(p, p);
+        let mut b = DVector::zeros(p);
+        for (r, &ir) in on.iter().enumerate() {
+            for (c, &ic) in on.iter().enumerate() {
+                a[(r, c)] = dot(&self.phi[ir], &self.phi[ic]);
+            }
+            b[r] = dot(&self.phi[ir], col);
+        }
+        let Some(inv) = spd_inverse(&a) else {
+            return 0.0;
+        };
+        let coef = inv * b;
+        let mut res2 = 0.0;
+        for k in 0..col.len() {
+            let mut fit = 0.0;
+            for (r, &ir) in on.iter().enumerate() {
+                fit += coef[r] * self.phi[ir][k];
+            }
+            res2 += (col[k] - fit).powi(2);
+        }
+        (res2 / norm2).max(0.0).sqrt()
+    }
+
+    /// Least squares for the free columns, with fixed ones (index, value) moved to the left.
+    /// Returns θ for all columns (fixed at their values) and the covariance of the free ones.
+    pub(crate) fn solve(
+        &self,
+        free: &[usize],
+        fixed: &[(usize, f64)],
+    ) -> Result<(Vec<f64>, DMatrix<f64>, f64)> {
+        let n = self.rows();
+        let p = free.len();
+        let mut y = self.y.clone();
+        for &(i, val) in fixed {
+            for k in 0..n {
+                y[k] -= val * self.phi[i][k];
+            }
+        }
+        let mut a = DMatrix::zeros(p, p);
+        let mut b = DVector::zeros(p);
+        for (r, &ir) in free.iter().enumerate() {
+            for (c, &ic) in free.iter().enumerate() {
+                a[(r, c)] = dot(&self.phi[ir], &self.phi[ic]);
+            }
+            b[r] = dot(&self.phi[ir], &y);
+        }
+        let inv = spd_inverse(&a).ok_or_else(|| Error::NotIdentifiable {
+            message: "the regressors are collinear in the equation-error fit".into(),
+        })?;
+        let coef = &inv * b;
+        let mut theta = vec![0.0; self.phi.len()];
+        for &(i, val) in fixed {
+            theta[i] = val;
+        }
+        for (r, &ir) in free.iter().enumerate() {
+            theta[ir] = coef[r];
+        }
+        let mut ssr = 0.0;
+        for k in 0..n {
+            let mut e = self.y[k];
+            for (i, th) in theta.iter().enumerate() {
+                e -= th * self.phi[i][k];
+            }
+            ssr += e * e;
+        }
+        let dof = n.saturating_sub(p).max(1) as f64;
+        Ok((theta, inv * (ssr / dof), ssr))
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The input after a first-order lag T [s] under a zero-order hold, started at u_m(t_s) = u_s at
+/// each segment start s: u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}.
+pub(crate) fn lag_filter(data: &Data, lag: f64) -> Vec<f64> {
+    let mut um = data.u.clone();
+    for &(s0, s1) in &data.segments {
+        for k in s0 + 1..s1 {
+            let e = (-(data.t[k] - data.t[k - 1]) / lag).exp();
+            um[k] = data.u[k - 1] + (um[k - 1] - data.u[k - 1]) * e;
+        }
+    }
+    um
+}

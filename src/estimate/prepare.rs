@@ -1,0 +1,227 @@
+//! Log validation and the sample selection the estimators work on.
+
+use super::FitSpec;
+use crate::data::Log;
+use crate::model::{InputKind, Term};
+use crate::{Error, Result};
+
+/// The validated samples of a log, with the exclusion rule applied.
+#[derive(Debug, Clone)]
+pub(crate) struct Data {
+    pub t: Vec<f64>,
+    pub v: Vec<f64>,
+    pub u: Vec<f64>,
+    /// Slope [rad] (zeros when the log has none).
+    pub alpha: Vec<f64>,
+    /// Whether sample k enters the cost (and the equation-error regression).
+    pub used: Vec<bool>,
+    /// Runs `[start, end)` simulated each from its own v̂_0 (power form: the runs of used
+    /// samples; force form: the whole log).
+    pub segments: Vec<(usize, usize)>,
+    pub n_used: usize,
+    /// Speed below which u/v is evaluated at this speed (the model's rule) [m/s].
+    pub vmin: f64,
+    /// The exclusion rule in words.
+    pub rule: String,
+}
+
+fn check_column(name: &str, x: &[f64], n: usize) -> Result<()> {
+    if x.len() != n {
+        return Err(Error::option(
+            name,
+            format!("has {} values but `t` has {n}", x.len()),
+        ));
+    }
+    if let Some(k) = x.iter().position(|a| !a.is_finite()) {
+        return Err(Error::NonFinite {
+            row: k + 1,
+            column: name.into(),
+        });
+    }
+    Ok(())
+}
+
+/// Checks a constructed [`Log`]: equal lengths, finite values, strictly increasing time,
+/// v ≥ 0, a positive torque radius. Rows in errors are 1-based.
+pub fn validate_log(log: &Log) -> Result<()> {
+    let n = log.t.len();
+    if n == 0 {
+        return Err(Error::Empty { what: "log".into() });
+    }
+    check_column("t", &log.t, n)?;
+    check_column("v", &log.v, n)?;
+    check_column("u", &log.u, n)?;
+    if let Some(a) = &log.alpha {
+        check_column("alpha", a, n)?;
+        if let Some(k) = a.iter().position(|x| x.abs() > 0.5) {
+            return Err(Error::OutOfRange {
+                row: k + 1,
+                column: "alpha".into(),
+                value: a[k],
+                min: -0.5,
+                max: 0.5,
+                unit: "rad".into(),
+                hint: "slope must be in radians, not percent or degrees".into(),
+            });
+        }
+    }
+    if let Some(p) = &log.power {
+        check_column("power", p, n)?;
+    }
+    for k in 1..n {
+        if log.t[k] <= log.t[k - 1] {
+            return Err(Error::NonIncreasingTime {
+                row: k + 1,
+                column: "t".into(),
+                value: log.t[k],
+                previous: log.t[k - 1],
+            });
+        }
+    }
+    if let Some(k) = log.v.iter().position(|&v| v < 0.0) {
+        return Err(Error::OutOfRange {
+            row: k + 1,
+            column: "v".into(),
+            value: log.v[k],
+            min: 0.0,
+            max: f64::INFINITY,
+            unit: "m/s".into(),
+            hint: "speed must be non-negative".into(),
+        });
+    }
+    if let InputKind::Torque { radius } = log.input {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(Error::option(
+                "input.radius",
+                format!("torque radius must be > 0 m, got {radius}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The terms the structure search starts from (or the user's list, checked).
+pub(crate) fn candidate_terms(log: &Log, spec: &FitSpec) -> Result<(Vec<Term>, bool)> {
+    let input = match log.input {
+        InputKind::Power => Term::UOverV,
+        _ => Term::U,
+    };
+    match &spec.terms {
+        Some(ts) => {
+            for (i, t) in ts.iter().enumerate() {
+                if ts[..i].contains(t) {
+                    return Err(Error::option("terms", format!("term `{t}` appears twice")));
+                }
+            }
+            let inputs: Vec<&Term> = ts.iter().filter(|t| t.is_input()).collect();
+            if inputs.len() != 1 {
+                return Err(Error::option(
+                    "terms",
+                    format!(
+                        "needs exactly one input term (`{input}` for this log), found {}",
+                        inputs.len()
+                    ),
+                ));
+            }
+            if *inputs[0] != input {
+                return Err(Error::option(
+                    "terms",
+                    format!(
+                        "input term `{}` does not match the log's input kind; use `{input}`",
+                        inputs[0]
+                    ),
+                ));
+            }
+            if log.alpha.is_none() {
+                if let Some(t) = ts.iter().find(|t| matches!(t, Term::Alpha | Term::Alpha2)) {
+                    return Err(Error::option(
+                        "terms",
+                        format!("term `{t}` needs a slope column but the log has no `alpha`"),
+                    ));
+                }
+            }
+            Ok((ts.clone(), false))
+        }
+        None => {
+            let mut ts = vec![input, Term::One, Term::V, Term::V2];
+            if log.alpha.is_some() {
+                ts.extend([Term::Alpha, Term::Alpha2]);
+            }
+            Ok((ts, true))
+        }
+    }
+}
+
+impl Data {
+    /// Applies the exclusion rule. Power form: samples with v_k < `minSpeedPowerForm` are
+    /// excluded and split the log into separately simulated runs. Force/torque form: samples
+    /// with v_k < `minSpeedForceForm` are left out of the cost but simulated through.
+    pub(crate) fn new(log: &Log, power_form: bool, spec: &FitSpec) -> Result<Data> {
+        let n = log.len();
+        let vmin = spec.min_speed_power_form;
+        if !(vmin.is_finite() && vmin > 0.0) {
+            return Err(Error::option(
+                "minSpeedPowerForm",
+                format!("must be > 0 m/s, got {vmin}"),
+            ));
+        }
+        let vstop = spec.min_speed_force_form;
+        if !(vstop.is_finite() && vstop >= 0.0) {
+            return Err(Error::option(
+                "minSpeedForceForm",
+                format!("must be ≥ 0 m/s, got {vstop}"),
+            ));
+        }
+        let (used, segments, rule) = if power_form {
+            let used: Vec<bool> = log.v.iter().map(|&v| v >= vmin).collect();
+            let mut segments = Vec::new();
+            let mut k = 0;
+            while k < n {
+                if used[k] {
+                    let s = k;
+                    while k < n && used[k] {
+                        k += 1;
+                    }
+                    segments.push((s, k));
+                } else {
+                    k += 1;
+                }
+            }
+            let rule = format!(
+                "power form: samples with measured speed below {vmin} m/s are excluded (u/v is \
+                 singular at standstill); each of the {} remaining runs is simulated from its own \
+                 estimated initial speed",
+                segments.len()
+            );
+            (used, segments, rule)
+        } else {
+            let used: Vec<bool> = log.v.iter().map(|&v| v >= vstop).collect();
+            let rule = format!(
+                "force/torque form: samples with measured speed below {vstop} m/s (standstill: \
+                 brake hold and the sensor's clipping at 0 are not modelled) are left out of the \
+                 cost; the whole log is simulated as one run"
+            );
+            (used, vec![(0, n)], rule)
+        };
+        let n_used = used.iter().filter(|&&b| b).count();
+        Ok(Data {
+            t: log.t.clone(),
+            v: log.v.clone(),
+            u: log.u.clone(),
+            alpha: log.alpha.clone().unwrap_or_else(|| vec![0.0; n]),
+            used,
+            segments,
+            n_used,
+            vmin,
+            rule,
+        })
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    pub(crate) fn vmax(&self) -> f64 {
+        self.v.iter().cloned().fold(0.0, f64::max)
+    }
+}

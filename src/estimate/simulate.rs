@@ -1,0 +1,323 @@
+//! Simulation of the model over a log, with forward sensitivities (for PEM).
+//!
+//! Between samples t_k and t_{k+1} the logged input u_k is held (zero-order hold) and the slope
+//! is linear from α_k to α_{k+1}. The state is v̂ (and, with an input lag, u_m):
+//!
+//! ```text
+//! v̂' = f(u_e, v̂, α, θ) = Σ_i θ_i φ_i(u_e, v̂, α),     u_e = u_m (lag) or u_k (no lag)
+//! u_m(t_k + τ) = u_k + (u_m(t_k) − u_k) e^{−τ/T}      (T u̇_m = u − u_m solved exactly)
+//! ```
+//!
+//! The sensitivities s_j = ∂v̂/∂p_j obey the linear ODE
+//! `s_j' = ∂f/∂v s_j + ∂f/∂p_j` (∂f/∂θ_i = φ_i; ∂f/∂T = ∂f/∂u_e · ∂u_m/∂T with
+//! ∂u_m/∂T(τ) = ∂u_m/∂T(0) e^{−τ/T} + (u_m(t_k) − u_k) e^{−τ/T} τ/T²; for the initial speed,
+//! s(0) = 1 and no forcing), integrated with v̂ by classic RK4 with sub-steps of at most
+//! [`MAX_SUBSTEP`] (and at most T). The truth plants' rules are kept: at v̂ ≤ 0 a negative
+//! acceleration is held at zero (no rolling back), v̂ is clipped at 0, and in power form u/v is
+//! evaluated at max(v̂, v_min).
+//!
+//! Failure mode: a trial θ whose simulation diverges is clipped at v̂ = 3·max(v) + 20 m/s
+//! (sensitivities zero there), which gives a large but finite cost that LM rejects.
+
+use super::prepare::Data;
+use crate::model::Term;
+use nalgebra::{DMatrix, DVector};
+
+/// Largest RK4 sub-step [s].
+pub const MAX_SUBSTEP: f64 = 0.25;
+/// Most sensitivities carried: 7 θ, T, v̂_0.
+const MS: usize = 9;
+
+/// Which parameters are free and how the parameter vector is laid out:
+/// `p = [θ_free…, T (if lag_free), v̂_0 of segment 0, v̂_0 of segment 1, …]`.
+#[derive(Debug, Clone)]
+pub(crate) struct Layout {
+    pub terms: Vec<Term>,
+    /// Values of all θ (fixed ones stay at theirs).
+    pub theta: Vec<f64>,
+    /// Indices into `terms` of the free θ.
+    pub free: Vec<usize>,
+    /// Input lag T [s] of the model, if it has one.
+    pub lag: Option<f64>,
+    /// Whether T is estimated.
+    pub lag_free: bool,
+}
+
+impl Layout {
+    /// Number of global (non-segment) parameters.
+    pub fn q(&self) -> usize {
+        self.free.len() + usize::from(self.lag_free)
+    }
+
+    /// θ (all terms), T and the initial speeds from a parameter vector.
+    pub fn unpack<'a>(&self, p: &'a [f64]) -> (Vec<f64>, Option<f64>, &'a [f64]) {
+        let mut th = self.theta.clone();
+        for (j, &i) in self.free.iter().enumerate() {
+            th[i] = p[j];
+        }
+        let lag = if self.lag_free {
+            Some(p[self.free.len()])
+        } else {
+            self.lag
+        };
+        (th, lag, &p[self.q()..])
+    }
+}
+
+/// Result of one simulation.
+pub(crate) struct Eval {
+    /// Σ (v_k − v̂_k)² over used samples.
+    pub ssr: f64,
+    /// JᵀJ and Jᵀr (J = ∂v̂/∂p), when requested.
+    pub normal: Option<(DMatrix<f64>, DVector<f64>)>,
+    /// v̂ at every sample (measured v at samples outside every run).
+    pub vhat: Vec<f64>,
+    /// Input driving the model at every sample (u_m with a lag, else u).
+    pub ue: Vec<f64>,
+}
+
+struct Rhs<'a> {
+    terms: &'a [Term],
+    theta: &'a [f64],
+    free: &'a [usize],
+    power: bool,
+    vmin: f64,
+    lag_col: Option<usize>,
+    ns: usize,
+}
+
+impl Rhs<'_> {
+    /// (f, ds/dt) at speed v with sensitivities s, driving input ue, ∂ue/∂T due, slope α.
+    #[inline]
+    fn eval(&self, v: f64, s: &[f64; MS], ue: f64, due: f64, alpha: f64) -> (f64, [f64; MS]) {
+        let veff = if self.power { v.max(self.vmin) } else { v };
+        let mut f = 0.0;
+        let mut fv = 0.0;
+        let mut fue = 0.0;
+        let mut phi = [0.0; 7];
+        for (i, (&t, &th)) in self.terms.iter().zip(self.theta).enumerate() {
+            let (p, dp) = match t {
+                Term::U => {
+                    fue = th;
+                    (ue, 0.0)
+                }
+                Term::UOverV => {
+                    fue = th / veff;
+                    let d = if v >= self.vmin { -ue / (v * v) } else { 0.0 };
+                    (ue / veff, d)
+                }
+                _ => (t.eval(0.0, v, alpha), t.d_dv(0.0, v, alpha)),
+            };
+            phi[i] = p;
+            f += th * p;
+            fv += th * dp;
+        }
+        let mut ds = [0.0; MS];
+        if v <= 0.0 && f < 0.0 {
+            return (0.0, ds);
+        }
+        for j in 0..self.ns {
+            ds[j] = fv * s[j];
+        }
+        for (j, &i) in self.free.iter().enumerate() {
+            ds[j] += phi[i];
+        }
+        if let Some(c) = self.lag_col {
+            ds[c] += fue * due;
+        }
+        (f, ds)
+    }
+}
+
+/// Simulates the model with parameters `p` (see [`Layout`]) over every segment of `data`.
+pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> Eval {
+    let (theta, lag, v0s) = lay.unpack(p);
+    let nf = lay.free.len();
+    let q = lay.q();
+    let np = q + data.segments.len();
+    let ns = q + 1;
+    let power = lay.terms.contains(&Term::UOverV);
+    let rhs = Rhs {
+        terms: &lay.terms,
+        theta: &theta,
+        free: &lay.free,
+        power,
+        vmin: data.vmin,
+        lag_col: lay.lag_free.then_some(nf),
+        ns,
+    };
+    let vcap = 3.0 * data.vmax() + 20.0;
+    let n = data.len();
+    let mut vhat = data.v.clone();
+    let mut ue_out = data.u.clone();
+    let mut ssr = 0.0;
+    let mut a = if jacobian {
+        DMatrix::zeros(np, np)
+    } else {
+        DMatrix::zeros(0, 0)
+    };
+    let mut g = DVector::zeros(if jacobian { np } else { 0 });
+    let lag_t = lag.filter(|&t| t > 0.0);
+    for (si, &(s0, s1)) in data.segments.iter().enumerate() {
+        let mut v = v0s[si].max(0.0);
+        let mut s = [0.0; MS];
+        s[q] = 1.0;
+        let mut um = data.u[s0];
+        let mut dum = 0.0;
+        for k in s0..s1 {
+            vhat[k] = v;
+            ue_out[k] = if lag_t.is_some() { um } else { data.u[k] };
+            let r = data.v[k] - v;
+            if data.used[k] {
+                ssr += r * r;
+            }
+            if jacobian && data.used[k] {
+                let gc = |j: usize| if j < q { j } else { q + si };
+                for j in 0..ns {
+                    if s[j] == 0.0 {
+                        continue;
+                    }
+                    let cj = gc(j);
+                    g[cj] += s[j] * r;
+                    for l in 0..=j {
+                        let cl = gc(l);
+                        let val = s[j] * s[l];
+                        a[(cj, cl)] += val;
+                        if cj != cl {
+                            a[(cl, cj)] += val;
+                        }
+                    }
+                }
+            }
+            if k + 1 >= s1 {
+                break;
+            }
+            let dt = data.t[k + 1] - data.t[k];
+            let hmax = lag_t.map_or(MAX_SUBSTEP, |t| MAX_SUBSTEP.min(t));
+            let nsub = ((dt / hmax).ceil() as usize).clamp(1, 10_000);
+            let h = dt / nsub as f64;
+            let (uk, a0, a1) = (data.u[k], data.alpha[k], data.alpha[k + 1]);
+            let (um0, dum0) = (um, dum);
+            let input = |tau: f64| -> (f64, f64) {
+                match lag_t {
+                    Some(tl) => {
+                        let e = (-tau / tl).exp();
+                        (
+                            uk + (um0 - uk) * e,
+                            dum0 * e + (um0 - uk) * e * tau / (tl * tl),
+                        )
+                    }
+                    None => (uk, 0.0),
+                }
+            };
+            let al = |tau: f64| a0 + (a1 - a0) * tau / dt;
+            for m in 0..nsub {
+                let tau = m as f64 * h;
+                let (u1, d1) = input(tau);
+                let (u2, d2) = input(tau + 0.5 * h);
+                let (u4, d4) = input(tau + h);
+                let (k1, l1) = rhs.eval(v, &s, u1, d1, al(tau));
+                let add = |c: f64, l: &[f64; MS]| {
+                    let mut o = s;
+                    for j in 0..ns {
+                        o[j] += c * l[j];
+                    }
+                    o
+                };
+                let (k2, l2) = rhs.eval(
+                    v + 0.5 * h * k1,
+                    &add(0.5 * h, &l1),
+                    u2,
+                    d2,
+                    al(tau + 0.5 * h),
+                );
+                let (k3, l3) = rhs.eval(
+                    v + 0.5 * h * k2,
+                    &add(0.5 * h, &l2),
+                    u2,
+                    d2,
+                    al(tau + 0.5 * h),
+                );
+                let (k4, l4) = rhs.eval(v + h * k3, &add(h, &l3), u4, d4, al(tau + h));
+                v += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                for j in 0..ns {
+                    s[j] += h / 6.0 * (l1[j] + 2.0 * l2[j] + 2.0 * l3[j] + l4[j]);
+                }
+                if v.is_nan() || v <= 0.0 || v > vcap {
+                    v = if v > vcap { vcap } else { 0.0 };
+                    s = [0.0; MS];
+                }
+            }
+            let (u_end, d_end) = input(dt);
+            um = u_end;
+            dum = d_end;
+        }
+    }
+    if !ssr.is_finite() {
+        ssr = f64::INFINITY;
+    }
+    let _ = n;
+    Eval {
+        ssr,
+        normal: jacobian.then_some((a, g)),
+        vhat,
+        ue: ue_out,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::Log;
+    use crate::estimate::FitSpec;
+    use crate::model::InputKind;
+
+    fn data() -> Data {
+        let n = 200;
+        let t: Vec<f64> = (0..n)
+            .map(|k| k as f64 * 0.1 + 0.003 * (k % 3) as f64)
+            .collect();
+        let log = Log {
+            v: t.iter().map(|&x| 10.0 + (x * 0.3).sin()).collect(),
+            u: t.iter()
+                .map(|&x| 2000.0 + 1500.0 * (x * 0.7).sin())
+                .collect(),
+            alpha: Some(t.iter().map(|&x| 0.02 * (x * 0.2).cos()).collect()),
+            t,
+            power: None,
+            input: InputKind::Torque { radius: 0.1 },
+            warnings: vec![],
+        };
+        Data::new(&log, false, &FitSpec::default()).unwrap()
+    }
+
+    #[test]
+    fn sensitivities_match_finite_differences() {
+        let d = data();
+        let lay = Layout {
+            terms: vec![Term::U, Term::One, Term::V2, Term::Alpha],
+            theta: vec![2.5e-4, -0.0589, -8.06e-5, -9.81],
+            free: vec![0, 1, 2, 3],
+            lag: Some(1.3),
+            lag_free: true,
+        };
+        let p = vec![2.5e-4, -0.0589, -8.06e-5, -9.81, 1.3, 9.5];
+        let e = simulate(&d, &lay, &p, true);
+        let (a, g) = e.normal.unwrap();
+        // Compare Jᵀr (gradient of ½ SSR, negated) with central differences of SSR.
+        for j in 0..p.len() {
+            let hstep = 1e-6 * p[j].abs().max(1e-8);
+            let mut pp = p.clone();
+            pp[j] += hstep;
+            let sp = simulate(&d, &lay, &pp, false).ssr;
+            pp[j] -= 2.0 * hstep;
+            let sm = simulate(&d, &lay, &pp, false).ssr;
+            let fd = -(sp - sm) / (2.0 * hstep) / 2.0;
+            assert!(
+                (fd - g[j]).abs() <= 1e-4 * g[j].abs().max(1e-6 * a[(j, j)].sqrt()),
+                "param {j}: fd {fd} vs {}",
+                g[j]
+            );
+        }
+    }
+}
