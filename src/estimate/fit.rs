@@ -104,11 +104,20 @@ pub fn fit(log: &Log, spec: &FitSpec) -> Result<FitReport> {
     }
     let power_form = candidates.contains(&Term::UOverV);
     let data = Data::new(log, power_form, spec)?;
-    if data.n_used < 3 {
+    // The smallest model considered: the free candidate terms (user's list) or the input term
+    // alone (automatic), plus one initial speed per run and two degrees of freedom.
+    let n_fixed = spec.fixed.len();
+    let smallest = if auto {
+        1
+    } else {
+        candidates.len() - n_fixed.min(candidates.len())
+    };
+    let needed = smallest.max(1) + data.segments.len() + 2;
+    if data.n_used < needed.max(candidates.len() + 2) {
         return Err(Error::TooFewRows {
             what: "log (used samples)".into(),
             rows: data.n_used,
-            needed: candidates.len() + 3,
+            needed: needed.max(candidates.len() + 2),
         });
     }
     let (terms, mut dropped) = check_excitation(&data, &candidates, auto, spec)?;

@@ -47,7 +47,9 @@ pub(crate) struct LmResult {
 /// forgotten during a standstill) gets a zero step.
 fn scaled_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64) -> Option<DVector<f64>> {
     let n = g.len();
-    let dead: Vec<bool> = (0..n).map(|i| a[(i, i)].is_nan() || a[(i, i)] <= 0.0).collect();
+    let dead: Vec<bool> = (0..n)
+        .map(|i| a[(i, i)].is_nan() || a[(i, i)] <= 0.0)
+        .collect();
     let d: Vec<f64> = (0..n)
         .map(|i| if dead[i] { 1.0 } else { a[(i, i)].sqrt() })
         .collect();

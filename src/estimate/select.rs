@@ -83,6 +83,16 @@ pub(crate) fn check_excitation(
     let mut order: Vec<Term> = terms.to_vec();
     order.sort_by_key(|&t| rank(t));
     let reg = Regression::new(data, &order, spec.derivative_window, None);
+    if reg.rows() < order.len() + 2 {
+        return Err(Error::TooFewRows {
+            what: format!(
+                "log (samples with ≥ 5 neighbours within the {} s derivative window)",
+                spec.derivative_window
+            ),
+            rows: reg.rows(),
+            needed: order.len() + 2,
+        });
+    }
     let mut kept_idx: Vec<usize> = Vec::new();
     let mut dropped = Vec::new();
     for (i, &t) in order.iter().enumerate() {

@@ -1,0 +1,391 @@
+//! Model estimation on logs generated from the truth plants (paper sections 5.1, 6.1, 7).
+
+use ecodrive::data::Log;
+use ecodrive::estimate::{fit, fit_efficiency, FitReport, FitSpec, FixedParam, Method};
+use ecodrive::model::{Model, Term};
+use ecodrive::sim::{
+    generate_log, CarParams, LogGenOptions, SlopeProfile, TruckParams, TruthPlant,
+};
+use ecodrive::Error;
+
+fn truck(lag: f64) -> TruthPlant {
+    TruthPlant::Truck(TruckParams {
+        motor_lag: lag,
+        ..Default::default()
+    })
+}
+
+/// 3000 samples at 10 Hz of the US06 cycle (σ_v = 0.05 m/s, σ_u = 1 %, case A slope).
+fn us06(seed: u64) -> LogGenOptions {
+    LogGenOptions {
+        cycle: "us06".into(),
+        duration: 299.9,
+        seed,
+        ..Default::default()
+    }
+}
+
+fn rel_errors(r: &FitReport, truth: &Model) -> Vec<(Term, f64)> {
+    r.terms
+        .iter()
+        .zip(&r.theta)
+        .map(|(&t, &th)| {
+            let tr = truth.coefficient(t).unwrap_or(0.0);
+            (
+                t,
+                if tr == 0.0 {
+                    f64::INFINITY
+                } else {
+                    (th - tr) / tr
+                },
+            )
+        })
+        .collect()
+}
+
+fn max_rel(r: &FitReport, truth: &Model) -> f64 {
+    rel_errors(r, truth)
+        .iter()
+        .map(|e| e.1.abs())
+        .fold(0.0, f64::max)
+}
+
+const PAPER_TRUCK: [Term; 4] = [Term::U, Term::One, Term::V2, Term::Alpha];
+
+#[test]
+fn truck_without_lag_selects_the_papers_structure_within_half_percent() {
+    let plant = truck(0.0);
+    for seed in 1..=3 {
+        let log = generate_log(&plant, &us06(seed)).unwrap();
+        assert_eq!(log.len(), 3000);
+        let r = fit(&log, &FitSpec::default()).unwrap();
+        assert_eq!(r.terms, PAPER_TRUCK, "seed {seed}: dropped {:?}", r.dropped);
+        let dropped: Vec<Term> = r.dropped.iter().map(|d| d.term).collect();
+        assert!(dropped.contains(&Term::V) && dropped.contains(&Term::Alpha2));
+        let e = max_rel(&r, &plant.true_model());
+        assert!(
+            e < 0.005,
+            "seed {seed}: {:?}",
+            rel_errors(&r, &plant.true_model())
+        );
+        assert!(r.fit_percent > 99.0, "{}", r.fit_percent);
+        assert!((r.rmse - 0.05).abs() < 0.005, "rmse {}", r.rmse);
+    }
+}
+
+#[test]
+fn truck_with_1s_motor_lag_and_input_lag_term_is_within_half_percent() {
+    let plant = truck(1.0);
+    let spec = FitSpec {
+        input_lag: true,
+        ..Default::default()
+    };
+    for seed in 1..=3 {
+        let log = generate_log(&plant, &us06(seed)).unwrap();
+        let r = fit(&log, &spec).unwrap();
+        assert_eq!(r.terms, PAPER_TRUCK, "seed {seed}: dropped {:?}", r.dropped);
+        let e = max_rel(&r, &plant.true_model());
+        assert!(
+            e < 0.005,
+            "seed {seed}: {:?}",
+            rel_errors(&r, &plant.true_model())
+        );
+        let lag = r.input_lag.unwrap();
+        assert!((lag.value - 1.0).abs() < 0.02, "T {lag:?}");
+        // The paper's inverse form u = θ1 v̇ + θ2 + θ3 v² + θ4 α: θ1 = mR = 4000.
+        assert_eq!(r.inverse_form[0].name, "vdot");
+        assert!((r.inverse_form[0].value / 4000.0 - 1.0).abs() < 0.005);
+    }
+}
+
+#[test]
+fn truck_with_1s_motor_lag_without_lag_term_is_biased() {
+    // The neglected lag makes the simulation-error fit trade θ for phase: this documents the
+    // size of the bias (see the report of `examples/paper/fit.rs`).
+    let plant = truck(1.0);
+    let log = generate_log(&plant, &us06(1)).unwrap();
+    let spec = FitSpec {
+        terms: Some(PAPER_TRUCK.to_vec()),
+        ..Default::default()
+    };
+    let without = fit(&log, &spec).unwrap();
+    let with = fit(
+        &log,
+        &FitSpec {
+            input_lag: true,
+            ..spec
+        },
+    )
+    .unwrap();
+    let truth = plant.true_model();
+    assert!(max_rel(&without, &truth) > 0.005);
+    assert!(max_rel(&with, &truth) < 0.005);
+    assert!(without.fit_percent < with.fit_percent);
+    // The bias is many standard errors: the intervals do not see neglected dynamics.
+    let z_max = without
+        .terms
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            ((without.theta[i] - truth.coefficient(*t).unwrap()) / without.stderr[i]).abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(z_max > 5.0, "z {z_max}");
+}
+
+#[test]
+fn intervals_cover_the_truth_with_exact_structure() {
+    // 50 seeded repetitions of a 1000-sample truck log without lag (structure exact).
+    let plant = truck(0.0);
+    let truth = plant.true_model();
+    let spec = FitSpec {
+        terms: Some(PAPER_TRUCK.to_vec()),
+        ..Default::default()
+    };
+    let mut covered = [0usize; 4];
+    let reps = 50;
+    for seed in 0..reps {
+        let opts = LogGenOptions {
+            cycle: "us06".into(),
+            duration: 99.9,
+            seed: 1000 + seed,
+            ..Default::default()
+        };
+        let log = generate_log(&plant, &opts).unwrap();
+        assert_eq!(log.len(), 1000);
+        let r = fit(&log, &spec).unwrap();
+        for (i, t) in r.terms.iter().enumerate() {
+            let tr = truth.coefficient(*t).unwrap();
+            if r.ci95[i][0] <= tr && tr <= r.ci95[i][1] {
+                covered[i] += 1;
+            }
+        }
+    }
+    for (i, c) in covered.iter().enumerate() {
+        assert!(
+            *c as f64 >= 0.9 * reps as f64,
+            "term {}: {c}/{reps} intervals cover the truth",
+            PAPER_TRUCK[i]
+        );
+    }
+}
+
+#[test]
+fn car_power_form_within_half_percent_with_standstill_excluded() {
+    let plant = TruthPlant::Car(CarParams::default());
+    let opts = LogGenOptions {
+        slope: SlopeProfile::Flat,
+        ..Default::default()
+    };
+    let log = generate_log(&plant, &opts).unwrap();
+    assert!(log.alpha.is_none());
+    let r = fit(&log, &FitSpec::default()).unwrap();
+    assert_eq!(
+        r.terms,
+        vec![Term::UOverV, Term::One, Term::V2],
+        "{:?}",
+        r.dropped
+    );
+    let e = max_rel(&r, &plant.true_model());
+    assert!(e < 0.005, "{:?}", rel_errors(&r, &plant.true_model()));
+    let slow = log.v.iter().filter(|&&v| v < 1.0).count();
+    assert!(slow > 100);
+    assert_eq!(r.samples_excluded, slow);
+    assert_eq!(r.samples_used + r.samples_excluded, log.len());
+    assert!(r.exclusion_rule.contains("1 m/s"), "{}", r.exclusion_rule);
+    assert!(r.segments >= 2);
+    assert_eq!(r.simulated.len(), log.len());
+    assert!(r.simulated.iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn truck_with_10s_lag_needs_the_lag_term() {
+    let plant = truck(10.0);
+    let log = generate_log(&plant, &us06(1)).unwrap();
+    let truth = plant.true_model();
+    let without = fit(&log, &FitSpec::default()).unwrap();
+    let with = fit(
+        &log,
+        &FitSpec {
+            input_lag: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        max_rel(&without, &truth) > 0.05,
+        "{:?}",
+        rel_errors(&without, &truth)
+    );
+    assert_eq!(with.terms, PAPER_TRUCK, "{:?}", with.dropped);
+    assert!(
+        max_rel(&with, &truth) < 0.01,
+        "{:?}",
+        rel_errors(&with, &truth)
+    );
+    let t = with.input_lag.unwrap().value;
+    assert!((t / 10.0 - 1.0).abs() < 0.05, "T = {t}");
+    assert_eq!(with.model.input_lag, Some(t));
+    assert!(with.fit_percent > without.fit_percent + 3.0);
+}
+
+#[test]
+fn efficiency_is_recovered_within_2_percent() {
+    for plant in [TruthPlant::Car(CarParams::default()), truck(1.0)] {
+        let log = generate_log(&plant, &LogGenOptions::default()).unwrap();
+        let spec = FitSpec {
+            input_lag: matches!(plant, TruthPlant::Truck(_)),
+            ..Default::default()
+        };
+        let r = fit(&log, &spec).unwrap();
+        let e = r.efficiency.clone().unwrap();
+        assert!((e.drive / 1.1 - 1.0).abs() < 0.02, "{e:?}");
+        assert!((e.regen / 0.9 - 1.0).abs() < 0.02, "{e:?}");
+        assert!(e.drive_stderr.unwrap() < 0.01 && e.regen_stderr.unwrap() < 0.01);
+        assert_eq!(r.model.efficiency, e.efficiency());
+    }
+    // A log that never regenerates keeps the default regen factor and says so.
+    let log = generate_log(&TruthPlant::car(), &LogGenOptions::default()).unwrap();
+    let u: Vec<f64> = log.u.iter().map(|x| x.abs()).collect();
+    let e = fit_efficiency(&log, log.input, Some(&u), None).unwrap();
+    assert_eq!(e.regen, 0.9);
+    assert!(e.regen_stderr.is_none() && e.note.is_some());
+}
+
+#[test]
+fn lsq_fixed_parameters_and_irregular_sampling() {
+    let plant = truck(0.0);
+    let log = generate_log(&plant, &us06(4)).unwrap();
+    let truth = plant.true_model();
+    // Irregular sampling: drop every 3rd and 7th sample.
+    let keep: Vec<usize> = (0..log.len())
+        .filter(|k| k % 3 != 1 && k % 7 != 3)
+        .collect();
+    let pick = |x: &[f64]| keep.iter().map(|&k| x[k]).collect::<Vec<_>>();
+    let irregular = Log {
+        t: pick(&log.t),
+        v: pick(&log.v),
+        u: pick(&log.u),
+        alpha: log.alpha.as_deref().map(pick),
+        power: log.power.as_deref().map(pick),
+        input: log.input,
+        warnings: vec![],
+    };
+    let paper = FitSpec {
+        terms: Some(PAPER_TRUCK.to_vec()),
+        ..Default::default()
+    };
+    let r = fit(&irregular, &paper).unwrap();
+    assert_eq!(r.samples_used + r.samples_excluded, keep.len());
+    assert!(max_rel(&r, &truth) < 0.01, "{:?}", rel_errors(&r, &truth));
+    // A fixed parameter stays put, has no standard error and is never dropped.
+    let spec = FitSpec {
+        fixed: vec![FixedParam {
+            term: Term::Alpha,
+            value: -9.81,
+        }],
+        ..Default::default()
+    };
+    let r = fit(&log, &spec).unwrap();
+    let ia = r.terms.iter().position(|&t| t == Term::Alpha).unwrap();
+    assert_eq!(r.theta[ia], -9.81);
+    assert_eq!(r.stderr[ia], 0.0);
+    assert!(r.fixed[ia]);
+    assert!(max_rel(&r, &truth) < 0.005);
+    // Equation-error LSQ is cruder (measured: 0.1 % on θ_u, 4.5 % on θ_1, 7.2 % on θ_v²)
+    // but in the neighbourhood: it is the PEM start.
+    let r = fit(
+        &log,
+        &FitSpec {
+            method: Method::Lsq,
+            terms: Some(PAPER_TRUCK.to_vec()),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(max_rel(&r, &truth) < 0.1, "{:?}", rel_errors(&r, &truth));
+}
+
+fn small_log(n: usize) -> Log {
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * 0.1).collect();
+    Log {
+        v: t.iter().map(|x| 10.0 + x).collect(),
+        u: t.iter().map(|x| 2000.0 + 100.0 * x).collect(),
+        alpha: None,
+        power: None,
+        t,
+        input: ecodrive::model::InputKind::Force,
+        warnings: vec![],
+    }
+}
+
+#[test]
+fn bad_input_gives_typed_errors() {
+    // Fewer rows than parameters.
+    let e = fit(&small_log(4), &FitSpec::default()).unwrap_err();
+    assert!(matches!(e, Error::TooFewRows { .. }), "{e}");
+    // Constant speed and input: nothing to identify.
+    let mut log = small_log(500);
+    log.v = vec![15.0; 500];
+    log.u = vec![3000.0; 500];
+    let e = fit(&log, &FitSpec::default()).unwrap_err();
+    assert_eq!(e.code(), "NOT_IDENTIFIABLE", "{e}");
+    // NaN names row and column.
+    let mut log = small_log(500);
+    log.v[41] = f64::NAN;
+    let e = fit(&log, &FitSpec::default()).unwrap_err();
+    assert_eq!(
+        e,
+        Error::NonFinite {
+            row: 42,
+            column: "v".into()
+        }
+    );
+    // Duplicate terms, no input term, a slope term without slope data.
+    let log = small_log(500);
+    for terms in [
+        vec![Term::U, Term::One, Term::One],
+        vec![Term::One, Term::V2],
+        vec![Term::U, Term::Alpha],
+        vec![Term::UOverV, Term::One],
+    ] {
+        let spec = FitSpec {
+            terms: Some(terms.clone()),
+            ..Default::default()
+        };
+        let e = fit(&log, &spec).unwrap_err();
+        assert_eq!(e.code(), "INVALID_OPTION", "{terms:?}: {e}");
+    }
+    // Non-increasing time, mismatched lengths, efficiency without power.
+    let mut log = small_log(500);
+    log.t[10] = log.t[9];
+    assert_eq!(
+        fit(&log, &FitSpec::default()).unwrap_err().code(),
+        "NON_INCREASING_TIME"
+    );
+    let mut log = small_log(500);
+    log.u.pop();
+    assert!(fit(&log, &FitSpec::default()).is_err());
+    let spec = FitSpec {
+        fit_efficiency: Some(true),
+        ..Default::default()
+    };
+    assert_eq!(
+        fit(&small_log(500), &spec).unwrap_err().code(),
+        "INVALID_OPTION"
+    );
+    // Options are checked.
+    let spec = FitSpec {
+        tolerance: f64::NAN,
+        ..Default::default()
+    };
+    assert_eq!(
+        fit(&small_log(500), &spec).unwrap_err().code(),
+        "INVALID_OPTION"
+    );
+    // The spec deserialises from camelCase JSON and rejects unknown fields.
+    let s: FitSpec =
+        serde_json::from_str(r#"{"inputLag": true, "terms": ["u", "1", "v2"]}"#).unwrap();
+    assert!(s.input_lag && s.terms.unwrap().len() == 3);
+    assert!(serde_json::from_str::<FitSpec>(r#"{"inputlag": true}"#).is_err());
+}
