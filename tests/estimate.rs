@@ -389,3 +389,47 @@ fn bad_input_gives_typed_errors() {
     assert!(s.input_lag && s.terms.unwrap().len() == 3);
     assert!(serde_json::from_str::<FitSpec>(r#"{"inputlag": true}"#).is_err());
 }
+
+mod no_panic {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        /// Arbitrary (also non-finite, negative, unsorted) logs give Ok or a typed error.
+        #[test]
+        fn fit_never_panics(
+            rows in proptest::collection::vec(
+                (
+                    prop_oneof![1 => -1.0f64..0.0, 300 => 0.01f64..1.0],
+                    prop_oneof![1 => Just(f64::NAN), 1 => -1.0f64..0.0, 300 => 0.0f64..30.0],
+                    -1e4f64..1e4,
+                    -0.1f64..0.1,
+                ),
+                0..80,
+            ),
+            power_form in any::<bool>(),
+            lag in any::<bool>(),
+        ) {
+            let mut t = 0.0;
+            let mut log = Log {
+                t: vec![], v: vec![], u: vec![], alpha: Some(vec![]), power: Some(vec![]),
+                input: if power_form { ecodrive::model::InputKind::Power } else { ecodrive::model::InputKind::Force },
+                warnings: vec![],
+            };
+            for (dt, v, u, a) in rows {
+                t += dt;
+                log.t.push(t);
+                log.v.push(v);
+                log.u.push(u);
+                log.alpha.as_mut().unwrap().push(a);
+                log.power.as_mut().unwrap().push(u * 0.5);
+            }
+            let spec = FitSpec { input_lag: lag, ..Default::default() };
+            if let Ok(r) = fit(&log, &spec) {
+                prop_assert!(r.theta.iter().all(|x| x.is_finite()));
+                prop_assert!(r.simulated.iter().all(|x| x.is_finite()));
+            }
+        }
+    }
+}

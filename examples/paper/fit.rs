@@ -124,6 +124,11 @@ pub fn run() -> Value {
         terms: paper_terms.terms.clone(),
         ..Default::default()
     };
+    let hwfet = LogGenOptions {
+        cycle: "hwfet".into(),
+        duration: 299.9,
+        ..Default::default()
+    };
     let car_opts = LogGenOptions {
         slope: SlopeProfile::Flat,
         ..Default::default()
@@ -138,6 +143,8 @@ pub fn run() -> Value {
             case("truck Tm=1 us06, paper terms, no lag term", &truck(1.0), &us06, &paper_terms),
             case("truck Tm=1 us06, equation-error LSQ, paper terms", &truck(1.0), &us06, &lsq),
             case("truck Tm=1 us06, automatic selection, with input lag", &truck(1.0), &us06, &lag),
+            case("truck Tm=1 hwfet (gentle highway cycle), paper terms, no lag term", &truck(1.0), &hwfet, &paper_terms),
+            case("truck Tm=1 hwfet, equation-error LSQ, paper terms", &truck(1.0), &hwfet, &lsq),
             case("truck Tm=1 udds, automatic selection, with input lag", &truck(1.0), &udds, &lag),
             case("truck Tm=10 us06, automatic selection, no lag term", &truck(10.0), &us06, &auto),
             case("truck Tm=10 us06, automatic selection, with input lag", &truck(10.0), &us06, &lag),

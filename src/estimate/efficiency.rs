@@ -57,7 +57,8 @@ impl EfficiencyFit {
 /// Fits θ7, θ8 from `log.power`, using as input `ue` (or `log.u` when `None`) and only the
 /// samples with `used[k]` (all when `None`).
 ///
-/// Errors: no `power` column ([`Error::MissingColumn`]); lengths that differ from the log's;
+/// Errors: an invalid log (see [`super::validate_log`]); no `power` column
+/// ([`Error::MissingColumn`]); `ue`/`used` lengths that differ from the log's;
 /// no sample with non-zero mechanical power ([`Error::NotIdentifiable`]).
 pub fn fit_efficiency(
     log: &Log,
@@ -65,6 +66,7 @@ pub fn fit_efficiency(
     ue: Option<&[f64]>,
     used: Option<&[bool]>,
 ) -> Result<EfficiencyFit> {
+    super::validate_log(log)?;
     let power = log.power.as_ref().ok_or_else(|| Error::MissingColumn {
         column: "power".into(),
         available: "t, v, u".into(),
