@@ -102,7 +102,9 @@ pub struct FitReport {
     pub input_lag: Option<ParamEstimate>,
     /// Efficiency fit, when done.
     pub efficiency: Option<EfficiencyFit>,
-    /// v̂ at every log time [m/s] (the measured v at excluded samples).
+    /// v̂ at every log time [m/s]. Force/torque form: the model's simulation everywhere (also
+    /// through standstill samples left out of the cost); power form: the measured v at the
+    /// excluded samples between runs.
     pub simulated: Vec<f64>,
     /// The paper's inverse-form coefficients (u = c_v̇ v̇ + Σ c_i φ_i).
     pub inverse_form: Vec<InverseCoefficient>,
