@@ -1,6 +1,6 @@
 //! The exported functions of the npm package `ecodrive` (see DESIGN.md, "JS API").
 
-use super::convert::{from_js, js_error, to_js};
+use super::convert::{from_js, from_js_required, js_error, to_js};
 use wasm_bindgen::prelude::*;
 
 /// Installs the panic hook (runs once when the module is instantiated).
@@ -39,4 +39,26 @@ pub fn parse_route(
 ) -> Result<JsValue, JsValue> {
     let opts: crate::data::RouteOptions = from_js(options, "options", true)?;
     to_js(&crate::data::Route::parse(text, &opts).map_err(js_error)?)
+}
+
+/// A log of a truth plant driving a drive cycle, with seeded noise (for demos and tests).
+#[wasm_bindgen(js_name = generateLog, unchecked_return_type = "Log")]
+pub fn generate_log(
+    #[wasm_bindgen(unchecked_param_type = "TruthPlant")] plant: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "LogGenOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let plant: crate::sim::TruthPlant = from_js_required(plant, "plant")?;
+    let opts: crate::sim::LogGenOptions = from_js(options, "options", true)?;
+    to_js(&crate::sim::generate_log(&plant, &opts).map_err(js_error)?)
+}
+
+/// Fits θ (and optionally the input lag and the efficiency) by the prediction-error method.
+#[wasm_bindgen(js_name = fitModel, unchecked_return_type = "FitReport")]
+pub fn fit_model(
+    #[wasm_bindgen(unchecked_param_type = "Log")] log: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "FitSpec | undefined")] spec: JsValue,
+) -> Result<JsValue, JsValue> {
+    let log: crate::data::Log = from_js_required(log, "log")?;
+    let spec: crate::estimate::FitSpec = from_js(spec, "spec", true)?;
+    to_js(&crate::estimate::fit(&log, &spec).map_err(js_error)?)
 }
