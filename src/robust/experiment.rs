@@ -24,8 +24,10 @@ use serde::{Deserialize, Serialize};
 
 /// How the learning data are generated (module docs give the experiment).
 ///
-/// Defaults: `samples` 2000 transitions, `episodeLength` 200 steps (so 10 resets),
-/// `explorationNoise` σ_e = 1, `initialStateStd` σ_0 = 1, `seed` 1.
+/// Defaults: `samples` 5000 transitions, `episodeLength` 200 steps (so 25 resets),
+/// `explorationNoise` σ_e = 0.1, `initialStateStd` σ_0 = 1, `seed` 1. The excitation is then
+/// mostly the transients from random initial states (including a random neglected x3), with
+/// small input noise; these are the settings behind the study numbers we report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct ExperimentOptions {
@@ -44,9 +46,9 @@ pub struct ExperimentOptions {
 impl Default for ExperimentOptions {
     fn default() -> Self {
         ExperimentOptions {
-            samples: 2000,
+            samples: 5000,
             episode_length: 200,
-            exploration_noise: 1.0,
+            exploration_noise: 0.1,
             initial_state_std: 1.0,
             seed: 1,
         }
@@ -162,7 +164,7 @@ mod tests {
         let d1 = collect(&p, [1.0, 1.0], &o, &mut seeded_rng(&o)).unwrap();
         let d2 = collect(&p, [1.0, 1.0], &o, &mut seeded_rng(&o)).unwrap();
         assert_eq!(d1, d2);
-        assert_eq!(d1.x.len(), 2000);
+        assert_eq!(d1.x.len(), 5000);
         let k = 5;
         let xn = p.step(&d1.x[k], d1.u[k]);
         assert!((xn[0] - d1.x_next[k][0]).abs() < 1e-14);
@@ -175,11 +177,11 @@ mod tests {
     fn destabilising_gain_is_flagged_not_overflowing() {
         let p = ServoPlant::new(0.2, 0.1).unwrap();
         let o = ExperimentOptions {
-            episode_length: 2000,
+            episode_length: 5000,
             ..Default::default()
         };
         let d = collect(&p, [-50.0, 0.0], &o, &mut seeded_rng(&o)).unwrap();
-        assert!(d.diverged && d.x.len() < 2000);
+        assert!(d.diverged && d.x.len() < 5000);
         assert!(d.x.iter().flatten().all(|v| v.is_finite()));
     }
 

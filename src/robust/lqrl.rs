@@ -40,8 +40,8 @@ use serde::{Deserialize, Serialize};
 
 /// Options of the policy iteration.
 ///
-/// Defaults: `experiment` = [`ExperimentOptions::default`] (2000 transitions per
-/// evaluation, episodes of 200 steps, σ_e = 1, σ_0 = 1, seed 1), `initialGain` K_0 = [1, 1]
+/// Defaults: `experiment` = [`ExperimentOptions::default`] (5000 transitions per
+/// evaluation, episodes of 200 steps, σ_e = 0.1, σ_0 = 1, seed 1), `initialGain` K_0 = [1, 1]
 /// (stabilising for every τ ≥ 0 at h = 0.1), `maxIterations` 30, `tolerance` 1e-9.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
@@ -179,7 +179,7 @@ pub fn lqrl_policy_iteration(
         let t: Vec<f64> = theta.iter().copied().collect();
         s = [t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5]];
         let suu = t[5];
-        if !(suu > 0.0) || !suu.is_finite() {
+        if suu.is_nan() || suu <= 0.0 || !suu.is_finite() {
             status = LqrlStatus::NonConvexQ;
             break;
         }

@@ -12,9 +12,11 @@ pub mod experiment;
 pub mod lqrl;
 pub mod model_based;
 pub mod servo;
+pub mod study;
 
 pub use evaluate::{evaluate_design, sensitivity_peaks, Evaluation, SensitivityPeaks};
 pub use experiment::ExperimentOptions;
 pub use lqrl::{lqrl_policy_iteration, LqrlOptions, LqrlResult, LqrlStatus};
 pub use model_based::{model_based_design, ModelBasedResult};
 pub use servo::ServoPlant;
+pub use study::{robustness_study, Study, StudyOptions, StudyRow, PAPER_TABLE};
