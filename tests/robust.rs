@@ -175,3 +175,27 @@ fn bad_study_options_are_typed_errors() {
     assert_eq!((o.ms_max, o.mt_max, o.h), (1.8, 1.3, 0.1));
     assert!(serde_json::from_str::<StudyOptions>(r#"{"tauz":[0.1]}"#).is_err());
 }
+
+#[test]
+fn neglected_state_biases_model_free_learning_but_not_the_model_based_design() {
+    // Why model-free degrades: with τ > 0 the (x1, x2, u) data of the 3-state plant do not fit
+    // a quadratic Q-function (TD residual far above the τ = 0 rounding level), and at a Q_u
+    // where the model-based gain is fine the learned gain violates the margins on the true plant.
+    let o = LqrlOptions::default();
+    let p0 = ServoPlant::new(0.0, 0.1).unwrap();
+    let r0 = lqrl_policy_iteration(&p0, 5e-2, &o).unwrap();
+    let p = ServoPlant::new(0.2, 0.1).unwrap();
+    let r = lqrl_policy_iteration(&p, 5e-2, &o).unwrap();
+    eprintln!(
+        "td residual tau 0: {:e}, tau 0.2: {:e}; gain {:?} status {:?}",
+        r0.td_residual, r.td_residual, r.gain, r.status
+    );
+    assert!(r0.td_residual < 1e-9, "{}", r0.td_residual);
+    assert!(r.td_residual > 1e-4, "{}", r.td_residual);
+    let mf = evaluate_design(&p, r.gain);
+    let mb = ecodrive::robust::model_based_design(&p, 5e-2, &o).unwrap();
+    let mbe = evaluate_design(&p, mb.gain);
+    eprintln!("mf {mf:?}\nmb {mbe:?}");
+    assert!(mbe.feasible(1.7, 1.3), "{mbe:?}");
+    assert!(!mf.feasible(1.7, 1.3), "{mf:?}");
+}

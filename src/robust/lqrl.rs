@@ -117,6 +117,10 @@ pub struct LqrlResult {
     pub status: LqrlStatus,
     /// Gains K_0, K_1, … of every iteration.
     pub history: Vec<[f64; 2]>,
+    /// Root-mean-square TD error ε of the last policy evaluation, relative to the RMS stage
+    /// cost: 0 (to rounding) when the data fit a quadratic Q-function (τ = 0), clearly
+    /// positive when the neglected state biases the regression.
+    pub td_residual: f64,
 }
 
 fn phi(z: [f64; 3]) -> [f64; 6] {
@@ -149,6 +153,7 @@ pub fn lqrl_policy_iteration(
     let mut history = vec![k];
     let mut status = LqrlStatus::MaxIterations;
     let mut iterations = 0;
+    let mut td_residual = 0.0;
     for it in 1..=opts.max_iterations {
         iterations = it;
         let data = collect(plant, k, &opts.experiment, &mut rng)?;
@@ -176,6 +181,8 @@ pub fn lqrl_policy_iteration(
                 break;
             }
         };
+        let resid = &cost - &reg * &theta;
+        td_residual = resid.norm() / cost.norm().max(f64::MIN_POSITIVE);
         let t: Vec<f64> = theta.iter().copied().collect();
         s = [t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5]];
         let suu = t[5];
@@ -203,6 +210,7 @@ pub fn lqrl_policy_iteration(
         iterations,
         status,
         history,
+        td_residual,
     })
 }
 
