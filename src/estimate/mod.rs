@@ -14,6 +14,7 @@
 // Index loops over samples and parameters mirror the equations; keep them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod arx;
 pub mod efficiency;
 mod fit;
 mod lm;
