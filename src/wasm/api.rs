@@ -62,3 +62,12 @@ pub fn fit_model(
     let spec: crate::estimate::FitSpec = from_js(spec, "spec", true)?;
     to_js(&crate::estimate::fit(&log, &spec).map_err(js_error)?)
 }
+
+/// The paper's section 4 study: model-free LQ-RL against model-based LQ for each τ.
+#[wasm_bindgen(js_name = robustnessStudy, unchecked_return_type = "Study")]
+pub fn robustness_study(
+    #[wasm_bindgen(unchecked_param_type = "StudyOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let opts: crate::robust::StudyOptions = from_js(options, "options", true)?;
+    to_js(&crate::robust::robustness_study(&opts).map_err(js_error)?)
+}
