@@ -2,5 +2,15 @@
 //! anti-windup and model feedforward (paper sections 5.2–5.4).
 
 pub mod dare;
+mod design;
+mod feedforward;
+mod options;
+mod pi;
+mod reference;
 
 pub use dare::{dare, dlqr, DareReport};
+pub use design::{design_controller, design_point, zoh, Controller, GainPoint, Pole};
+pub use feedforward::feedforward;
+pub use options::ControllerOptions;
+pub use pi::{PiOutput, PiState};
+pub use reference::{Reference, ReferencePoint};

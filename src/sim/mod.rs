@@ -4,6 +4,8 @@
 //! neglects (the truck's motor lag T_m, the exact slope force m g (sin α + c_r cos α)). They are
 //! integrated with classic RK4 at a fine internal step under a zero-order-hold input.
 
+mod closed_loop;
 mod plant;
 
+pub use closed_loop::{simulate, Disturbance, Metrics, SimRequest, Trace, MAX_STEPS, REST_SPEED};
 pub use plant::{CarParams, PlantState, TruckParams, TruthPlant};

@@ -1,0 +1,235 @@
+//! The reference trajectory a controller tracks, sampled equidistantly in time.
+
+use crate::data::Route;
+use crate::model::Model;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// A reference trajectory sampled in time: t_k [s], position x_k [m], speed v^r_k [m/s],
+/// acceleration v̇^r_k [m/s²] and road slope α_k [rad, positive uphill].
+///
+/// The planner's resampler produces it at (about) the control step h; any strictly increasing
+/// time grid is accepted and the closed loop interpolates linearly between samples.
+/// `vdot` is the planned acceleration, used for the planned energy
+/// ([`Reference::planned_energy`]); the closed loop forms its feedforward acceleration by the
+/// paper's forward Euler difference of v^r over the control step (section 5.2).
+///
+/// Failure modes ([`Reference::validate`]): fewer than 2 samples, ragged vectors, non-finite
+/// values, non-increasing time or a negative speed give a typed [`Error`] naming the field and
+/// the 1-based sample (row).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct Reference {
+    /// Time [s], strictly increasing.
+    pub t: Vec<f64>,
+    /// Position along the route [m].
+    pub x: Vec<f64>,
+    /// Reference speed v^r [m/s], ≥ 0.
+    pub v: Vec<f64>,
+    /// Reference acceleration v̇^r [m/s²].
+    pub vdot: Vec<f64>,
+    /// Road slope α at the reference position [rad].
+    pub alpha: Vec<f64>,
+}
+
+/// One interpolated reference point (see [`Reference::sample`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferencePoint {
+    /// Position [m].
+    pub x: f64,
+    /// Speed [m/s].
+    pub v: f64,
+    /// Acceleration [m/s²].
+    pub vdot: f64,
+    /// Slope [rad].
+    pub alpha: f64,
+}
+
+impl Reference {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Duration t_last − t_first [s] (0 when empty).
+    pub fn duration(&self) -> f64 {
+        match (self.t.first(), self.t.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// Checks lengths, finiteness, strictly increasing time and v ≥ 0.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.t.len();
+        if n == 0 {
+            return Err(Error::Empty {
+                what: "reference".into(),
+            });
+        }
+        if n < 2 {
+            return Err(Error::TooFewRows {
+                what: "reference".into(),
+                rows: n,
+                needed: 2,
+            });
+        }
+        let cols: [(&str, &Vec<f64>); 5] = [
+            ("reference.t", &self.t),
+            ("reference.x", &self.x),
+            ("reference.v", &self.v),
+            ("reference.vdot", &self.vdot),
+            ("reference.alpha", &self.alpha),
+        ];
+        for (name, c) in cols {
+            if c.len() != n {
+                return Err(Error::option(
+                    name,
+                    format!("has {} values but reference.t has {n}", c.len()),
+                ));
+            }
+            if let Some(i) = c.iter().position(|x| !x.is_finite()) {
+                return Err(Error::NonFinite {
+                    row: i + 1,
+                    column: name.into(),
+                });
+            }
+        }
+        for k in 1..n {
+            if self.t[k] <= self.t[k - 1] {
+                return Err(Error::NonIncreasingTime {
+                    row: k + 1,
+                    column: "reference.t".into(),
+                    value: self.t[k],
+                    previous: self.t[k - 1],
+                });
+            }
+        }
+        if let Some(i) = self.v.iter().position(|&v| v < 0.0) {
+            return Err(Error::OutOfRange {
+                row: i + 1,
+                column: "reference.v".into(),
+                value: self.v[i],
+                min: 0.0,
+                max: f64::INFINITY,
+                unit: "m/s".into(),
+                hint: "a reference speed cannot be negative".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Builds a reference from a speed profile v(t_k): x by the trapezoid rule from `x0`,
+    /// v̇ by the forward difference (v_{k+1} − v_k)/(t_{k+1} − t_k) (the paper's Euler
+    /// approximation, section 5.2; the last sample repeats the previous value), and α = α(x)
+    /// from `route` (0 when `None`). Returns the validation error of the result.
+    pub fn from_speed(t: Vec<f64>, v: Vec<f64>, x0: f64, route: Option<&Route>) -> Result<Self> {
+        let n = t.len();
+        let mut x = Vec::with_capacity(n);
+        let mut vdot = vec![0.0; n];
+        if n == v.len() {
+            let mut p = x0;
+            for k in 0..n {
+                if k > 0 {
+                    p += 0.5 * (v[k] + v[k - 1]) * (t[k] - t[k - 1]);
+                }
+                x.push(p);
+            }
+            for k in 0..n.saturating_sub(1) {
+                vdot[k] = (v[k + 1] - v[k]) / (t[k + 1] - t[k]);
+            }
+            if n >= 2 {
+                vdot[n - 1] = vdot[n - 2];
+            }
+        }
+        let alpha = x
+            .iter()
+            .map(|&p| route.map_or(0.0, |r| if r.x.is_empty() { 0.0 } else { r.slope_at(p) }))
+            .collect();
+        let r = Reference {
+            t,
+            x,
+            v,
+            vdot,
+            alpha,
+        };
+        r.validate()?;
+        Ok(r)
+    }
+
+    /// Linear interpolation at time `t`, held constant beyond the ends (v̇ = 0 after the end).
+    /// `cursor` is a segment index that is advanced monotonically, so a forward sweep costs
+    /// O(1) per call; any start value is valid. Call only on a validated reference.
+    #[inline]
+    pub fn sample(&self, t: f64, cursor: &mut usize) -> ReferencePoint {
+        let n = self.t.len();
+        let last = n.saturating_sub(1);
+        if n == 0 {
+            return ReferencePoint {
+                x: 0.0,
+                v: 0.0,
+                vdot: 0.0,
+                alpha: 0.0,
+            };
+        }
+        if t >= self.t[last] {
+            return ReferencePoint {
+                x: self.x[last],
+                v: self.v[last],
+                vdot: 0.0,
+                alpha: self.alpha[last],
+            };
+        }
+        if t <= self.t[0] {
+            *cursor = 0;
+            return ReferencePoint {
+                x: self.x[0],
+                v: self.v[0],
+                vdot: self.vdot[0],
+                alpha: self.alpha[0],
+            };
+        }
+        let mut i = (*cursor).min(last - 1);
+        if self.t[i] > t {
+            i = self.t.partition_point(|&s| s <= t).saturating_sub(1);
+        }
+        while i + 1 < last && self.t[i + 1] <= t {
+            i += 1;
+        }
+        *cursor = i;
+        let w = (t - self.t[i]) / (self.t[i + 1] - self.t[i]);
+        let lerp = |c: &[f64]| c[i] + w * (c[i + 1] - c[i]);
+        ReferencePoint {
+            x: lerp(&self.x),
+            v: lerp(&self.v),
+            vdot: self.vdot[i],
+            alpha: lerp(&self.alpha),
+        }
+    }
+
+    /// Planned battery energy [J] of the reference under `model`: the left-rectangle sum
+    /// Σ_k P_batt(u^r_k, v^r_k)(t_{k+1} − t_k), with the feedforward u^r_k = π(v^r_k, v̇^r_k, α_k, θ̂)
+    /// (paper eq. uref; α_k replaced by 0 when `use_slope` is false) and the exact efficiency
+    /// step of [`Model::battery_power`] (paper eq. efficiency). Negative energy is regenerated.
+    /// Input limits are not applied. Call on a validated reference.
+    pub fn planned_energy(&self, model: &Model, use_slope: bool) -> f64 {
+        let n = self
+            .t
+            .len()
+            .min(self.v.len())
+            .min(self.vdot.len())
+            .min(self.alpha.len());
+        let mut e = 0.0;
+        for k in 0..n.saturating_sub(1) {
+            let a = if use_slope { self.alpha[k] } else { 0.0 };
+            let u = model.inverse(self.v[k], self.vdot[k], a);
+            e += model.battery_power(u, self.v[k]) * (self.t[k + 1] - self.t[k]);
+        }
+        e
+    }
+}

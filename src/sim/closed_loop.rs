@@ -1,0 +1,495 @@
+//! The closed loop: feedforward + gain-scheduled LQ PI with anti-windup on a truth plant
+//! (paper sections 5.2–5.4, evaluated as in section 7.1, figures optTra / optTra_noSlope).
+
+use super::{PlantState, TruthPlant};
+use crate::control::{feedforward, Controller, PiState, Reference};
+use crate::data::Route;
+use crate::model::{Efficiency, Model};
+use crate::{Error, Result};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+use std::cell::Cell;
+
+/// Speed [m/s] at or below which the vehicle counts as at rest for the stopping rule.
+pub const REST_SPEED: f64 = 0.05;
+/// Most control steps one simulation may take.
+pub const MAX_STEPS: usize = 10_000_000;
+
+/// Disturbances the controller does not know about.
+///
+/// Defaults: `massFactor` = 1 (plant mass unchanged), `extraMotorLag` = 0 s, `unknownSlope` =
+/// false.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct Disturbance {
+    /// Factor on the plant's mass (> 0), e.g. 0.9 or 1.1 for ±10 % load.
+    pub mass_factor: f64,
+    /// Added to the plant's motor lag T_m [s] (≥ 0).
+    pub extra_motor_lag: f64,
+    /// The feedforward gets α = 0 (slope unknown to the controller) while the plant still
+    /// feels the route's slope.
+    pub unknown_slope: bool,
+}
+
+impl Default for Disturbance {
+    fn default() -> Self {
+        Disturbance {
+            mass_factor: 1.0,
+            extra_motor_lag: 0.0,
+            unknown_slope: false,
+        }
+    }
+}
+
+fn default_substeps() -> usize {
+    10
+}
+
+/// A closed-loop simulation request (see [`simulate`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct SimRequest {
+    /// The truth plant.
+    pub plant: TruthPlant,
+    /// The controller's (fitted) model, used for the feedforward π.
+    pub model: Model,
+    /// The controller (from [`crate::control::design_controller`]).
+    pub controller: Controller,
+    /// The reference to track.
+    pub reference: Reference,
+    /// Route giving the plant's slope α(x) and the speed limits; flat and unlimited when `None`.
+    #[serde(default)]
+    pub route: Option<Route>,
+    /// Control step [s]; default (`None`) the controller's h.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// RK4 steps per control step (1 … 1000), default 10.
+    #[serde(default = "default_substeps")]
+    pub substeps: usize,
+    /// Standard deviation σ [m/s] of white Gaussian speed-measurement noise, default 0.
+    #[serde(default)]
+    pub noise_speed: f64,
+    /// Seed of the noise generator, default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// Unmodelled disturbances, default none.
+    #[serde(default)]
+    pub disturbance: Disturbance,
+}
+
+impl SimRequest {
+    /// A request with the defaults: route none, dt = h, 10 substeps, no noise, seed 0,
+    /// no disturbance.
+    pub fn new(
+        plant: TruthPlant,
+        model: Model,
+        controller: Controller,
+        reference: Reference,
+    ) -> Self {
+        SimRequest {
+            plant,
+            model,
+            controller,
+            reference,
+            route: None,
+            dt: None,
+            substeps: default_substeps(),
+            noise_speed: 0.0,
+            seed: 0,
+            disturbance: Disturbance::default(),
+        }
+    }
+}
+
+/// Summary numbers of a [`Trace`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct Metrics {
+    /// Battery energy [J] (negative parts regenerated), = last `energy` sample.
+    pub energy: f64,
+    /// Time of the last sample minus the first [s].
+    pub final_time: f64,
+    /// Distance covered [m].
+    pub distance: f64,
+    /// RMS of v − v^r over all samples [m/s].
+    pub rms_error: f64,
+    /// Largest |v − v^r| [m/s].
+    pub max_error: f64,
+    /// Largest v − v_lim(x), 0 if the limit was never exceeded or there is no route [m/s].
+    pub max_limit_excess: f64,
+    /// ‖Δu‖₂ / ‖u^s‖₂ with Δu = u^s − u^r (share of the applied input due to feedback).
+    pub feedback_share: f64,
+    /// Fraction of control steps with an active saturation (u ≠ u^s).
+    pub saturated_fraction: f64,
+}
+
+/// The simulated closed loop, one sample per control step.
+///
+/// Sample k holds the state at t_k and the input applied over [t_k, t_k + dt).
+/// `status`: `"completed"` (stopping rule met), `"timeLimit"` (stopped at 1.5 × the reference
+/// duration before the rule was met) or `"diverged"` (the state became non-finite; the trace
+/// ends at the last finite sample).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct Trace {
+    /// Time [s].
+    pub t: Vec<f64>,
+    /// Position [m].
+    pub x: Vec<f64>,
+    /// Speed [m/s] (true, not the noisy measurement).
+    pub v: Vec<f64>,
+    /// Reference speed v^r [m/s].
+    pub v_ref: Vec<f64>,
+    /// Applied (saturated) input u^s.
+    pub u: Vec<f64>,
+    /// Feedforward u^r (clamped to the input limits).
+    pub u_ref: Vec<f64>,
+    /// Applied feedback Δu = u^s − u^r.
+    pub du: Vec<f64>,
+    /// Unsaturated controller output u = u^r + Δu_PI.
+    pub u_unsat: Vec<f64>,
+    /// Battery power [W] at t_k: η(P)·P with P the mechanical power of the input the motor
+    /// delivers (u_m after the lag) and η 1.1 drive / 0.9 regen.
+    pub power: Vec<f64>,
+    /// Cumulative battery energy [J] up to t_k (trapezoid rule over each control step).
+    pub energy: Vec<f64>,
+    /// v − v_lim(x) [m/s] (0 without a route).
+    pub limit_excess: Vec<f64>,
+    /// Summary.
+    pub metrics: Metrics,
+    /// `"completed"`, `"timeLimit"` or `"diverged"`.
+    pub status: String,
+}
+
+fn check(field: &str, v: f64, min: f64, strict: bool) -> Result<()> {
+    if !v.is_finite() || v < min || (strict && v == min) {
+        return Err(Error::option(
+            field,
+            format!(
+                "must be finite and {} {min}, got {v}",
+                if strict { ">" } else { "≥" }
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn validate_plant(p: &TruthPlant) -> Result<()> {
+    match p {
+        TruthPlant::Truck(q) => {
+            check("plant.mass", q.mass, 0.0, true)?;
+            check("plant.radius", q.radius, 0.0, true)?;
+            check("plant.motorLag", q.motor_lag, 0.0, false)?;
+            for (f, v) in [
+                ("plant.airDensity", q.air_density),
+                ("plant.dragCoefficient", q.drag_coefficient),
+                ("plant.frontalArea", q.frontal_area),
+                ("plant.gravity", q.gravity),
+                ("plant.rollingResistance", q.rolling_resistance),
+            ] {
+                check(f, v, 0.0, false)?;
+            }
+        }
+        TruthPlant::Car(q) => {
+            check("plant.mass", q.mass, 0.0, true)?;
+            check("plant.motorLag", q.motor_lag, 0.0, false)?;
+            for (f, v) in [
+                ("plant.airDensity", q.air_density),
+                ("plant.dragCoefficient", q.drag_coefficient),
+                ("plant.frontalArea", q.frontal_area),
+                ("plant.gravity", q.gravity),
+                ("plant.rollingResistance", q.rolling_resistance),
+            ] {
+                check(f, v, 0.0, false)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn validate_route(r: &Route) -> Result<()> {
+    let n = r.x.len();
+    if n == 0 {
+        return Err(Error::Empty {
+            what: "route".into(),
+        });
+    }
+    if r.speed_limit.len() != n || r.slope.len() != n {
+        return Err(Error::InvalidRoute {
+            index: 0,
+            message: format!(
+                "x has {n} points but speedLimit {} and slope {}",
+                r.speed_limit.len(),
+                r.slope.len()
+            ),
+        });
+    }
+    for i in 0..n {
+        let bad = |message: String| Err(Error::InvalidRoute { index: i, message });
+        if !(r.x[i].is_finite() && r.slope[i].is_finite()) {
+            return bad("position or slope is not finite".into());
+        }
+        if !(r.speed_limit[i].is_finite() && r.speed_limit[i] > 0.0) {
+            return bad(format!(
+                "speed limit must be > 0 m/s, got {}",
+                r.speed_limit[i]
+            ));
+        }
+        if i > 0 && r.x[i] <= r.x[i - 1] {
+            return bad(format!("position {} is not after {}", r.x[i], r.x[i - 1]));
+        }
+    }
+    Ok(())
+}
+
+/// Route lookups with a cached segment (positions along a simulation move forward, so each
+/// lookup is O(1) amortised). Same semantics as [`Route::slope_at`] / [`Route::limit_at`].
+struct RouteCursor<'a> {
+    r: &'a Route,
+    seg: Cell<usize>,
+}
+
+impl RouteCursor<'_> {
+    #[inline]
+    fn segment(&self, p: f64) -> usize {
+        let x = &self.r.x;
+        let mut i = self.seg.get();
+        if x[i] > p {
+            i = x.partition_point(|&xi| xi <= p).saturating_sub(1);
+        }
+        while i + 1 < x.len() && x[i + 1] <= p {
+            i += 1;
+        }
+        self.seg.set(i);
+        i
+    }
+
+    #[inline]
+    fn slope(&self, p: f64) -> f64 {
+        let i = self.segment(p);
+        let r = self.r;
+        if i + 1 >= r.x.len() || p <= r.x[0] {
+            return r.slope[i];
+        }
+        let w = (p - r.x[i]) / (r.x[i + 1] - r.x[i]);
+        r.slope[i] + w * (r.slope[i + 1] - r.slope[i])
+    }
+
+    #[inline]
+    fn limit(&self, p: f64) -> f64 {
+        self.r.speed_limit[self.segment(p)]
+    }
+}
+
+/// Simulates the closed loop of paper sections 5.2–5.4 on a truth plant.
+///
+/// Every control step k (t_k = t_0 + k·dt):
+///
+/// ```text
+/// v^r, α^r     = reference at t_k (linear interpolation; held after its end)
+/// v̇^r          = (v^r(t_k + dt) − v^r(t_k)) / dt                    (forward Euler, section 5.2)
+/// u^r          = clamp(π(v^r, v̇^r, α_ff, θ̂))                        (eq. uref; α_ff = α^r, or 0
+///                                                                     when useSlope is off or
+///                                                                     the slope is unknown)
+/// e            = v^r − (v + n),  n ~ N(0, σ²)                        (measured speed)
+/// K_P, K_I     = schedule at v^r                                     (section 5.3)
+/// u^s          = PI with anti-windup (section 5.4, [`PiState`])
+/// ```
+///
+/// then the plant is integrated over dt with u^s held, in `substeps` RK4 steps
+/// ([`TruthPlant::advance`]), on the route's slope α(x) (flat without a route) and with the
+/// disturbances applied (mass × massFactor, T_m + extraMotorLag). The plant starts at
+/// x = x^r_0, v = v^r_0 with its motor already delivering the first feedforward.
+///
+/// **Stopping rule**: stop at the first t_k ≥ t_end (end of the reference) at which the
+/// vehicle is at rest (v ≤ [`REST_SPEED`]) or has covered the reference distance
+/// (x ≥ x^r_end); in any case at t_k ≥ t_0 + 1.5·(t_end − t_0) (`status = "timeLimit"`).
+///
+/// Errors (bad input, never a panic): invalid reference, model, controller, plant parameters
+/// or route; dt ≤ 0 or non-finite; substeps outside 1 … 1000; σ < 0; massFactor ≤ 0;
+/// extraMotorLag < 0; more than [`MAX_STEPS`] steps.
+pub fn simulate(req: &SimRequest) -> Result<Trace> {
+    req.reference.validate()?;
+    req.model.validate()?;
+    req.controller.validate()?;
+    validate_plant(&req.plant)?;
+    if let Some(r) = &req.route {
+        validate_route(r)?;
+    }
+    let dt = req.dt.unwrap_or(req.controller.h);
+    check("dt", dt, 0.0, true)?;
+    if !(1..=1000).contains(&req.substeps) {
+        return Err(Error::option(
+            "substeps",
+            format!("must be 1 … 1000, got {}", req.substeps),
+        ));
+    }
+    check("noiseSpeed", req.noise_speed, 0.0, false)?;
+    let d = req.disturbance;
+    check("disturbance.massFactor", d.mass_factor, 0.0, true)?;
+    check("disturbance.extraMotorLag", d.extra_motor_lag, 0.0, false)?;
+
+    let rf = &req.reference;
+    let t0 = rf.t[0];
+    let t_end = rf.t[rf.len() - 1];
+    let x_end = rf.x[rf.len() - 1];
+    let t_cap = t0 + 1.5 * (t_end - t0);
+    let n_max = ((t_cap - t0) / dt).ceil() + 2.0;
+    if n_max.is_nan() || n_max > MAX_STEPS as f64 {
+        return Err(Error::option(
+            "dt",
+            format!("{dt} s needs {n_max:.0} steps for this reference, more than {MAX_STEPS}"),
+        ));
+    }
+    let n_max = n_max as usize;
+
+    let plant = match req.plant {
+        TruthPlant::Truck(mut p) => {
+            p.mass *= d.mass_factor;
+            p.motor_lag += d.extra_motor_lag;
+            TruthPlant::Truck(p)
+        }
+        TruthPlant::Car(mut p) => {
+            p.mass *= d.mass_factor;
+            p.motor_lag += d.extra_motor_lag;
+            TruthPlant::Car(p)
+        }
+    };
+    let lagged = plant.motor_lag() > 0.0;
+    let kind = plant.input_kind();
+    let eta = Efficiency::default();
+    let batt = |u: f64, v: f64| {
+        let p = kind.mech_power(u, v);
+        eta.exact(p) * p
+    };
+    let cursor = req.route.as_ref().map(|r| RouteCursor {
+        r,
+        seg: Cell::new(0),
+    });
+    let slope = |p: f64| cursor.as_ref().map_or(0.0, |c| c.slope(p));
+    let ctl = &req.controller;
+    let (u_min, u_max) = ctl.limits();
+    let use_slope = ctl.use_slope && !d.unknown_slope;
+    let noise = Normal::new(0.0, req.noise_speed)
+        .map_err(|e| Error::option("noiseSpeed", e.to_string()))?;
+    let mut rng = StdRng::seed_from_u64(req.seed);
+
+    let cap = n_max.min(1 << 20);
+    let mut tr = Trace {
+        t: Vec::with_capacity(cap),
+        x: Vec::with_capacity(cap),
+        v: Vec::with_capacity(cap),
+        v_ref: Vec::with_capacity(cap),
+        u: Vec::with_capacity(cap),
+        u_ref: Vec::with_capacity(cap),
+        du: Vec::with_capacity(cap),
+        u_unsat: Vec::with_capacity(cap),
+        power: Vec::with_capacity(cap),
+        energy: Vec::with_capacity(cap),
+        limit_excess: Vec::with_capacity(cap),
+        ..Default::default()
+    };
+
+    let mut rc = 0usize;
+    let r0 = rf.sample(t0, &mut rc);
+    let mut state = PlantState {
+        x: r0.x,
+        v: r0.v,
+        um: 0.0,
+    };
+    {
+        let mut c = 0usize;
+        let v1 = rf.sample(t0 + dt, &mut c).v;
+        state.um = feedforward(
+            &req.model,
+            r0.v,
+            (v1 - r0.v) / dt,
+            r0.alpha,
+            use_slope,
+            u_min,
+            u_max,
+        );
+    }
+    let mut pi = PiState::default();
+    let mut energy = 0.0;
+    let mut status = "timeLimit";
+    let (mut sum_e2, mut max_e, mut max_exc) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut sum_du2, mut sum_u2, mut n_sat) = (0.0f64, 0.0f64, 0usize);
+    let mut next_cursor = 0usize;
+    for k in 0..n_max {
+        let t = t0 + k as f64 * dt;
+        let r = rf.sample(t, &mut rc);
+        let v_next = rf.sample(t + dt, &mut next_cursor).v;
+        let vdot = (v_next - r.v) / dt;
+        let u_ref = feedforward(&req.model, r.v, vdot, r.alpha, use_slope, u_min, u_max);
+        let meas = if req.noise_speed > 0.0 {
+            state.v + noise.sample(&mut rng)
+        } else {
+            state.v
+        };
+        let e = r.v - meas;
+        let (kp, ki) = ctl.gains_at(r.v);
+        let out = pi.step(e, kp, ki, u_ref, u_min, u_max, ctl.anti_windup);
+        let du = out.u_sat - u_ref;
+        let delivered0 = if lagged { state.um } else { out.u_sat };
+        let p0 = batt(delivered0, state.v);
+        let excess = cursor.as_ref().map_or(0.0, |c| state.v - c.limit(state.x));
+        let err = state.v - r.v;
+        tr.t.push(t);
+        tr.x.push(state.x);
+        tr.v.push(state.v);
+        tr.v_ref.push(r.v);
+        tr.u.push(out.u_sat);
+        tr.u_ref.push(u_ref);
+        tr.du.push(du);
+        tr.u_unsat.push(out.u_unsat);
+        tr.power.push(p0);
+        tr.energy.push(energy);
+        tr.limit_excess.push(excess);
+        sum_e2 += err * err;
+        max_e = max_e.max(err.abs());
+        max_exc = max_exc.max(excess);
+        let done = (t >= t_end - 1e-9 * dt && (state.v <= REST_SPEED || state.x >= x_end))
+            || t >= t_cap - 1e-9 * dt;
+        if done {
+            if t < t_cap - 1e-9 * dt || state.v <= REST_SPEED || state.x >= x_end {
+                status = "completed";
+            }
+            break;
+        }
+        // Only intervals that are actually applied count towards the input norms.
+        sum_du2 += du * du;
+        sum_u2 += out.u_sat * out.u_sat;
+        if out.u_sat != out.u_unsat {
+            n_sat += 1;
+        }
+        let next = plant.advance(&state, out.u_sat, dt, req.substeps, &slope);
+        if !(next.x.is_finite() && next.v.is_finite() && next.um.is_finite()) {
+            status = "diverged";
+            break;
+        }
+        let delivered1 = if lagged { next.um } else { out.u_sat };
+        energy += 0.5 * (p0 + batt(delivered1, next.v)) * dt;
+        state = next;
+    }
+    let n = tr.t.len();
+    let steps = n.saturating_sub(1).max(1);
+    tr.metrics = Metrics {
+        energy,
+        final_time: tr.t.last().map_or(0.0, |&t| t - t0),
+        distance: tr.x.last().map_or(0.0, |&x| x - r0.x),
+        rms_error: (sum_e2 / n.max(1) as f64).sqrt(),
+        max_error: max_e,
+        max_limit_excess: max_exc,
+        feedback_share: if sum_u2 > 0.0 {
+            (sum_du2 / sum_u2).sqrt()
+        } else {
+            0.0
+        },
+        saturated_fraction: n_sat as f64 / steps as f64,
+    };
+    tr.status = status.into();
+    Ok(tr)
+}

@@ -1,0 +1,469 @@
+//! Closed-loop tracking on the paper's case A truck (section 7.1, figures optTra and
+//! optTra_noSlope): feedforward + gain-scheduled LQ PI with anti-windup.
+
+use ecodrive::cases::{case_a_route, CASE_A_INPUT_MAX};
+use ecodrive::control::{design_controller, Controller, ControllerOptions, Reference};
+use ecodrive::data::Route;
+use ecodrive::model::{Model, Term};
+use ecodrive::sim::{simulate, Disturbance, SimRequest, Trace, TruckParams, TruthPlant};
+use ecodrive::Error;
+
+const H: f64 = 0.1;
+
+/// A limit-respecting reference on `route`: v_cap(x) = limit(x) − `margin`, forward/backward
+/// passes with |v̇| ≤ `accel` on a 1 m grid (start and end at rest), mapped to time, resampled
+/// at H and smoothed by a centred 4 s moving average (which bounds the jerk and keeps
+/// |v̇| ≤ accel); x = ∫v dt, v̇ by forward differences, α(x) from the route.
+fn limit_reference(route: &Route, accel: f64, margin: f64) -> Reference {
+    let len = route.length();
+    let n = len as usize + 1;
+    let xs: Vec<f64> = (0..n).map(|i| i as f64).collect();
+    let mut v: Vec<f64> = xs.iter().map(|&x| route.limit_at(x) - margin).collect();
+    v[0] = 0.0;
+    v[n - 1] = 0.0;
+    for i in 1..n {
+        v[i] = v[i].min((v[i - 1] * v[i - 1] + 2.0 * accel).sqrt());
+    }
+    for i in (0..n - 1).rev() {
+        v[i] = v[i].min((v[i + 1] * v[i + 1] + 2.0 * accel).sqrt());
+    }
+    let mut ts = vec![0.0; n];
+    for i in 1..n {
+        ts[i] = ts[i - 1] + 2.0 / (v[i] + v[i - 1]);
+    }
+    let t_end = ts[n - 1];
+    let m = (t_end / H).ceil() as usize + 1;
+    let mut j = 0;
+    let raw: Vec<f64> = (0..m)
+        .map(|k| {
+            let t = k as f64 * H;
+            while j + 2 < n && ts[j + 1] <= t {
+                j += 1;
+            }
+            if t >= t_end {
+                return 0.0;
+            }
+            let w = ((t - ts[j]) / (ts[j + 1] - ts[j])).clamp(0.0, 1.0);
+            v[j] + w * (v[j + 1] - v[j])
+        })
+        .collect();
+    let half = 20usize; // 41 samples = 4 s window
+    let pad = m + 2 * half;
+    let padded: Vec<f64> = (0..pad)
+        .map(|i| {
+            if i < half || i >= half + m {
+                0.0
+            } else {
+                raw[i - half]
+            }
+        })
+        .collect();
+    let mut cum = vec![0.0; pad + 1];
+    for i in 0..pad {
+        cum[i + 1] = cum[i] + padded[i];
+    }
+    let total = m + 2 * half;
+    let vs: Vec<f64> = (0..total)
+        .map(|i| {
+            let lo = i.saturating_sub(2 * half);
+            let hi = (i + 1).min(pad);
+            (cum[hi] - cum[lo]) / (2 * half + 1) as f64
+        })
+        .collect();
+    let t: Vec<f64> = (0..total).map(|k| k as f64 * H).collect();
+    Reference::from_speed(t, vs, 0.0, Some(route)).expect("valid reference")
+}
+
+/// The truck model with every θ perturbed by ±0.5 % (the paper's fitted accuracy).
+fn fitted_model(with_slope: bool) -> Model {
+    let truth = TruckParams::default().true_model();
+    let mut terms = vec![];
+    let mut theta = vec![];
+    for (i, (t, th)) in truth.terms.iter().zip(&truth.theta).enumerate() {
+        if !with_slope && matches!(t, Term::Alpha | Term::Alpha2) {
+            continue;
+        }
+        terms.push(*t);
+        theta.push(th * if i % 2 == 0 { 1.005 } else { 0.995 });
+    }
+    Model::new(terms, theta, truth.input).unwrap()
+}
+
+fn truck_controller(model: &Model, anti_windup: bool) -> Controller {
+    design_controller(
+        model,
+        &ControllerOptions {
+            input_min: Some(-CASE_A_INPUT_MAX),
+            input_max: Some(CASE_A_INPUT_MAX),
+            anti_windup,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+fn run(model: Model, plant: TruckParams, dist: Disturbance) -> (Trace, Reference) {
+    let route = case_a_route();
+    let reference = limit_reference(&route, 0.5, 1.0);
+    let controller = truck_controller(&model, true);
+    let mut req = SimRequest::new(
+        TruthPlant::Truck(plant),
+        model,
+        controller,
+        reference.clone(),
+    );
+    req.route = Some(route);
+    req.disturbance = dist;
+    (simulate(&req).unwrap(), reference)
+}
+
+fn show(name: &str, tr: &Trace) {
+    let m = &tr.metrics;
+    println!(
+        "{name}: status {} T {:.1} s, dist {:.1} m, E {:.4} kWh, rms {:.4}, max {:.4}, excess {:.4}, share {:.4}, sat {:.4}",
+        tr.status,
+        m.final_time,
+        m.distance,
+        m.energy / 3.6e6,
+        m.rms_error,
+        m.max_error,
+        m.max_limit_excess,
+        m.feedback_share,
+        m.saturated_fraction
+    );
+}
+
+#[test]
+fn reference_respects_the_limits_and_the_acceleration_bound() {
+    let route = case_a_route();
+    let r = limit_reference(&route, 0.5, 1.0);
+    r.validate().unwrap();
+    let worst =
+        r.x.iter()
+            .zip(&r.v)
+            .map(|(&x, &v)| v - route.limit_at(x))
+            .fold(f64::NEG_INFINITY, f64::max);
+    assert!(worst < -0.5, "reference within 0.5 m/s of a limit: {worst}");
+    let amax = r.vdot.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+    assert!(amax <= 0.5 + 1e-9, "{amax}");
+    assert!(
+        (r.x.last().unwrap() - 20_000.0).abs() < 5.0,
+        "{}",
+        r.x.last().unwrap()
+    );
+}
+
+#[test]
+fn model_with_slope_tracks_case_a_on_feedforward() {
+    let (tr, reference) = run(
+        fitted_model(true),
+        TruckParams::default(),
+        Disturbance::default(),
+    );
+    show("with slope", &tr);
+    let planned = reference.planned_energy(&fitted_model(true), true);
+    let m = tr.metrics;
+    println!("planned {:.4} kWh", planned / 3.6e6);
+    assert_eq!(tr.status, "completed");
+    assert!(
+        (m.energy - planned).abs() < 0.02 * planned,
+        "{} vs {planned}",
+        m.energy
+    );
+    assert!(m.rms_error < 0.2, "{}", m.rms_error);
+    assert!(m.max_limit_excess < 0.278, "{}", m.max_limit_excess);
+    assert!(m.feedback_share < 0.10, "{}", m.feedback_share);
+    assert!((m.distance - 20_000.0).abs() < 20.0, "{}", m.distance);
+}
+
+#[test]
+fn model_without_slope_leans_on_feedback() {
+    let (with, _) = run(
+        fitted_model(true),
+        TruckParams::default(),
+        Disturbance::default(),
+    );
+    let (without, _) = run(
+        fitted_model(false),
+        TruckParams::default(),
+        Disturbance::default(),
+    );
+    let (unknown, _) = run(
+        fitted_model(true),
+        TruckParams::default(),
+        Disturbance {
+            unknown_slope: true,
+            ..Default::default()
+        },
+    );
+    show("with slope", &with);
+    show("no slope term", &without);
+    show("unknown slope", &unknown);
+    for tr in [&without, &unknown] {
+        let m = tr.metrics;
+        assert!(m.rms_error < 0.5, "{}", m.rms_error);
+        assert!(
+            m.feedback_share > 3.0 * with.metrics.feedback_share,
+            "{} vs {}",
+            m.feedback_share,
+            with.metrics.feedback_share
+        );
+    }
+}
+
+/// Reference: 10 m/s for 20 s, then a step to 20 m/s held until t = 120 s (flat road).
+fn step_reference() -> Reference {
+    let t: Vec<f64> = (0..=1200).map(|k| k as f64 * H).collect();
+    let v = t
+        .iter()
+        .map(|&t| if t < 20.0 - 1e-9 { 10.0 } else { 20.0 })
+        .collect();
+    Reference::from_speed(t, v, 0.0, None).unwrap()
+}
+
+/// (overshoot above 20 m/s [m/s], time after the step until |e| stays below 0.2 m/s [s]).
+fn step_response(anti_windup: bool) -> (f64, f64, Trace) {
+    let model = fitted_model(true);
+    let controller = truck_controller(&model, anti_windup);
+    let req = SimRequest::new(TruthPlant::truck(), model, controller, step_reference());
+    let tr = simulate(&req).unwrap();
+    let overshoot =
+        tr.t.iter()
+            .zip(&tr.v)
+            .filter(|(&t, _)| t >= 20.0)
+            .map(|(_, &v)| v - 20.0)
+            .fold(0.0f64, f64::max);
+    let last_bad =
+        tr.t.iter()
+            .zip(tr.v.iter().zip(&tr.v_ref))
+            .filter(|(_, (v, r))| (*v - *r).abs() > 0.2)
+            .map(|(&t, _)| t)
+            .fold(20.0f64, f64::max);
+    (overshoot, last_bad - 20.0, tr)
+}
+
+#[test]
+fn anti_windup_recovers_from_saturation_without_overshoot() {
+    let (os_aw, rec_aw, tr_aw) = step_response(true);
+    let (os_pi, rec_pi, tr_pi) = step_response(false);
+    println!(
+        "anti-windup: overshoot {os_aw:.3} m/s, recovery {rec_aw:.1} s, sat {:.3}",
+        tr_aw.metrics.saturated_fraction
+    );
+    println!(
+        "plain PI:    overshoot {os_pi:.3} m/s, recovery {rec_pi:.1} s, sat {:.3}",
+        tr_pi.metrics.saturated_fraction
+    );
+    // The step needs ≈ 10 m/s / 0.94 m/s² ≈ 11 s at full torque: the input saturates.
+    assert!(tr_aw.metrics.saturated_fraction > 0.05);
+    assert!(tr_aw.u.iter().all(|u| u.abs() <= CASE_A_INPUT_MAX));
+    // Measured (default design, T_m = 1 s): overshoot 1.52 m/s and recovery to |e| < 0.2 m/s
+    // 40.3 s after the step with anti-windup; 3.68 m/s and 49.6 s without.
+    assert!(os_aw < 2.0, "{os_aw}");
+    assert!(rec_aw < 45.0, "{rec_aw}");
+    assert!(os_pi > 2.0 * os_aw, "{os_pi} vs {os_aw}");
+    assert!(rec_pi > rec_aw + 5.0, "{rec_pi} vs {rec_aw}");
+    // Once the loop is unsaturated the anti-windup state equals the plain integral: both end
+    // at the same steady state.
+    let (ea, ep) = (
+        tr_aw.v.last().unwrap() - 20.0,
+        tr_pi.v.last().unwrap() - 20.0,
+    );
+    assert!(ea.abs() < 0.01 && ep.abs() < 0.05, "{ea} {ep}");
+}
+
+#[test]
+fn loop_stays_stable_with_ten_second_motor_lag_and_mass_errors() {
+    let base = TruckParams::default();
+    let cases = [
+        (
+            "T_m = 10 s",
+            TruckParams {
+                motor_lag: 10.0,
+                ..base
+            },
+            1.0,
+        ),
+        ("mass x0.9", base, 0.9),
+        ("mass x1.1", base, 1.1),
+    ];
+    for (name, plant, mf) in cases {
+        let (tr, reference) = run(
+            fitted_model(true),
+            plant,
+            Disturbance {
+                mass_factor: mf,
+                ..Default::default()
+            },
+        );
+        show(name, &tr);
+        let m = tr.metrics;
+        assert_eq!(tr.status, "completed", "{name}");
+        assert!(tr.v.iter().all(|v| v.is_finite()));
+        // Bounded: the distance is covered to within 0.5 % (speed, not position, is tracked:
+        // with T_m = 10 s the truck stops 68 m short), within the reference time (+ stopping),
+        // and the error at the end (both at rest) has died out.
+        assert!(
+            (m.distance - 20_000.0).abs() < 100.0,
+            "{name}: {}",
+            m.distance
+        );
+        assert!(m.final_time < reference.duration() + 30.0, "{name}");
+        assert!(tr.v.last().unwrap().abs() < 0.1, "{name}");
+        if mf == 1.0 {
+            // Measured: RMS 1.35 m/s, max 4.3 m/s (the lag delays every acceleration by 10 s,
+            // which the model does not know; the loop stays damped).
+            assert!(m.rms_error < 2.0 && m.max_error < 6.0, "{name}: {m:?}");
+        } else {
+            assert!(m.rms_error < 0.3 && m.max_error < 1.0, "{name}: {m:?}");
+        }
+    }
+}
+
+#[test]
+fn noise_is_reproducible_from_the_seed() {
+    let model = fitted_model(true);
+    let controller = truck_controller(&model, true);
+    let mut req = SimRequest::new(TruthPlant::truck(), model, controller, step_reference());
+    req.noise_speed = 0.1;
+    req.seed = 7;
+    let a = simulate(&req).unwrap();
+    let b = simulate(&req).unwrap();
+    assert_eq!(a, b);
+    req.seed = 8;
+    let c = simulate(&req).unwrap();
+    assert_ne!(a.u, c.u);
+    // Noise only moves the input; the speed error stays close to the noise-free run.
+    req.noise_speed = 0.0;
+    let clean = simulate(&req).unwrap();
+    assert!((a.metrics.rms_error - clean.metrics.rms_error).abs() < 0.1);
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let model = fitted_model(true);
+    let controller = truck_controller(&model, true);
+    let good = SimRequest::new(TruthPlant::truck(), model, controller, step_reference());
+    assert!(simulate(&good).is_ok());
+
+    let mut r = good.clone();
+    r.reference.v.pop();
+    assert!(
+        matches!(simulate(&r), Err(Error::InvalidOption { ref field, .. }) if field == "reference.v")
+    );
+    let mut r = good.clone();
+    r.reference.t[5] = r.reference.t[4];
+    assert!(matches!(
+        simulate(&r),
+        Err(Error::NonIncreasingTime { row: 6, .. })
+    ));
+    let mut r = good.clone();
+    r.reference.alpha[3] = f64::NAN;
+    assert!(
+        matches!(simulate(&r), Err(Error::NonFinite { row: 4, ref column }) if column == "reference.alpha")
+    );
+    let mut r = good.clone();
+    r.reference = Reference {
+        t: vec![],
+        x: vec![],
+        v: vec![],
+        vdot: vec![],
+        alpha: vec![],
+    };
+    assert!(matches!(simulate(&r), Err(Error::Empty { .. })));
+    let mut r = good.clone();
+    r.reference = Reference {
+        t: vec![0.0],
+        x: vec![0.0],
+        v: vec![1.0],
+        vdot: vec![0.0],
+        alpha: vec![0.0],
+    };
+    assert!(matches!(simulate(&r), Err(Error::TooFewRows { .. })));
+    for dt in [0.0, -0.1, f64::NAN, 1e-9] {
+        let mut r = good.clone();
+        r.dt = Some(dt);
+        assert!(
+            matches!(simulate(&r), Err(Error::InvalidOption { ref field, .. }) if field == "dt"),
+            "{dt}"
+        );
+    }
+    let mut r = good.clone();
+    r.substeps = 0;
+    assert!(simulate(&r).is_err());
+    let mut r = good.clone();
+    r.noise_speed = -1.0;
+    assert!(simulate(&r).is_err());
+    let mut r = good.clone();
+    r.disturbance.mass_factor = 0.0;
+    assert!(
+        matches!(simulate(&r), Err(Error::InvalidOption { ref field, .. }) if field == "disturbance.massFactor")
+    );
+    let mut r = good.clone();
+    r.route = Some(Route {
+        x: vec![],
+        speed_limit: vec![],
+        slope: vec![],
+        start_speed: 0.0,
+        end_speed: 0.0,
+    });
+    assert!(matches!(simulate(&r), Err(Error::Empty { .. })));
+    let mut r = good.clone();
+    r.route = Some(Route {
+        x: vec![0.0, 0.0],
+        speed_limit: vec![10.0, 10.0],
+        slope: vec![0.0, 0.0],
+        start_speed: 0.0,
+        end_speed: 0.0,
+    });
+    assert!(matches!(
+        simulate(&r),
+        Err(Error::InvalidRoute { index: 1, .. })
+    ));
+    let mut r = good.clone();
+    r.plant = TruthPlant::Truck(TruckParams {
+        mass: 0.0,
+        ..Default::default()
+    });
+    assert!(simulate(&r).is_err());
+    let mut r = good.clone();
+    r.controller.points.clear();
+    assert!(simulate(&r).is_err());
+    let mut r = good.clone();
+    r.model.theta[0] = f64::NAN;
+    assert!(matches!(simulate(&r), Err(Error::InvalidModel { .. })));
+}
+
+#[test]
+fn request_and_trace_cross_to_js_as_camel_case() {
+    let model = fitted_model(true);
+    let controller = truck_controller(&model, true);
+    let req = SimRequest::new(TruthPlant::truck(), model, controller, step_reference());
+    let js = serde_json::to_value(&req).unwrap();
+    assert!(js.get("noiseSpeed").is_some() && js["disturbance"].get("massFactor").is_some());
+    let back: SimRequest = serde_json::from_value(js.clone()).unwrap();
+    assert_eq!(back, req);
+    // Optional fields default; unknown fields are rejected.
+    let mut minimal = js.clone();
+    for k in [
+        "route",
+        "dt",
+        "substeps",
+        "noiseSpeed",
+        "seed",
+        "disturbance",
+    ] {
+        minimal.as_object_mut().unwrap().remove(k);
+    }
+    let m: SimRequest = serde_json::from_value(minimal).unwrap();
+    assert_eq!(m.substeps, 10);
+    let mut bad = js;
+    bad["disturbance"]["masFactor"] = 1.0.into();
+    assert!(serde_json::from_value::<SimRequest>(bad).is_err());
+    let tr = simulate(&req).unwrap();
+    let tj = serde_json::to_value(&tr).unwrap();
+    for k in ["vRef", "uRef", "uUnsat", "limitExcess"] {
+        assert!(tj.get(k).is_some(), "{k}");
+    }
+    assert!(tj["metrics"].get("feedbackShare").is_some());
+}
