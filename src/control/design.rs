@@ -234,7 +234,7 @@ fn check_limits(min: Option<f64>, max: Option<f64>) -> Result<()> {
 pub fn design_controller(model: &Model, opts: &ControllerOptions) -> Result<Controller> {
     model.validate()?;
     finite_pos("h", opts.h, false)?;
-    finite_pos("rhoI", opts.rho_i, true)?;
+    finite_pos("rhoI", opts.rho_i, false)?;
     finite_pos("rhoU", opts.rho_u, false)?;
     check_limits(opts.input_min, opts.input_max)?;
     let grid: Vec<f64> = match &opts.grid {

@@ -6,12 +6,16 @@ use serde::{Deserialize, Serialize};
 ///
 /// Defaults (`ControllerOptions::default()`):
 /// * `h` = 0.1 s — sampling interval of the controller;
-/// * `rhoI` = 1e-4 — weight ρ_I on the integral state Δv_I = Σ Δv (unit (m/s)² per sample²;
-///   with h = 0.1 s this weighs ∫Δv dt like Δv² over a ≈ 10 s horizon);
+/// * `rhoI` = 1e-4 — weight ρ_I on the integral state Δv_I = Σ Δv (Δv_I counts samples, so
+///   with h = 0.1 s this weighs (∫Δv dt)² by 1e-2 s⁻²; T_I ≈ 14 s results); must be > 0, else
+///   the integral state is not detectable and the DARE has no stabilising solution;
 /// * `rhoU` = 25 s² — weight on the *feedback acceleration* b(v^r)·Δu: the LQ weight on
 ///   Δu² is ρ_u = rhoU · b(v^r)² (b = ∂v̇/∂u). This scaling makes the design independent of the
 ///   unit of u (torque 4000 N·m vs power 75 kW) and of the speed dependence of b for power
-///   input: the loop bandwidth is ≈ 1/√rhoU ≈ 0.2 rad/s for every vehicle and speed;
+///   input: the dominant closed-loop pole is ≈ e^{−0.14 h} (time constant ≈ 7 s, K_P·b ≈
+///   0.28 s⁻¹) for the truck at every speed and within 25 % of that for the BMW's power input,
+///   whose own damping −F/(m v) differs. This bandwidth keeps ≈ 10 % feedback share under the
+///   truck's 1 s motor lag and stays stable with a 10 s lag (see `tests/tracking.rs`);
 /// * `speedMin` = 0.5 m/s, `speedMax` = 30 m/s, `gridPoints` = 20 — the gain-schedule grid
 ///   of reference speeds, equidistant, unless `grid` gives the speeds explicitly;
 /// * `inputMin` / `inputMax` = `None` — no input limit (give u_lim of the vehicle, e.g.
@@ -23,7 +27,7 @@ use serde::{Deserialize, Serialize};
 pub struct ControllerOptions {
     /// Sampling interval h [s] (> 0).
     pub h: f64,
-    /// ρ_I, weight on Δv_I² (≥ 0; 0 gives no integral action).
+    /// ρ_I, weight on Δv_I² (> 0).
     pub rho_i: f64,
     /// Weight on (b Δu)² [s²] (> 0); ρ_u = rhoU · b².
     pub rho_u: f64,
