@@ -348,3 +348,17 @@ fn options_and_controller_cross_to_js_as_camel_case() {
     let back: Controller = serde_json::from_str(&js).unwrap();
     assert_eq!(back, c);
 }
+
+#[test]
+fn lag_inversion_reaches_the_next_delivered_input_exactly() {
+    use ecodrive::control::invert_input_lag;
+    let (lag, dt) = (1.0, 0.1);
+    for &(u0, u1) in &[(0.0, 100.0), (2000.0, 1500.0), (-300.0, -300.0)] {
+        let u = invert_input_lag(u0, u1, lag, dt);
+        // Exact response of T u̇_m = u − u_m under a held u.
+        let um = u + (u0 - u) * (-dt / lag).exp();
+        assert!((um - u1).abs() < 1e-9 * (1.0 + u1.abs()), "{um} vs {u1}");
+    }
+    assert_eq!(invert_input_lag(1.0, 2.0, 0.0, dt), 2.0);
+    assert_eq!(invert_input_lag(1.0, 2.0, f64::NAN, dt), 2.0);
+}

@@ -467,3 +467,20 @@ fn request_and_trace_cross_to_js_as_camel_case() {
     }
     assert!(tj["metrics"].get("feedbackShare").is_some());
 }
+
+#[test]
+fn a_model_that_knows_the_motor_lag_inverts_it_in_the_feedforward() {
+    let plant = TruckParams::default();
+    let with_lag = plant.true_model();
+    assert_eq!(with_lag.input_lag, Some(1.0));
+    let mut no_lag = with_lag.clone();
+    no_lag.input_lag = None;
+    let (a, _) = run(with_lag, plant, Disturbance::default());
+    let (b, _) = run(no_lag, plant, Disturbance::default());
+    show("lag in model", &a);
+    show("lag neglected", &b);
+    // Measured: feedback share 0.092 → 0.0044 and RMS 0.078 → 0.0038 m/s.
+    assert!(a.metrics.feedback_share < 0.2 * b.metrics.feedback_share);
+    assert!(a.metrics.rms_error < 0.2 * b.metrics.rms_error);
+    assert!(a.u.iter().all(|u| u.abs() <= CASE_A_INPUT_MAX));
+}

@@ -23,3 +23,23 @@ pub fn feedforward(
     let a = if use_slope { alpha } else { 0.0 };
     model.inverse(v_ref, vdot_ref, a).clamp(u_min, u_max)
 }
+
+/// Inverts a first-order input lag T u̇_m = u − u_m over one zero-order-hold step dt: the
+/// command u_k that takes the delivered input from u_m,k to u_m,k+1 exactly,
+///
+/// ```text
+/// u_k = (u_m,k+1 − e^{−dt/T} u_m,k) / (1 − e^{−dt/T})     (→ u_m + T u̇_m for dt ≪ T)
+/// ```
+///
+/// Used when the controller's model has an `inputLag` (an extension of paper section 5.2:
+/// the paper's fitted truck model neglects the motor lag, so this is then not applied).
+/// T ≤ 0 or non-finite returns u_m,k+1 unchanged. The result amplifies changes of the
+/// feedforward by ≈ T/dt; clamp it to the input limits afterwards.
+#[inline]
+pub fn invert_input_lag(um_now: f64, um_next: f64, lag: f64, dt: f64) -> f64 {
+    if !(lag > 0.0 && lag.is_finite() && dt > 0.0) {
+        return um_next;
+    }
+    let p = (-dt / lag).exp();
+    (um_next - p * um_now) / (1.0 - p)
+}

@@ -10,7 +10,7 @@ mod reference;
 
 pub use dare::{dare, dlqr, DareReport};
 pub use design::{design_controller, design_point, zoh, Controller, GainPoint, Pole};
-pub use feedforward::feedforward;
+pub use feedforward::{feedforward, invert_input_lag};
 pub use options::ControllerOptions;
 pub use pi::{PiOutput, PiState};
 pub use reference::{Reference, ReferencePoint};

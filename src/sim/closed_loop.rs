@@ -2,7 +2,7 @@
 //! (paper sections 5.2–5.4, evaluated as in section 7.1, figures optTra / optTra_noSlope).
 
 use super::{PlantState, TruthPlant};
-use crate::control::{feedforward, Controller, PiState, Reference};
+use crate::control::{feedforward, invert_input_lag, Controller, PiState, Reference};
 use crate::data::Route;
 use crate::model::{Efficiency, Model};
 use crate::{Error, Result};
@@ -293,6 +293,8 @@ impl RouteCursor<'_> {
 /// u^r          = clamp(π(v^r, v̇^r, α_ff, θ̂))                        (eq. uref; α_ff = α^r, or 0
 ///                                                                     when useSlope is off or
 ///                                                                     the slope is unknown)
+///                (if the model has an `inputLag` T: u^r = clamp(invert_input_lag(π_k, π_{k+1}, T, dt)),
+///                 see [`invert_input_lag`]; the paper's fitted model has none)
 /// e            = v^r − (v + n),  n ~ N(0, σ²)                        (measured speed)
 /// K_P, K_I     = schedule at v^r                                     (section 5.3)
 /// u^s          = PI with anti-windup (section 5.4, [`PiState`])
@@ -418,12 +420,32 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     let (mut sum_e2, mut max_e, mut max_exc) = (0.0f64, 0.0f64, 0.0f64);
     let (mut sum_du2, mut sum_u2, mut n_sat) = (0.0f64, 0.0f64, 0usize);
     let mut next_cursor = 0usize;
+    let mut next2_cursor = 0usize;
+    let model_lag = req.model.input_lag.filter(|&l| l > 0.0);
     for k in 0..n_max {
         let t = t0 + k as f64 * dt;
         let r = rf.sample(t, &mut rc);
-        let v_next = rf.sample(t + dt, &mut next_cursor).v;
-        let vdot = (v_next - r.v) / dt;
-        let u_ref = feedforward(&req.model, r.v, vdot, r.alpha, use_slope, u_min, u_max);
+        let r_next = rf.sample(t + dt, &mut next_cursor);
+        let vdot = (r_next.v - r.v) / dt;
+        let u_ref = match model_lag {
+            None => feedforward(&req.model, r.v, vdot, r.alpha, use_slope, u_min, u_max),
+            Some(lag) => {
+                let big = f64::INFINITY;
+                let um0 = feedforward(&req.model, r.v, vdot, r.alpha, use_slope, -big, big);
+                let v2 = rf.sample(t + 2.0 * dt, &mut next2_cursor).v;
+                let vdot1 = (v2 - r_next.v) / dt;
+                let um1 = feedforward(
+                    &req.model,
+                    r_next.v,
+                    vdot1,
+                    r_next.alpha,
+                    use_slope,
+                    -big,
+                    big,
+                );
+                invert_input_lag(um0, um1, lag, dt).clamp(u_min, u_max)
+            }
+        };
         let meas = if req.noise_speed > 0.0 {
             state.v + noise.sample(&mut rng)
         } else {
