@@ -362,3 +362,42 @@ fn lag_inversion_reaches_the_next_delivered_input_exactly() {
     assert_eq!(invert_input_lag(1.0, 2.0, 0.0, dt), 2.0);
     assert_eq!(invert_input_lag(1.0, 2.0, f64::NAN, dt), 2.0);
 }
+
+#[test]
+fn reference_builder_rejects_bad_input_without_panicking() {
+    use ecodrive::data::Route;
+    let t = vec![0.0, 1.0, 2.0];
+    assert!(matches!(
+        Reference::from_speed(t.clone(), vec![1.0, 2.0], 0.0, None),
+        Err(Error::InvalidOption { ref field, .. }) if field == "reference.v"
+    ));
+    assert!(matches!(
+        Reference::from_speed(vec![0.0, 1.0, 1.0], vec![1.0; 3], 0.0, None),
+        Err(Error::NonIncreasingTime { row: 3, .. })
+    ));
+    assert!(matches!(
+        Reference::from_speed(t.clone(), vec![1.0, -1.0, 1.0], 0.0, None),
+        Err(Error::OutOfRange { row: 2, .. })
+    ));
+    let ragged = Route {
+        x: vec![0.0, 10.0],
+        speed_limit: vec![10.0, 10.0],
+        slope: vec![0.0],
+        start_speed: 0.0,
+        end_speed: 0.0,
+    };
+    assert!(matches!(
+        Reference::from_speed(t, vec![1.0; 3], 0.0, Some(&ragged)),
+        Err(Error::InvalidRoute { .. })
+    ));
+    let empty = Reference {
+        t: vec![],
+        x: vec![],
+        v: vec![],
+        vdot: vec![],
+        alpha: vec![],
+    };
+    let mut c = 0;
+    assert_eq!(empty.sample(1.0, &mut c).v, 0.0);
+    assert_eq!(empty.planned_energy(&truck(), true), 0.0);
+}

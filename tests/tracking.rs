@@ -484,3 +484,136 @@ fn a_model_that_knows_the_motor_lag_inverts_it_in_the_feedforward() {
     assert!(a.metrics.rms_error < 0.2 * b.metrics.rms_error);
     assert!(a.u.iter().all(|u| u.abs() <= CASE_A_INPUT_MAX));
 }
+
+#[test]
+fn power_input_car_tracks_case_b_with_the_same_default_design() {
+    use ecodrive::cases::{case_b_route, CASE_B_POWER};
+    let route = case_b_route();
+    let reference = limit_reference(&route, 1.5, 1.0);
+    let truth = TruthPlant::car().true_model();
+    // ±0.5 % parameter errors, as for the truck.
+    let mut model = truth.clone();
+    for (i, th) in model.theta.iter_mut().enumerate() {
+        *th *= if i % 2 == 0 { 1.005 } else { 0.995 };
+    }
+    let controller = design_controller(
+        &model,
+        &ControllerOptions {
+            input_min: Some(CASE_B_POWER.0),
+            input_max: Some(CASE_B_POWER.1),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let planned = reference.planned_energy(&model, true);
+    let mut req = SimRequest::new(TruthPlant::car(), model, controller, reference);
+    req.route = Some(route);
+    let tr = simulate(&req).unwrap();
+    show("BMW i3", &tr);
+    println!("planned {:.4} kWh", planned / 3.6e6);
+    let m = tr.metrics;
+    assert_eq!(tr.status, "completed");
+    assert!(m.rms_error < 0.1 && m.max_limit_excess < 0.278, "{m:?}");
+    assert!(
+        (m.energy - planned).abs() < 0.03 * planned,
+        "{} vs {planned}",
+        m.energy
+    );
+    assert!(tr
+        .u
+        .iter()
+        .all(|&u| (CASE_B_POWER.0..=CASE_B_POWER.1).contains(&u)));
+}
+
+#[test]
+fn random_requests_never_panic_and_never_return_nan() {
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+    let mut rng = StdRng::seed_from_u64(2024);
+    let model = fitted_model(true);
+    let controller = truck_controller(&model, true);
+    let specials = [f64::NAN, f64::INFINITY, -1.0, 0.0, 1e300, -1e-300];
+    let pick = |rng: &mut StdRng, normal: f64| {
+        if rng.random_bool(0.003) {
+            specials[rng.random_range(0..specials.len())]
+        } else {
+            normal
+        }
+    };
+    let (mut ok, mut err, mut n_diverged) = (0, 0, 0usize);
+    for _ in 0..300 {
+        let n = rng.random_range(0..40);
+        let mut t = 0.0;
+        let mut r = Reference {
+            t: vec![],
+            x: vec![],
+            v: vec![],
+            vdot: vec![],
+            alpha: vec![],
+        };
+        for _ in 0..n {
+            t += rng.random_range(0.01..2.0);
+            r.t.push(pick(&mut rng, t));
+            r.x.push(pick(&mut rng, t * 10.0));
+            r.v.push({
+                let x = rng.random_range(0.0..30.0);
+                pick(&mut rng, x)
+            });
+            r.vdot.push({
+                let x = rng.random_range(-1.0..1.0);
+                pick(&mut rng, x)
+            });
+            r.alpha.push({
+                let x = rng.random_range(-0.05..0.05);
+                pick(&mut rng, x)
+            });
+        }
+        let mut m = model.clone();
+        let mut c = controller.clone();
+        if rng.random_bool(0.2) {
+            // Absurd but valid: a tiny input gain and no input limits.
+            m.theta[0] = 1e-300;
+            c.input_min = None;
+            c.input_max = None;
+        }
+        let mut req = SimRequest::new(TruthPlant::truck(), m, c, r);
+        req.dt = Some({
+            let x = rng.random_range(0.01..1.0);
+            pick(&mut rng, x)
+        });
+        req.substeps = rng.random_range(0..20);
+        req.noise_speed = pick(&mut rng, 0.05);
+        req.disturbance.mass_factor = pick(&mut rng, 1.0);
+        if rng.random_bool(0.5) {
+            req.route = Some(case_a_route());
+        }
+        match simulate(&req) {
+            Ok(tr) => {
+                ok += 1;
+                let all = [
+                    &tr.t,
+                    &tr.x,
+                    &tr.v,
+                    &tr.v_ref,
+                    &tr.u,
+                    &tr.u_ref,
+                    &tr.du,
+                    &tr.u_unsat,
+                    &tr.power,
+                    &tr.energy,
+                    &tr.limit_excess,
+                ];
+                assert!(all.iter().all(|c| c.iter().all(|x| x.is_finite())));
+                n_diverged += (tr.status == "diverged") as usize;
+                let m = tr.metrics;
+                assert!(m.rms_error.is_finite() && m.feedback_share.is_finite());
+            }
+            Err(e) => {
+                err += 1;
+                assert!(!e.to_string().is_empty() && !e.code().is_empty());
+            }
+        }
+    }
+    println!("{ok} ok ({n_diverged} diverged), {err} errors");
+    assert!(ok > 10 && err > 10, "{ok} ok, {err} errors");
+}

@@ -13,4 +13,4 @@ pub use design::{design_controller, design_point, zoh, Controller, GainPoint, Po
 pub use feedforward::{feedforward, invert_input_lag};
 pub use options::ControllerOptions;
 pub use pi::{PiOutput, PiState};
-pub use reference::{Reference, ReferencePoint};
+pub use reference::{Reference, ReferencePoint, MAX_ACCEL, MAX_POSITION, MAX_SLOPE, MAX_SPEED};

@@ -15,8 +15,9 @@ use serde::{Deserialize, Serialize};
 /// paper's forward Euler difference of v^r over the control step (section 5.2).
 ///
 /// Failure modes ([`Reference::validate`]): fewer than 2 samples, ragged vectors, non-finite
-/// values, non-increasing time or a negative speed give a typed [`Error`] naming the field and
-/// the 1-based sample (row).
+/// values, non-increasing time, or a value outside its range (0 ≤ v ≤ [`MAX_SPEED`],
+/// |v̇| ≤ [`MAX_ACCEL`], |α| ≤ [`MAX_SLOPE`], |x| ≤ [`MAX_POSITION`]) give a typed [`Error`]
+/// naming the field and the 1-based sample (row).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct Reference {
@@ -31,6 +32,18 @@ pub struct Reference {
     /// Road slope α at the reference position [rad].
     pub alpha: Vec<f64>,
 }
+
+/// Largest accepted reference speed [m/s].
+pub const MAX_SPEED: f64 = 1000.0;
+/// Largest accepted |v̇^r| [m/s²] (steps in v^r are allowed: 1000 m/s over 0.1 s).
+pub const MAX_ACCEL: f64 = 1e4;
+/// Largest accepted |α| [rad].
+pub const MAX_SLOPE: f64 = 1.0;
+/// Largest accepted |x| [m].
+pub const MAX_POSITION: f64 = 1e9;
+
+/// (field, values, min, max, unit, hint) for [`Reference::validate`].
+type RangeCheck<'a> = (&'a str, &'a Vec<f64>, f64, f64, &'a str, &'a str);
 
 /// One interpolated reference point (see [`Reference::sample`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,6 +106,25 @@ impl Reference {
                     format!("has {} values but reference.t has {n}", c.len()),
                 ));
             }
+        }
+        // Time first: a repeated time stamp is the cause, a non-finite derived v̇ the symptom.
+        for (k, &tk) in self.t.iter().enumerate() {
+            if !tk.is_finite() {
+                return Err(Error::NonFinite {
+                    row: k + 1,
+                    column: "reference.t".into(),
+                });
+            }
+            if k > 0 && tk <= self.t[k - 1] {
+                return Err(Error::NonIncreasingTime {
+                    row: k + 1,
+                    column: "reference.t".into(),
+                    value: tk,
+                    previous: self.t[k - 1],
+                });
+            }
+        }
+        for (name, c) in cols {
             if let Some(i) = c.iter().position(|x| !x.is_finite()) {
                 return Err(Error::NonFinite {
                     row: i + 1,
@@ -100,26 +132,52 @@ impl Reference {
                 });
             }
         }
-        for k in 1..n {
-            if self.t[k] <= self.t[k - 1] {
-                return Err(Error::NonIncreasingTime {
-                    row: k + 1,
-                    column: "reference.t".into(),
-                    value: self.t[k],
-                    previous: self.t[k - 1],
+        let ranges: [RangeCheck; 4] = [
+            (
+                "reference.v",
+                &self.v,
+                0.0,
+                MAX_SPEED,
+                "m/s",
+                "a reference speed is ≥ 0 and in m/s, not km/h·1000",
+            ),
+            (
+                "reference.vdot",
+                &self.vdot,
+                -MAX_ACCEL,
+                MAX_ACCEL,
+                "m/s²",
+                "check the time unit (s)",
+            ),
+            (
+                "reference.alpha",
+                &self.alpha,
+                -MAX_SLOPE,
+                MAX_SLOPE,
+                "rad",
+                "slope is in radians, not percent or degrees",
+            ),
+            (
+                "reference.x",
+                &self.x,
+                -MAX_POSITION,
+                MAX_POSITION,
+                "m",
+                "position is in metres",
+            ),
+        ];
+        for (name, c, min, max, unit, hint) in ranges {
+            if let Some(i) = c.iter().position(|&x| x < min || x > max) {
+                return Err(Error::OutOfRange {
+                    row: i + 1,
+                    column: name.into(),
+                    value: c[i],
+                    min,
+                    max,
+                    unit: unit.into(),
+                    hint: hint.into(),
                 });
             }
-        }
-        if let Some(i) = self.v.iter().position(|&v| v < 0.0) {
-            return Err(Error::OutOfRange {
-                row: i + 1,
-                column: "reference.v".into(),
-                value: self.v[i],
-                min: 0.0,
-                max: f64::INFINITY,
-                unit: "m/s".into(),
-                hint: "a reference speed cannot be negative".into(),
-            });
         }
         Ok(())
     }
@@ -127,9 +185,22 @@ impl Reference {
     /// Builds a reference from a speed profile v(t_k): x by the trapezoid rule from `x0`,
     /// v̇ by the forward difference (v_{k+1} − v_k)/(t_{k+1} − t_k) (the paper's Euler
     /// approximation, section 5.2; the last sample repeats the previous value), and α = α(x)
-    /// from `route` (0 when `None`). Returns the validation error of the result.
+    /// from `route` (0 when `None`). Errors: `v` and `t` of different length, a non-finite
+    /// `x0`, an invalid route, or the validation error of the result ([`Reference::validate`]).
     pub fn from_speed(t: Vec<f64>, v: Vec<f64>, x0: f64, route: Option<&Route>) -> Result<Self> {
         let n = t.len();
+        if v.len() != n {
+            return Err(Error::option(
+                "reference.v",
+                format!("has {} values but reference.t has {n}", v.len()),
+            ));
+        }
+        if !x0.is_finite() {
+            return Err(Error::option("x0", format!("must be finite, got {x0}")));
+        }
+        if let Some(r) = route {
+            crate::sim::validate_route(r)?;
+        }
         let mut x = Vec::with_capacity(n);
         let mut vdot = vec![0.0; n];
         if n == v.len() {
@@ -149,7 +220,7 @@ impl Reference {
         }
         let alpha = x
             .iter()
-            .map(|&p| route.map_or(0.0, |r| if r.x.is_empty() { 0.0 } else { r.slope_at(p) }))
+            .map(|&p| route.map_or(0.0, |r| r.slope_at(p)))
             .collect();
         let r = Reference {
             t,

@@ -14,6 +14,8 @@ use std::cell::Cell;
 
 /// Speed [m/s] at or below which the vehicle counts as at rest for the stopping rule.
 pub const REST_SPEED: f64 = 0.05;
+/// Speed [m/s] above which the plant counts as diverged (`status = "diverged"`).
+pub const DIVERGED_SPEED: f64 = 1e4;
 /// Most control steps one simulation may take.
 pub const MAX_STEPS: usize = 10_000_000;
 
@@ -129,8 +131,10 @@ pub struct Metrics {
 ///
 /// Sample k holds the state at t_k and the input applied over [t_k, t_k + dt).
 /// `status`: `"completed"` (stopping rule met), `"timeLimit"` (stopped at 1.5 × the reference
-/// duration before the rule was met) or `"diverged"` (the state became non-finite; the trace
-/// ends at the last finite sample).
+/// duration before the rule was met) or `"diverged"` (the state became non-finite or faster than
+/// [`DIVERGED_SPEED`], or the input overflowed; the trace ends at the last sample before that,
+/// every value in it is finite; a metric that overflowed
+/// is reported as `f64::MAX`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct Trace {
@@ -209,7 +213,9 @@ fn validate_plant(p: &TruthPlant) -> Result<()> {
     Ok(())
 }
 
-fn validate_route(r: &Route) -> Result<()> {
+/// Checks a route for use here: non-empty, equal lengths, finite, x strictly increasing,
+/// limits > 0.
+pub(crate) fn validate_route(r: &Route) -> Result<()> {
     let n = r.x.len();
     if n == 0 {
         return Err(Error::Empty {
@@ -459,6 +465,11 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
         let p0 = batt(delivered0, state.v);
         let excess = cursor.as_ref().map_or(0.0, |c| state.v - c.limit(state.x));
         let err = state.v - r.v;
+        if !(out.u_unsat.is_finite() && du.is_finite() && p0.is_finite() && excess.is_finite()) {
+            // Only reachable with absurd models (e.g. a tiny input gain without input limits).
+            status = "diverged";
+            break;
+        }
         tr.t.push(t);
         tr.x.push(state.x);
         tr.v.push(state.v);
@@ -488,7 +499,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
             n_sat += 1;
         }
         let next = plant.advance(&state, out.u_sat, dt, req.substeps, &slope);
-        if !(next.x.is_finite() && next.v.is_finite() && next.um.is_finite()) {
+        if !(next.x.is_finite() && next.v.abs() < DIVERGED_SPEED && next.um.is_finite()) {
             status = "diverged";
             break;
         }
@@ -512,6 +523,22 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
         },
         saturated_fraction: n_sat as f64 / steps as f64,
     };
-    tr.status = status.into();
+    // Overflow guard for absurd but finite inputs (e.g. an unlimited controller on a model with
+    // a tiny input gain): never hand out NaN or ∞.
+    let m = &mut tr.metrics;
+    let mut overflow = false;
+    for x in [
+        &mut m.energy,
+        &mut m.rms_error,
+        &mut m.max_error,
+        &mut m.max_limit_excess,
+        &mut m.feedback_share,
+    ] {
+        if !x.is_finite() {
+            *x = f64::MAX;
+            overflow = true;
+        }
+    }
+    tr.status = if overflow { "diverged" } else { status }.into();
     Ok(tr)
 }

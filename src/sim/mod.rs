@@ -7,5 +7,8 @@
 mod closed_loop;
 mod plant;
 
-pub use closed_loop::{simulate, Disturbance, Metrics, SimRequest, Trace, MAX_STEPS, REST_SPEED};
+pub(crate) use closed_loop::validate_route;
+pub use closed_loop::{
+    simulate, Disturbance, Metrics, SimRequest, Trace, DIVERGED_SPEED, MAX_STEPS, REST_SPEED,
+};
 pub use plant::{CarParams, PlantState, TruckParams, TruthPlant};
