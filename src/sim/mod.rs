@@ -4,9 +4,14 @@
 //! neglects (the truck's motor lag T_m, the exact slope force m g (sin α + c_r cos α)). They are
 //! integrated with classic RK4 at a fine internal step under a zero-order-hold input.
 
+mod closed_loop;
 mod loggen;
 mod plant;
 
+pub(crate) use closed_loop::validate_route;
+pub use closed_loop::{
+    simulate, Disturbance, Metrics, SimRequest, Trace, DIVERGED_SPEED, MAX_STEPS, REST_SPEED,
+};
 pub use loggen::{
     drive_cycle, generate_log, plant_input_limits, CustomCycle, InputNoise, LogGenOptions,
     SlopeProfile, CYCLE_NAMES,
