@@ -30,9 +30,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let r = cases::case_a_route();
     let mut csv = String::from("x_m,speed_limit_kmh,slope_rad\n");
     for i in 0..r.x.len() {
-        writeln!(csv, "{},{:.4},{:.6}", r.x[i], r.speed_limit[i] * 3.6, r.slope[i])?;
+        writeln!(
+            csv,
+            "{},{:.4},{:.6}",
+            r.x[i],
+            r.speed_limit[i] * 3.6,
+            r.slope[i]
+        )?;
     }
     std::fs::write("www/examples/truck_route.csv", csv)?;
-    eprintln!("wrote www/examples/truck_log.csv ({} rows) and truck_route.csv", log.len());
+    eprintln!(
+        "wrote www/examples/truck_log.csv ({} rows) and truck_route.csv",
+        log.len()
+    );
     Ok(())
 }

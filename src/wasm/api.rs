@@ -71,3 +71,14 @@ pub fn robustness_study(
     let opts: crate::robust::StudyOptions = from_js(options, "options", true)?;
     to_js(&crate::robust::robustness_study(&opts).map_err(js_error)?)
 }
+
+/// Gain-scheduled LQ PI design (paper section 5.3) for a fitted model.
+#[wasm_bindgen(js_name = designController, unchecked_return_type = "Controller")]
+pub fn design_controller(
+    #[wasm_bindgen(unchecked_param_type = "Model")] model: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "ControllerOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let model: crate::model::Model = from_js_required(model, "model")?;
+    let opts: crate::control::ControllerOptions = from_js(options, "options", true)?;
+    to_js(&crate::control::design_controller(&model, &opts).map_err(js_error)?)
+}
