@@ -1,1 +1,30 @@
 //! Speed planning by temporal optimisation (paper section 6).
+//!
+//! * [`Grid`]: the route discretised into N segments (fixed positions, paper section 6.3);
+//! * [`plan_speed`]: eq. TO by sequential quadratic programming on Clarabel ([`temporal`]);
+//! * [`minimum_time`]: T_min, the least feasible final time ([`min_time`]);
+//! * [`sweep_final_time`]: the paper's table of energy against final time;
+//! * [`resample`]: the plan equidistant in time, for the controller;
+//! * [`reference`]: the convex space-domain SOCP used as a global reference;
+//! * [`evaluate()`]: an independent checker that recomputes every quantity from (x, t).
+
+mod conic;
+pub mod discretise;
+pub mod evaluate;
+pub mod grid;
+pub mod limits;
+pub mod min_time;
+pub mod options;
+mod planner;
+pub mod reference;
+pub mod resample;
+pub mod sweep;
+pub mod temporal;
+
+pub use evaluate::{evaluate, Evaluation, Violations};
+pub use grid::{validate_route, Grid};
+pub use limits::Limits;
+pub use options::{Method, Objective, PlanOptions, SweepOptions};
+pub use planner::{minimum_time, plan_speed, MinTime, Plan, PlanStatus, ReferenceGap};
+pub use resample::{resample, TimePlan};
+pub use sweep::{sweep_final_time, Sweep, SweepRow};

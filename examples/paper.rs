@@ -1,8 +1,0 @@
-//! Reproduction entry point: `cargo run --release --example paper -- <fit|plan|track|robust|case-b|real>`.
-//! Each subcommand prints one JSON object with the paper's figures beside ours.
-
-fn main() {
-    let which = std::env::args().nth(1).unwrap_or_default();
-    eprintln!("unknown or not yet implemented study `{which}`; expected one of fit, plan, track, robust, case-b, real");
-    std::process::exit(2);
-}

@@ -1,0 +1,16 @@
+//! Reproduction entry point: `cargo run --release --example paper -- <fit|plan|track|robust|case-b|real>`.
+//! Each subcommand prints one JSON object with the paper's figures beside ours.
+
+mod plan;
+
+fn main() {
+    let which = std::env::args().nth(1).unwrap_or_default();
+    let out = match which.as_str() {
+        "plan" => plan::run(),
+        _ => {
+            eprintln!("unknown or not yet implemented study `{which}`; expected one of fit, plan, track, robust, case-b, real");
+            std::process::exit(2);
+        }
+    };
+    println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+}

@@ -1,0 +1,60 @@
+//! The finite-difference relations of eq. TO, shared by the optimiser and the minimum-time pass.
+//!
+//! The decision variables of the paper are the segment durations h_k; the optimiser works in
+//! the equivalent segment speeds v_k = Δx_k / h_k (a per-segment rescaling of the pace
+//! s_k = 1/h_k: v_k = Δx_k s_k), in which the speed limits are simple bounds and the
+//! accelerations are bilinear. With the extended sequence v_N := end speed:
+//!
+//! ```text
+//! v̇_k = (v_{k+1} − v_k) / h_k = (v_{k+1} − v_k) v_k / Δx_k      k = 0 … N−1   (eq. TO)
+//! u_k = π(v_k, v̇_k, α_k, θ̂)                                     (model inverse)
+//! E   = Σ_k η_γ(u_k) P_mech(u_k, v_k) h_k                        (objective)
+//! ```
+//!
+//! The boundary speed at the start enters as one more transition, from v_start to v_0 over
+//! the first segment's duration: v̇_start = (v_0 − v_start)/h_0. It obeys the same
+//! acceleration, input and power limits (evaluated at speed v_0) but carries no energy term:
+//! at rest h = Δx/v is infinite, so the rest state cannot be a segment of its own. The last
+//! segment decelerates to the end speed with the paper's formula (v_N := end speed).
+//! Discretisation error: the forward difference counts kinetic energy as
+//! Σ (v_{k+1} − v_k) v_k = ½(v_N² − v_0²) − ½ Σ (v_{k+1} − v_k)², so each transition is off by
+//! ½ m Δv² ≤ ½ m a_max Δx (≈ 160 kJ for the 40 t truck at Δx = 10 m, a_max = 0.8 m/s²: mostly
+//! at the start and end transitions; it shrinks linearly with the spacing).
+
+use crate::model::Model;
+
+/// What one transition is: the start (v_start → v_0) or segment k (v_k → v_{k+1}).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Transition {
+    /// From the start speed to v_0 (constraint only).
+    Start,
+    /// Segment k.
+    Segment(usize),
+}
+
+/// Values on one transition.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Local {
+    /// Acceleration v̇ [m/s²].
+    pub vdot: f64,
+    /// Input u = π(v, v̇, α).
+    pub u: f64,
+    /// Mechanical power [W] at the segment speed.
+    pub power: f64,
+    /// Duration h [s].
+    pub h: f64,
+}
+
+/// Evaluates a transition from `prev` to `next` over a segment of length `dx` and slope
+/// `alpha`, at segment speed `speed` (= `prev` for segment k, = `next` for the start).
+#[inline]
+pub(crate) fn local(model: &Model, prev: f64, next: f64, speed: f64, dx: f64, alpha: f64) -> Local {
+    let vdot = (next - prev) * speed / dx;
+    let u = model.inverse(speed, vdot, alpha);
+    Local {
+        vdot,
+        u,
+        power: model.mech_power(u, speed),
+        h: dx / speed,
+    }
+}

@@ -1,0 +1,157 @@
+//! An independent checker: recomputes speeds, accelerations, inputs, power, energy and every
+//! constraint of a plan from its (x, t) table and the route, without the optimiser's
+//! bookkeeping.
+//!
+//! With h_k = t_{k+1} − t_k and the conventions of [`super::discretise`]:
+//! v_k = Δx_k/h_k, v̇_k = (v_{k+1} − v_k)/h_k (v_N := end speed), v̇_start = (v_0 − v_start)/h_0,
+//! u_k = π(v_k, v̇_k, α((x_k + x_{k+1})/2)), P_k = P_mech(u_k, v_k), battery power
+//! η(P_k) P_k with the exact efficiency step, energy E = Σ η(P_k) P_k h_k [J]. The segment speed
+//! limit is the least route limit on [x_k, x_{k+1}]. Violations are relative to each limit:
+//! (v_k − v_lim)/v_lim, (|v̇| − v̇_lim)/v̇_lim, (u − u_max)/max(|u_min|, |u_max|), likewise for
+//! power, and (Σh − T_f)/T_f. Failure modes: x and t of different lengths or fewer than 3
+//! nodes ([`Error::TooFewRows`]), t not strictly increasing ([`Error::NonIncreasingTime`]).
+
+use super::Limits;
+use crate::data::Route;
+use crate::model::Model;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Largest relative violation of each constraint family.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Violations {
+    /// Speed limit.
+    pub speed: f64,
+    /// Acceleration limit (segments and the start transition).
+    pub accel: f64,
+    /// Input limits.
+    pub input: f64,
+    /// Power limits.
+    pub power: f64,
+    /// Final time.
+    pub time: f64,
+}
+
+/// What [`evaluate`] recomputes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Evaluation {
+    /// Segment speeds [m/s].
+    pub v: Vec<f64>,
+    /// Segment accelerations [m/s²].
+    pub vdot: Vec<f64>,
+    /// Start-transition acceleration [m/s²].
+    pub start_accel: f64,
+    /// Segment inputs u.
+    pub u: Vec<f64>,
+    /// Segment mechanical power [W].
+    pub power: Vec<f64>,
+    /// Segment battery power η(P) P [W].
+    pub battery_power: Vec<f64>,
+    /// Battery energy [J].
+    pub energy: f64,
+    /// Largest battery power [W].
+    pub peak_power: f64,
+    /// t_N − t_0 [s].
+    pub duration: f64,
+    /// Per-family violations (≤ 0 means satisfied).
+    pub violations: Violations,
+    /// Largest of `violations` (clipped at 0).
+    pub max_violation: f64,
+}
+
+/// Recomputes a plan from its node positions `x` [m] and times `t` [s] (see the module doc).
+pub fn evaluate(
+    route: &Route,
+    model: &Model,
+    limits: &Limits,
+    final_time: Option<f64>,
+    x: &[f64],
+    t: &[f64],
+) -> Result<Evaluation> {
+    if x.len() != t.len() || x.len() < 3 {
+        return Err(Error::TooFewRows {
+            what: "plan (x, t)".into(),
+            rows: x.len().min(t.len()),
+            needed: 3,
+        });
+    }
+    let n = x.len() - 1;
+    let mut h = Vec::with_capacity(n);
+    for k in 0..n {
+        let hk = t[k + 1] - t[k];
+        if !(hk > 0.0 && hk.is_finite() && x[k + 1] > x[k]) {
+            return Err(Error::NonIncreasingTime {
+                row: k + 1,
+                column: "t".into(),
+                value: t[k + 1],
+                previous: t[k],
+            });
+        }
+        h.push(hk);
+    }
+    let v: Vec<f64> = (0..n).map(|k| (x[k + 1] - x[k]) / h[k]).collect();
+    let next = |k: usize| if k + 1 < n { v[k + 1] } else { route.end_speed };
+    let vdot: Vec<f64> = (0..n).map(|k| (next(k) - v[k]) / h[k]).collect();
+    let start_accel = (v[0] - route.start_speed) / h[0];
+    let mid = |k: usize| 0.5 * (x[k] + x[k + 1]);
+    let u: Vec<f64> = (0..n)
+        .map(|k| model.inverse(v[k], vdot[k], route.slope_at(mid(k))))
+        .collect();
+    let u_start = model.inverse(v[0], start_accel, route.slope_at(mid(0)));
+    let power: Vec<f64> = (0..n).map(|k| model.mech_power(u[k], v[k])).collect();
+    let battery_power: Vec<f64> = power
+        .iter()
+        .map(|&p| model.efficiency.exact(p) * p)
+        .collect();
+    let energy = battery_power.iter().zip(&h).map(|(p, h)| p * h).sum();
+    let peak_power = battery_power
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut vi = Violations {
+        speed: f64::NEG_INFINITY,
+        accel: (start_accel.abs() / limits.accel_max) - 1.0,
+        input: f64::NEG_INFINITY,
+        power: f64::NEG_INFINITY,
+        time: final_time.map_or(f64::NEG_INFINITY, |tf| (t[n] - t[0]) / tf - 1.0),
+    };
+    let us = limits.input_scale().unwrap_or(1.0);
+    let ps = limits.power_scale().unwrap_or(1.0);
+    let side = |val: f64, lo: Option<f64>, hi: Option<f64>, s: f64| {
+        let a = hi.map_or(f64::NEG_INFINITY, |h| (val - h) / s);
+        let b = lo.map_or(f64::NEG_INFINITY, |l| (l - val) / s);
+        a.max(b)
+    };
+    let p_start = model.mech_power(u_start, v[0]);
+    vi.input = side(u_start, limits.input_min, limits.input_max, us);
+    vi.power = side(p_start, limits.power_min, limits.power_max, ps);
+    for k in 0..n {
+        let lim = route.min_limit_on(x[k], x[k + 1]);
+        vi.speed = vi.speed.max(v[k] / lim - 1.0);
+        vi.accel = vi.accel.max(vdot[k].abs() / limits.accel_max - 1.0);
+        vi.input = vi
+            .input
+            .max(side(u[k], limits.input_min, limits.input_max, us));
+        vi.power = vi
+            .power
+            .max(side(power[k], limits.power_min, limits.power_max, ps));
+    }
+    let max_violation = [vi.speed, vi.accel, vi.input, vi.power, vi.time]
+        .into_iter()
+        .fold(0.0, f64::max);
+    Ok(Evaluation {
+        v,
+        vdot,
+        start_accel,
+        u,
+        power,
+        battery_power,
+        energy,
+        peak_power,
+        duration: t[n] - t[0],
+        violations: vi,
+        max_violation,
+    })
+}

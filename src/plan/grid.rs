@@ -1,0 +1,270 @@
+//! Route discretisation: the fixed positions x_0 … x_N of temporal optimisation (paper
+//! section 6.3: "the sampled positions stay the same throughout the optimization").
+
+use crate::data::Route;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Nodes closer than this fraction of the spacing are merged.
+const MERGE: f64 = 1e-6;
+
+/// The discretised route.
+///
+/// Nodes are x_k = k·spacing plus every route position where the speed limit changes (a sign),
+/// plus the route end; segment k is [x_k, x_{k+1}] with length Δx_k > 0, k = 0 … N−1.
+///
+/// * Segment speed limit `limit[k]` = the least limit in force on the closed interval
+///   [x_k, x_{k+1}], so a segment that ends at a sign where the limit drops obeys the lower
+///   limit already (the mean speed of a segment must not exceed the limit at either end).
+/// * Segment slope `slope[k]` = α((x_k + x_{k+1})/2), the route slope at the segment midpoint
+///   (the paper writes α(x_k); the midpoint is the second-order accurate choice for a
+///   segment-average force and equals α(x_k) to O(Δx)).
+/// * Boundary speeds `start_speed`, `end_speed` [m/s] come from the route (default 0: at rest).
+///
+/// Failure modes ([`Error::InvalidRoute`] naming the route point, [`Error::InvalidOption`]
+/// naming the field): fewer than 2 route points, arrays of different lengths, x not starting
+/// at 0 or not strictly increasing, non-finite values, a limit ≤ 0, a start (end) speed below 0
+/// or above the first (last) limit, spacing ≤ 0 (`spacing`), or a grid of a single segment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Grid {
+    /// Node positions x_0 = 0 < … < x_N [m].
+    pub x: Vec<f64>,
+    /// Segment lengths Δx_k = x_{k+1} − x_k [m].
+    pub dx: Vec<f64>,
+    /// Segment speed limits [m/s].
+    pub limit: Vec<f64>,
+    /// Segment slopes [rad].
+    pub slope: Vec<f64>,
+    /// Speed at x_0 [m/s].
+    pub start_speed: f64,
+    /// Speed at x_N [m/s].
+    pub end_speed: f64,
+}
+
+/// Checks a route for the rules listed on [`Grid`].
+pub fn validate_route(route: &Route) -> Result<()> {
+    let n = route.x.len();
+    if n == 0 {
+        return Err(Error::Empty {
+            what: "route".into(),
+        });
+    }
+    if n < 2 {
+        return Err(Error::InvalidRoute {
+            index: 0,
+            message: "a route needs at least 2 points (start and end)".into(),
+        });
+    }
+    if route.speed_limit.len() != n || route.slope.len() != n {
+        return Err(Error::InvalidRoute {
+            index: 0,
+            message: format!(
+                "x has {n} points but speedLimit has {} and slope {}",
+                route.speed_limit.len(),
+                route.slope.len()
+            ),
+        });
+    }
+    for i in 0..n {
+        let (x, l, a) = (route.x[i], route.speed_limit[i], route.slope[i]);
+        if !(x.is_finite() && l.is_finite() && a.is_finite()) {
+            return Err(Error::InvalidRoute {
+                index: i,
+                message: "x, speedLimit and slope must be finite numbers".into(),
+            });
+        }
+        if i == 0 && x != 0.0 {
+            return Err(Error::InvalidRoute {
+                index: 0,
+                message: format!("the route must start at x = 0 m, got {x}"),
+            });
+        }
+        if i > 0 && x <= route.x[i - 1] {
+            return Err(Error::InvalidRoute {
+                index: i,
+                message: format!(
+                    "x = {x} m is not after the previous point's {} m; positions must increase",
+                    route.x[i - 1]
+                ),
+            });
+        }
+        if l <= 0.0 {
+            return Err(Error::InvalidRoute {
+                index: i,
+                message: format!("speed limit must be > 0 m/s, got {l}"),
+            });
+        }
+        if a.abs() >= std::f64::consts::FRAC_PI_2 {
+            return Err(Error::InvalidRoute {
+                index: i,
+                message: format!("slope {a} rad is not a road grade (|α| < π/2)"),
+            });
+        }
+    }
+    let (vs, ve) = (route.start_speed, route.end_speed);
+    if !(vs.is_finite() && vs >= 0.0 && vs <= route.speed_limit[0]) {
+        return Err(Error::InvalidRoute {
+            index: 0,
+            message: format!(
+                "start speed {vs} m/s must be in [0, {}] (the first speed limit)",
+                route.speed_limit[0]
+            ),
+        });
+    }
+    let last = route.speed_limit[n - 1].min(route.speed_limit[n.saturating_sub(2)]);
+    if !(ve.is_finite() && ve >= 0.0 && ve <= last) {
+        return Err(Error::InvalidRoute {
+            index: n - 1,
+            message: format!("end speed {ve} m/s must be in [0, {last}] (the last speed limit)"),
+        });
+    }
+    Ok(())
+}
+
+impl Grid {
+    /// Discretises `route` at `spacing` [m] (see the type documentation).
+    pub fn new(route: &Route, spacing: f64) -> Result<Grid> {
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(Error::option(
+                "spacing",
+                format!("must be a finite number > 0 m, got {spacing}"),
+            ));
+        }
+        validate_route(route)?;
+        let length = route.length();
+        let count = (length / spacing).ceil();
+        if count > 1e7 {
+            return Err(Error::option(
+                "spacing",
+                format!(
+                    "{spacing} m gives {count} segments on {length} m; use at least {} m",
+                    length / 1e7
+                ),
+            ));
+        }
+        let mut xs: Vec<f64> = (0..count as usize)
+            .map(|i| i as f64 * spacing)
+            .filter(|&x| x < length)
+            .collect();
+        for i in 1..route.x.len() {
+            if route.speed_limit[i] != route.speed_limit[i - 1] {
+                xs.push(route.x[i]);
+            }
+        }
+        xs.push(length);
+        xs.sort_by(f64::total_cmp);
+        let tol = MERGE * spacing;
+        let mut x: Vec<f64> = Vec::with_capacity(xs.len());
+        for p in xs {
+            let len = x.len();
+            match x.last_mut() {
+                Some(l) if p - *l < tol => {
+                    // keep the later (sign / end) position, but never move x_0 = 0
+                    if len > 1 {
+                        *l = p;
+                    }
+                }
+                _ => x.push(p),
+            }
+        }
+        if let Some(l) = x.last_mut() {
+            *l = length;
+        }
+        let n = x.len() - 1;
+        if n < 2 {
+            return Err(Error::InvalidRoute {
+                index: route.x.len() - 1,
+                message: format!(
+                    "the route ({length} m) at spacing {spacing} m has {n} segment; \
+                     temporal optimisation needs at least 2: reduce the spacing"
+                ),
+            });
+        }
+        let dx: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+        let limit = x
+            .windows(2)
+            .map(|w| route.min_limit_on(w[0], w[1]))
+            .collect();
+        let slope = x
+            .windows(2)
+            .map(|w| route.slope_at(0.5 * (w[0] + w[1])))
+            .collect();
+        Ok(Grid {
+            x,
+            dx,
+            limit,
+            slope,
+            start_speed: route.start_speed,
+            end_speed: route.end_speed,
+        })
+    }
+
+    /// Number of segments N.
+    pub fn segments(&self) -> usize {
+        self.dx.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn route() -> Route {
+        Route {
+            x: vec![0.0, 25.0, 50.0],
+            speed_limit: vec![10.0, 5.0, 5.0],
+            slope: vec![0.0, 0.02, 0.0],
+            start_speed: 0.0,
+            end_speed: 0.0,
+        }
+    }
+
+    #[test]
+    fn signs_become_nodes_and_drops_apply_early() {
+        let g = Grid::new(&route(), 10.0).unwrap();
+        assert_eq!(g.x, vec![0.0, 10.0, 20.0, 25.0, 30.0, 40.0, 50.0]);
+        assert_eq!(g.limit, vec![10.0, 10.0, 5.0, 5.0, 5.0, 5.0]);
+        assert!((g.slope[2] - 0.02 * 22.5 / 25.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_routes_are_typed_errors() {
+        let mut r = route();
+        r.x[2] = 25.0;
+        assert!(matches!(
+            Grid::new(&r, 10.0),
+            Err(Error::InvalidRoute { index: 2, .. })
+        ));
+        let mut r = route();
+        r.speed_limit[1] = 0.0;
+        assert!(matches!(
+            Grid::new(&r, 10.0),
+            Err(Error::InvalidRoute { index: 1, .. })
+        ));
+        let mut r = route();
+        r.start_speed = 11.0;
+        assert!(matches!(
+            Grid::new(&r, 10.0),
+            Err(Error::InvalidRoute { index: 0, .. })
+        ));
+        assert!(matches!(
+            Grid::new(&route(), 0.0),
+            Err(Error::InvalidOption { .. })
+        ));
+        let mut r = route();
+        r.speed_limit = vec![10.0; 3];
+        assert!(matches!(
+            Grid::new(&r, 60.0),
+            Err(Error::InvalidRoute { .. })
+        ));
+        let empty = Route {
+            x: vec![],
+            speed_limit: vec![],
+            slope: vec![],
+            start_speed: 0.0,
+            end_speed: 0.0,
+        };
+        assert!(matches!(Grid::new(&empty, 10.0), Err(Error::Empty { .. })));
+    }
+}

@@ -1,0 +1,130 @@
+//! Final-time sweep (paper table TruckEnergy): plans at T_f = (1 + s_i) T_min.
+
+use super::grid::Grid;
+use super::min_time;
+use super::options::{PlanOptions, SweepOptions};
+use super::planner::{check_common, plan_on_grid, Plan, PlanStatus};
+use crate::data::Route;
+use crate::model::Model;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// J → kWh.
+const KWH: f64 = 1.0 / 3.6e6;
+
+/// One row of the sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct SweepRow {
+    /// Slowdown s.
+    pub slowdown: f64,
+    /// T_f = (1 + s) T_min [s].
+    pub final_time: f64,
+    /// Solver outcome.
+    pub status: PlanStatus,
+    /// Battery energy [J].
+    pub energy: f64,
+    /// Battery energy [kWh].
+    pub energy_kwh: f64,
+    /// Energy over the energy of the first row (the T_min row when s_0 = 0).
+    pub relative_energy: f64,
+    /// Peak battery power [W].
+    pub peak_power: f64,
+    /// 1 − peak / peak of the first row.
+    pub peak_power_reduction: f64,
+    /// SQP iterations of this row.
+    pub iterations: usize,
+    /// Solve time of this row [ms].
+    pub solve_time_ms: f64,
+    /// Gap to the global reference, when computed.
+    pub gap: Option<f64>,
+    /// The plan itself.
+    pub plan: Plan,
+}
+
+/// The sweep result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Sweep {
+    /// T_min [s].
+    pub min_time: f64,
+    /// One row per slowdown, in the given order.
+    pub rows: Vec<SweepRow>,
+}
+
+/// Plans at each T_f = (1 + s_i) T_min, warm-starting each row from the previous plan (scaled
+/// to the new final time), and calls `progress(done, total)` after T_min and after each row.
+/// Errors: bad route/model/limits/spacing, or a slowdown that is negative or not finite
+/// (`slowdowns[i]`).
+pub fn sweep_final_time(
+    route: &Route,
+    model: &Model,
+    opts: &SweepOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Sweep> {
+    check_common(model, &opts.limits)?;
+    for (i, s) in opts.slowdowns.iter().enumerate() {
+        if !(s.is_finite() && *s >= 0.0) {
+            return Err(Error::option(
+                format!("slowdowns[{i}]"),
+                format!("must be a finite number ≥ 0, got {s}"),
+            ));
+        }
+    }
+    let grid = Grid::new(route, opts.spacing)?;
+    let total = opts.slowdowns.len() + 1;
+    let base = PlanOptions {
+        limits: opts.limits,
+        objective: opts.objective,
+        spacing: opts.spacing,
+        reference: opts.reference,
+        ..PlanOptions::default()
+    };
+    let mt = min_time::solve(
+        &grid,
+        model,
+        &opts.limits,
+        base.tolerance,
+        base.max_iterations,
+    )?;
+    let tmin: f64 = grid.dx.iter().zip(&mt.v).map(|(d, v)| d / v).sum();
+    progress(1, total);
+    let mut rows: Vec<SweepRow> = Vec::with_capacity(opts.slowdowns.len());
+    let mut warm: Option<Vec<f64>> = None;
+    for (i, &s) in opts.slowdowns.iter().enumerate() {
+        let o = PlanOptions {
+            final_time: Some((1.0 + s) * tmin),
+            ..base.clone()
+        };
+        let p = plan_on_grid(route, &grid, model, &o, Some((&mt, warm.as_deref())))?;
+        if p.status != PlanStatus::Infeasible {
+            warm = Some(p.v.clone());
+        }
+        let (e0, p0) = rows
+            .first()
+            .map_or((p.energy, p.peak_power), |r| (r.energy, r.peak_power));
+        rows.push(SweepRow {
+            slowdown: s,
+            final_time: p.final_time,
+            status: p.status,
+            energy: p.energy,
+            energy_kwh: p.energy * KWH,
+            relative_energy: if e0 != 0.0 { p.energy / e0 } else { 1.0 },
+            peak_power: p.peak_power,
+            peak_power_reduction: if p0 != 0.0 {
+                1.0 - p.peak_power / p0
+            } else {
+                0.0
+            },
+            iterations: p.iterations,
+            solve_time_ms: p.solve_time_ms,
+            gap: p.reference.map(|r| r.gap),
+            plan: p,
+        });
+        progress(i + 2, total);
+    }
+    Ok(Sweep {
+        min_time: tmin,
+        rows,
+    })
+}

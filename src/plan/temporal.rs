@@ -1,0 +1,590 @@
+//! Temporal optimisation (paper section 6.3, eq. TO) by sequential quadratic programming.
+//!
+//! **Variables.** Segment speeds v_k = Δx_k/h_k (see [`super::discretise`]), bounded by
+//! v_floor,k ≤ v_k ≤ v_lim,k with v_floor,k = 0.01 v_lim,k, and ≥ 1 m/s for a power-input
+//! model (see [`speed_floor`]); a positive floor keeps every h_k finite (the paper's 0 ≤ v_k).
+//!
+//! **Problem.** min f(v) = Σ_k η_γ(u_k) P_mech(u_k, v_k) h_k (or the pseudo-power
+//! Σ η_γ(v̇_k) v̇_k Δx_k, or the time Σ h_k) subject to, per transition (start and segments),
+//! |v̇| ≤ v̇_lim, u_min ≤ u ≤ u_max, P_min ≤ P_mech ≤ P_max, and Σ_k Δx_k/v_k ≤ T_f. Every
+//! constraint is normalised by its limit, so violations are relative.
+//!
+//! **Efficiency smoothing.** η_γ(u) = ½(θ7+θ8) + ½(θ7−θ8) tanh(γu) with, by default,
+//! γ = 10/u_scale, u_scale = max(|u_min|, |u_max|) when input limits are given, otherwise
+//! max(|P_min|, |P_max|) for a power-input model with power limits, otherwise the input that
+//! accelerates at v̇_lim on the flat at the largest speed limit; for the pseudo-power objective
+//! (η of v̇) u_scale = v̇_lim. tanh(10) ≈ 1 − 4·10⁻⁹: the step is sharp at the limit and smooth
+//! within 10 % of it.
+//!
+//! **SQP (Sℓ1QP).** At iterate v the QP in the step d is
+//!
+//! ```text
+//! min ½ dᵀB d + ∇f·d + μ Σ_i t_i
+//! s.t. lo_i − t_i ≤ g_i + ∇g_i·d ≤ hi_i + t_i,  t_i ≥ 0     (one elastic slack per constraint)
+//!      v_floor ≤ v + d ≤ v_lim,   |d_k| ≤ ρ v_lim,k            (bounds and trust region)
+//! ```
+//!
+//! B is the Hessian of the Lagrangian (objective plus the previous QP's multipliers times the
+//! constraint Hessians), assembled from 2×2 blocks per transition, each projected onto the
+//! positive semidefinite cone, so B is tridiagonal and PSD; derivatives are central finite
+//! differences of the exact local relations (any model form, including the power-input kink
+//! at 1 m/s). The QP is solved by Clarabel (sparse LDLᵀ: the KKT matrix is banded). The
+//! merit is the exact ℓ1 penalty φ = f + μ Σ violations; a step is accepted when the actual
+//! merit reduction is ≥ 1 % of the QP's predicted reduction; ρ doubles after a good step on the
+//! trust-region boundary and shrinks to ¼‖d‖ after a rejection. μ (start 10) grows ×10 when a
+//! QP cannot remove most of the current violation.
+//!
+//! **Stop.** `optimal` when the iterate violates no constraint by more than `tolerance`
+//! (relative) and either the predicted reduction is below 10⁻³·tolerance·max(1, |φ|) or the
+//! step is below 10⁻²·tolerance·v_lim; `iterationLimit` after `maxIterations` QPs;
+//! `numericalError` when three QPs in a row fail or the trust region collapses at an
+//! infeasible point. The start point must be given by the caller (a scaled minimum-time
+//! profile is feasible, see [`super::min_time`]).
+
+use super::conic::{Conic, ConicStatus};
+use super::discretise::{local, Local, Transition};
+use super::grid::Grid;
+use super::limits::Limits;
+use crate::model::{Model, POWER_INPUT_MIN_SPEED};
+
+/// What is minimised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Goal {
+    /// Σ η_γ(u) P_mech h.
+    Energy,
+    /// Σ η_γ(v̇) v̇ Δx.
+    PseudoPower,
+    /// Σ h.
+    Time,
+}
+
+/// Outcome of the SQP.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SqpStatus {
+    /// Converged.
+    Optimal,
+    /// Iteration limit.
+    IterationLimit,
+    /// QP failures or trust-region collapse.
+    NumericalError,
+}
+
+/// Result of the SQP.
+#[derive(Debug, Clone)]
+pub(crate) struct SqpResult {
+    /// Segment speeds.
+    pub v: Vec<f64>,
+    /// Outcome.
+    pub status: SqpStatus,
+    /// QPs solved.
+    pub iterations: usize,
+    /// Largest relative violation at `v`.
+    pub violation: f64,
+}
+
+/// A temporal-optimisation problem on a grid.
+pub(crate) struct Problem<'a> {
+    pub grid: &'a Grid,
+    pub model: &'a Model,
+    pub limits: Limits,
+    pub goal: Goal,
+    pub gamma: f64,
+    pub final_time: Option<f64>,
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+/// Number of constraint kinds per transition (acceleration, input, power).
+const KINDS: usize = 3;
+
+/// One normalised two-sided constraint: lo ≤ g ≤ hi (either side may be absent).
+#[derive(Clone, Copy)]
+struct Bounds {
+    lo: Option<f64>,
+    hi: Option<f64>,
+    scale: f64,
+}
+
+/// Values and derivatives of objective and constraints on one transition, with respect to
+/// its (up to) two local variables.
+#[derive(Clone, Copy, Default)]
+struct Jet {
+    val: [f64; 1 + KINDS],
+    grad: [[f64; 2]; 1 + KINDS],
+    hess: [[f64; 3]; 1 + KINDS], // (pp, pq, qq)
+}
+
+/// The default γ rule (see the module documentation).
+pub(crate) fn default_gamma(grid: &Grid, model: &Model, limits: &Limits, goal: Goal) -> f64 {
+    if goal == Goal::PseudoPower {
+        return 10.0 / limits.accel_max;
+    }
+    let scale = limits
+        .input_scale()
+        .or_else(|| {
+            (model.input == crate::model::InputKind::Power)
+                .then(|| limits.power_scale())
+                .flatten()
+        })
+        .unwrap_or_else(|| {
+            let vmax = grid.limit.iter().copied().fold(0.0, f64::max);
+            model.inverse(vmax, limits.accel_max, 0.0).abs()
+        });
+    if scale.is_finite() && scale > 0.0 {
+        10.0 / scale
+    } else {
+        1.0
+    }
+}
+
+impl Problem<'_> {
+    fn n(&self) -> usize {
+        self.grid.segments()
+    }
+
+    fn floor(&self, k: usize) -> f64 {
+        speed_floor(self.model, self.grid.limit[k])
+    }
+
+    fn bounds(&self) -> [Bounds; KINDS] {
+        let l = &self.limits;
+        let us = l.input_scale().unwrap_or(1.0);
+        let ps = l.power_scale().unwrap_or(1.0);
+        [
+            Bounds {
+                lo: Some(-1.0),
+                hi: Some(1.0),
+                scale: l.accel_max,
+            },
+            Bounds {
+                lo: l.input_min.map(|x| x / us),
+                hi: l.input_max.map(|x| x / us),
+                scale: us,
+            },
+            Bounds {
+                lo: l.power_min.map(|x| x / ps),
+                hi: l.power_max.map(|x| x / ps),
+                scale: ps,
+            },
+        ]
+    }
+
+    /// Transition j: 0 is the start, j = k + 1 is segment k. Returns (kind, var of prev,
+    /// var of next) with `None` for a fixed boundary speed.
+    fn transition(&self, j: usize) -> (Transition, Option<usize>, Option<usize>) {
+        let n = self.n();
+        if j == 0 {
+            (Transition::Start, None, Some(0))
+        } else {
+            let k = j - 1;
+            (
+                Transition::Segment(k),
+                Some(k),
+                (k + 1 < n).then_some(k + 1),
+            )
+        }
+    }
+
+    fn eval_local(&self, kind: Transition, p: f64, q: f64) -> (Local, f64) {
+        let g = self.grid;
+        match kind {
+            Transition::Start => (local(self.model, p, q, q, g.dx[0], g.slope[0]), 0.0),
+            Transition::Segment(k) => {
+                let l = local(self.model, p, q, p, g.dx[k], g.slope[k]);
+                let e = &self.model.efficiency;
+                let obj = match self.goal {
+                    Goal::Energy => e.smooth(l.u, self.gamma) * l.power * l.h,
+                    Goal::PseudoPower => e.smooth(l.vdot, self.gamma) * l.vdot * g.dx[k],
+                    Goal::Time => l.h,
+                };
+                (l, obj)
+            }
+        }
+    }
+
+    fn values(&self, kind: Transition, p: f64, q: f64, b: &[Bounds; KINDS]) -> [f64; 1 + KINDS] {
+        let (l, obj) = self.eval_local(kind, p, q);
+        [
+            obj,
+            l.vdot / b[0].scale,
+            l.u / b[1].scale,
+            l.power / b[2].scale,
+        ]
+    }
+
+    fn speeds(&self, j: usize, v: &[f64]) -> (Transition, f64, f64) {
+        let (kind, ip, iq) = self.transition(j);
+        let p = ip.map_or(self.grid.start_speed, |i| v[i]);
+        let q = iq.map_or(self.grid.end_speed, |i| v[i]);
+        (kind, p, q)
+    }
+
+    fn jet(&self, j: usize, v: &[f64], b: &[Bounds; KINDS]) -> Jet {
+        let (kind, p, q) = self.speeds(j, v);
+        let hp = 1e-4 * p.abs().max(0.1);
+        let hq = 1e-4 * q.abs().max(0.1);
+        let f = |i: i32, k: i32| self.values(kind, p + i as f64 * hp, q + k as f64 * hq, b);
+        let c = f(0, 0);
+        let (pp, pm, qp, qm) = (f(1, 0), f(-1, 0), f(0, 1), f(0, -1));
+        let (a, bb, cc, d) = (f(1, 1), f(1, -1), f(-1, 1), f(-1, -1));
+        let mut jet = Jet {
+            val: c,
+            ..Jet::default()
+        };
+        for i in 0..1 + KINDS {
+            jet.grad[i] = [(pp[i] - pm[i]) / (2.0 * hp), (qp[i] - qm[i]) / (2.0 * hq)];
+            jet.hess[i] = [
+                (pp[i] - 2.0 * c[i] + pm[i]) / (hp * hp),
+                (a[i] - bb[i] - cc[i] + d[i]) / (4.0 * hp * hq),
+                (qp[i] - 2.0 * c[i] + qm[i]) / (hq * hq),
+            ];
+        }
+        jet
+    }
+
+    /// Objective (unscaled) and the largest relative violation at v.
+    pub fn objective_and_violation(&self, v: &[f64]) -> (f64, f64) {
+        let b = self.bounds();
+        let mut f = 0.0;
+        let mut worst: f64 = 0.0;
+        for j in 0..=self.n() {
+            let (kind, p, q) = self.speeds(j, v);
+            let vals = self.values(kind, p, q, &b);
+            f += vals[0];
+            for (c, bd) in b.iter().enumerate() {
+                worst = worst.max(viol(vals[1 + c], bd));
+            }
+        }
+        if let Some(tf) = self.final_time {
+            worst = worst.max(self.time(v) / tf - 1.0);
+        }
+        for (k, &vk) in v.iter().enumerate() {
+            worst = worst.max(vk / self.grid.limit[k] - 1.0);
+        }
+        (f, worst)
+    }
+
+    /// Σ Δx_k / v_k [s].
+    pub fn time(&self, v: &[f64]) -> f64 {
+        self.grid.dx.iter().zip(v).map(|(dx, vk)| dx / vk).sum()
+    }
+
+    fn merit(&self, v: &[f64], mu: f64, fscale: f64) -> (f64, f64) {
+        let b = self.bounds();
+        let mut f = 0.0;
+        let mut sum = 0.0;
+        for j in 0..=self.n() {
+            let (kind, p, q) = self.speeds(j, v);
+            let vals = self.values(kind, p, q, &b);
+            f += vals[0];
+            for (c, bd) in b.iter().enumerate() {
+                sum += viol(vals[1 + c], bd);
+            }
+        }
+        if let Some(tf) = self.final_time {
+            sum += (self.time(v) / tf - 1.0).max(0.0);
+        }
+        (f / fscale + mu * sum, sum)
+    }
+
+    /// Runs the SQP from `v0` (clamped to the bounds).
+    pub fn solve(&self, v0: &[f64]) -> SqpResult {
+        let n = self.n();
+        let b = self.bounds();
+        let vmax: Vec<f64> = self.grid.limit.clone();
+        let mut v: Vec<f64> = (0..n)
+            .map(|k| {
+                v0.get(k)
+                    .copied()
+                    .unwrap_or(vmax[k])
+                    .clamp(self.floor(k), vmax[k])
+            })
+            .collect();
+        let (f0, _) = self.objective_and_violation(&v);
+        let fscale = f0.abs().max(1e-9 * self.time(&v));
+        let fscale = if fscale.is_finite() && fscale > 0.0 {
+            fscale
+        } else {
+            1.0
+        };
+        let mut mu = 10.0;
+        let mut rho = 0.2;
+        let mut lambda: Vec<f64> = vec![0.0; (n + 1) * KINDS];
+        let mut lambda_t = 0.0;
+        let mut fails = 0;
+        let mut iterations = 0;
+        let (mut phi, mut vsum) = self.merit(&v, mu, fscale);
+        let tol = self.tolerance;
+        let mut status = SqpStatus::IterationLimit;
+        while iterations < self.max_iterations {
+            iterations += 1;
+            // --- linearise ---
+            let jets: Vec<Jet> = (0..=n).map(|j| self.jet(j, &v, &b)).collect();
+            let mut grad = vec![0.0; n];
+            let mut hd = vec![0.0; n]; // B diagonal
+            let mut ho = vec![0.0; n]; // B(k, k+1)
+            for (j, jet) in jets.iter().enumerate() {
+                let (_, ip, iq) = self.transition(j);
+                let mut h = [
+                    jet.hess[0][0] / fscale,
+                    jet.hess[0][1] / fscale,
+                    jet.hess[0][2] / fscale,
+                ];
+                for c in 0..KINDS {
+                    let l = lambda[j * KINDS + c];
+                    for (ht, jt) in h.iter_mut().zip(&jet.hess[1 + c]) {
+                        *ht += l * jt;
+                    }
+                }
+                if let Some(i) = ip {
+                    grad[i] += jet.grad[0][0] / fscale;
+                }
+                if let Some(i) = iq {
+                    grad[i] += jet.grad[0][1] / fscale;
+                }
+                match (ip, iq) {
+                    (Some(i), Some(k)) => {
+                        let [a, bq, c] = psd2(h[0], h[1], h[2]);
+                        hd[i] += a;
+                        ho[i] += bq;
+                        hd[k] += c;
+                    }
+                    (Some(i), None) => hd[i] += h[0].max(0.0),
+                    (None, Some(k)) => hd[k] += h[2].max(0.0),
+                    (None, None) => {}
+                }
+            }
+            let tgrad: Vec<f64>;
+            let mut tval = 0.0;
+            if let Some(tf) = self.final_time {
+                tgrad = (0..n)
+                    .map(|k| -self.grid.dx[k] / (v[k] * v[k] * tf))
+                    .collect();
+                tval = self.time(&v) / tf - 1.0;
+                for k in 0..n {
+                    hd[k] += lambda_t * 2.0 * self.grid.dx[k] / (v[k].powi(3) * tf);
+                }
+            } else {
+                tgrad = Vec::new();
+            }
+            let mean_diag = hd.iter().sum::<f64>() / n as f64;
+            let reg = 1e-8 * mean_diag.abs() + 1e-14;
+            // --- build the QP ---
+            let build = |rho: f64, mu: f64| {
+                let mut slack_of: Vec<(usize, usize, usize)> = Vec::new(); // (j, c, var)
+                let mut nv = n;
+                for j in 0..=n {
+                    for (c, bd) in b.iter().enumerate() {
+                        if bd.lo.is_some() || bd.hi.is_some() {
+                            slack_of.push((j, c, nv));
+                            nv += 1;
+                        }
+                    }
+                }
+                let t_var = self.final_time.map(|_| {
+                    nv += 1;
+                    nv - 1
+                });
+                let mut qp = Conic::new(nv);
+                for k in 0..n {
+                    qp.add_p(k, k, hd[k] + reg);
+                    if k + 1 < n {
+                        qp.add_p(k, k + 1, ho[k]);
+                    }
+                    qp.q[k] = grad[k];
+                }
+                let mut rows = Vec::with_capacity(slack_of.len());
+                for &(j, c, s) in &slack_of {
+                    qp.q[s] = mu;
+                    let (_, ip, iq) = self.transition(j);
+                    let jet = &jets[j];
+                    let g = jet.val[1 + c];
+                    let mut co: Vec<(usize, f64)> = Vec::with_capacity(3);
+                    if let Some(i) = ip {
+                        co.push((i, jet.grad[1 + c][0]));
+                    }
+                    if let Some(i) = iq {
+                        co.push((i, jet.grad[1 + c][1]));
+                    }
+                    let hi_row = b[c].hi.map(|hi| {
+                        let mut r = co.clone();
+                        r.push((s, -1.0));
+                        qp.le(&r, hi - g)
+                    });
+                    let lo_row = b[c].lo.map(|lo| {
+                        let mut r: Vec<(usize, f64)> = co.iter().map(|&(i, a)| (i, -a)).collect();
+                        r.push((s, -1.0));
+                        qp.le(&r, g - lo)
+                    });
+                    qp.le(&[(s, -1.0)], 0.0);
+                    rows.push((j, c, hi_row, lo_row));
+                }
+                let mut t_row = None;
+                if let Some(tv) = t_var {
+                    qp.q[tv] = mu;
+                    let mut co: Vec<(usize, f64)> = tgrad.iter().copied().enumerate().collect();
+                    co.push((tv, -1.0));
+                    t_row = Some(qp.le(&co, -tval));
+                    qp.le(&[(tv, -1.0)], 0.0);
+                }
+                for k in 0..n {
+                    let up = (vmax[k] - v[k]).min(rho * vmax[k]).max(0.0);
+                    let dn = (v[k] - self.floor(k)).min(rho * vmax[k]).max(0.0);
+                    qp.le(&[(k, 1.0)], up);
+                    qp.le(&[(k, -1.0)], dn);
+                }
+                (qp, rows, t_row, nv)
+            };
+            let (qp, rows, t_row, nv) = build(rho, mu);
+            let sol = qp.solve();
+            if sol.status != ConicStatus::Solved || sol.x.len() != nv {
+                fails += 1;
+                rho *= 0.25;
+                if fails >= 3 || rho < 1e-12 {
+                    status = SqpStatus::NumericalError;
+                    break;
+                }
+                continue;
+            }
+            fails = 0;
+            let d = &sol.x[..n];
+            // model value: ½dBd + ∇f·d + μ Σ t
+            let mut m = 0.0;
+            for k in 0..n {
+                m += grad[k] * d[k] + 0.5 * (hd[k] + reg) * d[k] * d[k];
+                if k + 1 < n {
+                    m += ho[k] * d[k] * d[k + 1];
+                }
+            }
+            let lin_viol: f64 = sol.x[n..].iter().map(|t| t.max(0.0)).sum();
+            m += mu * lin_viol;
+            let pred = mu * vsum - m;
+            let step = (0..n).map(|k| d[k].abs() / vmax[k]).fold(0.0, f64::max);
+            // multipliers for the next Hessian
+            let mut new_lambda = vec![0.0; (n + 1) * KINDS];
+            for &(j, c, hi, lo) in &rows {
+                let zh = hi.map_or(0.0, |r| sol.z[r].max(0.0));
+                let zl = lo.map_or(0.0, |r| sol.z[r].max(0.0));
+                new_lambda[j * KINDS + c] = zh - zl;
+            }
+            let new_lambda_t = t_row.map_or(0.0, |r| sol.z[r].max(0.0));
+            // penalty update: the QP could not remove most of the violation
+            if vsum > tol && lin_viol > 0.1 * vsum && mu < 1e8 {
+                mu *= 10.0;
+                (phi, vsum) = self.merit(&v, mu, fscale);
+                lambda = new_lambda;
+                lambda_t = new_lambda_t;
+                continue;
+            }
+            let (_, worst) = self.objective_and_violation(&v);
+            let interior = step < 0.9 * rho;
+            if worst <= tol
+                && interior
+                && (pred <= 1e-3 * tol * phi.abs().max(1.0) || step <= 1e-2 * tol)
+            {
+                status = SqpStatus::Optimal;
+                break;
+            }
+            let trial: Vec<f64> = (0..n)
+                .map(|k| (v[k] + d[k]).clamp(self.floor(k), vmax[k]))
+                .collect();
+            let (phi_t, vsum_t) = self.merit(&trial, mu, fscale);
+            let ared = phi - phi_t;
+            let ratio = if pred > 0.0 { ared / pred } else { -1.0 };
+            if ratio >= 0.01 || (pred <= 0.0 && ared >= 0.0 && ared.is_finite()) {
+                v = trial;
+                phi = phi_t;
+                vsum = vsum_t;
+                lambda = new_lambda;
+                lambda_t = new_lambda_t;
+                if ratio > 0.75 && step >= 0.9 * rho {
+                    rho = (2.0 * rho).min(1.0);
+                }
+            } else {
+                rho = 0.25 * step.max(1e-16);
+                if rho < 1e-12 {
+                    status = if worst <= tol {
+                        SqpStatus::Optimal
+                    } else {
+                        SqpStatus::NumericalError
+                    };
+                    break;
+                }
+            }
+        }
+        let (_, violation) = self.objective_and_violation(&v);
+        SqpResult {
+            v,
+            status,
+            iterations,
+            violation: violation.max(0.0),
+        }
+    }
+}
+
+/// Least segment speed [m/s]: 1 % of the segment limit, and for a power-input model at least
+/// [`POWER_INPUT_MIN_SPEED`] (below it the model's force cap u/1 m/s makes P_mech ≠ F·v and
+/// the energy meaningless), unless the limit itself is lower.
+pub(crate) fn speed_floor(model: &Model, limit: f64) -> f64 {
+    let f = 0.01 * limit;
+    if model.input_term() == crate::model::Term::UOverV {
+        f.max(POWER_INPUT_MIN_SPEED.min(0.5 * limit))
+    } else {
+        f
+    }
+}
+
+/// Violation of lo ≤ g ≤ hi (0 when satisfied).
+#[inline]
+fn viol(g: f64, b: &Bounds) -> f64 {
+    let mut s = 0.0;
+    if let Some(hi) = b.hi {
+        s += (g - hi).max(0.0);
+    }
+    if let Some(lo) = b.lo {
+        s += (lo - g).max(0.0);
+    }
+    if g.is_nan() {
+        f64::INFINITY
+    } else {
+        s
+    }
+}
+
+/// Projects the symmetric 2×2 matrix [[a, b], [b, c]] onto the PSD cone (eigenvalues clipped
+/// at 0); returns (a, b, c) of the projection.
+fn psd2(a: f64, b: f64, c: f64) -> [f64; 3] {
+    let tr = 0.5 * (a + c);
+    let r = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+    let (l1, l2) = (tr + r, tr - r);
+    if l2 >= 0.0 {
+        return [a, b, c];
+    }
+    if l1 <= 0.0 {
+        return [0.0, 0.0, 0.0];
+    }
+    // eigenvector of l1: (b, l1 − a) or (l1 − c, b)
+    let (mut x, mut y) = (b, l1 - a);
+    if x.abs() + y.abs() < 1e-300 {
+        (x, y) = (l1 - c, b);
+    }
+    let nrm = (x * x + y * y).sqrt();
+    if nrm == 0.0 || !nrm.is_finite() {
+        return [a.max(0.0), 0.0, c.max(0.0)];
+    }
+    let (x, y) = (x / nrm, y / nrm);
+    [l1 * x * x, l1 * x * y, l1 * y * y]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn psd_projection_clips_negative_eigenvalues() {
+        let [a, b, c] = psd2(1.0, 2.0, 1.0); // eigenvalues 3, −1
+        assert!((a - 1.5).abs() < 1e-12 && (b - 1.5).abs() < 1e-12 && (c - 1.5).abs() < 1e-12);
+        assert_eq!(psd2(2.0, 0.0, 3.0), [2.0, 0.0, 3.0]);
+        assert_eq!(psd2(-1.0, 0.0, -3.0), [0.0, 0.0, 0.0]);
+    }
+}

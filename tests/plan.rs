@@ -1,0 +1,356 @@
+//! Temporal optimisation: every limit, the time budget, the energy trend, the gap to the
+//! global reference, infeasible final times, case B, pseudo-power and bad inputs.
+//!
+//! The checker here recomputes everything from the returned (x, t) table and the route, not
+//! from the optimiser's numbers.
+
+use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
+use ecodrive::data::Route;
+use ecodrive::model::{Efficiency, Model};
+use ecodrive::plan::{self, Limits, Objective, PlanOptions, PlanStatus, SweepOptions};
+use ecodrive::sim::{CarParams, TruckParams};
+use ecodrive::Error;
+
+fn truck() -> Model {
+    let mut m = TruckParams::default().true_model();
+    m.efficiency = Efficiency {
+        drive: 1.1,
+        regen: 0.9,
+    };
+    m
+}
+
+fn car() -> Model {
+    let mut m = CarParams::default().true_model();
+    m.efficiency = Efficiency {
+        drive: 1.1,
+        regen: 0.9,
+    };
+    m
+}
+
+fn truck_limits() -> Limits {
+    Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX)
+}
+
+fn car_limits() -> Limits {
+    Limits {
+        accel_max: cases::CASE_B_ACCEL_MAX,
+        power_min: Some(cases::CASE_B_POWER.0),
+        power_max: Some(cases::CASE_B_POWER.1),
+        ..Limits::default()
+    }
+}
+
+/// Independent recomputation from (x, t): returns (energy [J], max relative violation).
+fn check(route: &Route, model: &Model, l: &Limits, tf: f64, x: &[f64], t: &[f64]) -> (f64, f64) {
+    let n = x.len() - 1;
+    let h: Vec<f64> = (0..n).map(|k| t[k + 1] - t[k]).collect();
+    assert!(h.iter().all(|&h| h > 0.0 && h.is_finite()));
+    let v: Vec<f64> = (0..n).map(|k| (x[k + 1] - x[k]) / h[k]).collect();
+    let mut worst: f64 = (t[n] / tf - 1.0).max(0.0);
+    let mut energy = 0.0;
+    let us = l
+        .input_max
+        .unwrap_or(0.0)
+        .abs()
+        .max(l.input_min.unwrap_or(0.0).abs())
+        .max(1.0);
+    let ps = l
+        .power_max
+        .unwrap_or(0.0)
+        .abs()
+        .max(l.power_min.unwrap_or(0.0).abs())
+        .max(1.0);
+    let mut rel = |val: f64, lo: Option<f64>, hi: Option<f64>, s: f64| {
+        if let Some(hi) = hi {
+            worst = worst.max((val - hi) / s);
+        }
+        if let Some(lo) = lo {
+            worst = worst.max((lo - val) / s);
+        }
+    };
+    let a0 = (v[0] - route.start_speed) / h[0];
+    rel(a0, Some(-l.accel_max), Some(l.accel_max), l.accel_max);
+    let u0 = model.inverse(v[0], a0, route.slope_at(0.5 * (x[0] + x[1])));
+    rel(u0, l.input_min, l.input_max, us);
+    for k in 0..n {
+        let next = if k + 1 < n { v[k + 1] } else { route.end_speed };
+        let a = (next - v[k]) / h[k];
+        let alpha = route.slope_at(0.5 * (x[k] + x[k + 1]));
+        let u = model.inverse(v[k], a, alpha);
+        let p = model.mech_power(u, v[k]);
+        rel(
+            v[k],
+            None,
+            Some(route.min_limit_on(x[k], x[k + 1])),
+            route.min_limit_on(x[k], x[k + 1]),
+        );
+        rel(a, Some(-l.accel_max), Some(l.accel_max), l.accel_max);
+        rel(u, l.input_min, l.input_max, us);
+        rel(p, l.power_min, l.power_max, ps);
+        energy += model.efficiency.exact(p) * p * h[k];
+    }
+    (energy, worst)
+}
+
+#[test]
+fn case_a_sweep_holds_every_limit_saves_energy_and_is_near_the_reference() {
+    let route = cases::case_a_route();
+    let model = truck();
+    let opts = SweepOptions {
+        limits: truck_limits(),
+        ..SweepOptions::default()
+    };
+    let mut calls = vec![];
+    let sweep =
+        plan::sweep_final_time(&route, &model, &opts, &mut |d, t| calls.push((d, t))).unwrap();
+    assert_eq!(calls.last(), Some(&(5, 5)));
+    assert!(
+        sweep.min_time > 900.0 && sweep.min_time < 1100.0,
+        "{}",
+        sweep.min_time
+    );
+    let mut last = f64::INFINITY;
+    for row in &sweep.rows {
+        let p = &row.plan;
+        assert_eq!(
+            p.status,
+            PlanStatus::Optimal,
+            "row {}: {:?}",
+            row.slowdown,
+            p.status
+        );
+        let (e, worst) = check(&route, &model, &opts.limits, row.final_time, &p.x, &p.t);
+        assert!(worst <= 1e-6, "row {}: violation {worst}", row.slowdown);
+        assert!(
+            (e - p.energy).abs() <= 1e-9 * e.abs(),
+            "{e} vs {}",
+            p.energy
+        );
+        // the time budget is used: Σh = T_f
+        let tn = p.t[p.t.len() - 1];
+        assert!(
+            (tn / row.final_time - 1.0).abs() < 1e-6,
+            "Σh {tn} vs T_f {}",
+            row.final_time
+        );
+        assert!(e < last, "energy must fall with T_f: {e} after {last}");
+        last = e;
+        let gap = row.gap.expect("reference computed");
+        assert!(gap.abs() <= 0.01, "row {}: gap {gap}", row.slowdown);
+    }
+}
+
+#[test]
+fn final_time_below_minimum_is_infeasible_with_the_minimum_time() {
+    let route = cases::case_b_route();
+    let model = car();
+    let mt = plan::minimum_time(&route, &model, &car_limits(), 10.0).unwrap();
+    let p = plan::plan_speed(
+        &route,
+        &model,
+        &PlanOptions {
+            final_time: Some(0.95 * mt.time),
+            limits: car_limits(),
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(p.status, PlanStatus::Infeasible);
+    assert!((p.min_time.unwrap() - mt.time).abs() < 1e-6 * mt.time);
+    assert!(p.t.is_empty() && p.v.is_empty());
+}
+
+#[test]
+fn case_b_car_plans_feasibly_within_the_power_window() {
+    let route = cases::case_b_route();
+    let model = car();
+    let l = car_limits();
+    let mt = plan::minimum_time(&route, &model, &l, 10.0).unwrap();
+    // the lower bound: 1000 m at the limits with accel/decel phases
+    assert!(mt.time > 50.0 && mt.time < 90.0, "{}", mt.time);
+    let tf = 1.1 * mt.time;
+    let p = plan::plan_speed(
+        &route,
+        &model,
+        &PlanOptions {
+            final_time: Some(tf),
+            limits: l,
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(p.status, PlanStatus::Optimal);
+    let (e, worst) = check(&route, &model, &l, tf, &p.x, &p.t);
+    assert!(worst <= 1e-6, "violation {worst}");
+    assert!(
+        e > 0.0 && e < mt.plan.energy,
+        "{e} vs min-time {}",
+        mt.plan.energy
+    );
+    assert!(p.reference.is_none()); // power model: no reference formulation
+}
+
+#[test]
+fn pseudo_power_objective_gives_a_feasible_plan() {
+    let route = cases::case_b_route();
+    let model = car();
+    let l = car_limits();
+    let mt = plan::minimum_time(&route, &model, &l, 10.0).unwrap();
+    let tf = 1.1 * mt.time;
+    let p = plan::plan_speed(
+        &route,
+        &model,
+        &PlanOptions {
+            final_time: Some(tf),
+            limits: l,
+            objective: Objective::PseudoPower,
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(p.status, PlanStatus::Optimal);
+    let (e, worst) = check(&route, &model, &l, tf, &p.x, &p.t);
+    assert!(worst <= 1e-6);
+    assert!(e < mt.plan.energy, "{e} vs {}", mt.plan.energy);
+}
+
+#[test]
+fn every_bad_input_is_a_typed_error() {
+    let model = car();
+    let good = cases::case_b_route();
+    let opts = PlanOptions {
+        limits: car_limits(),
+        ..PlanOptions::default()
+    };
+    let run = |r: &Route, o: &PlanOptions| plan::plan_speed(r, &model, o);
+    let route_err = |r: Route| match run(&r, &opts) {
+        Err(Error::InvalidRoute { .. }) | Err(Error::Empty { .. }) => {}
+        other => panic!("expected a route error, got {other:?}"),
+    };
+    let field_err = |o: PlanOptions, f: &str| match run(&good, &o) {
+        Err(Error::InvalidOption { field, .. }) => assert_eq!(field, f),
+        other => panic!("expected InvalidOption({f}), got {other:?}"),
+    };
+    route_err(Route {
+        x: vec![],
+        speed_limit: vec![],
+        slope: vec![],
+        start_speed: 0.0,
+        end_speed: 0.0,
+    });
+    let mut r = good.clone();
+    r.x[5] = r.x[4];
+    route_err(r);
+    let mut r = good.clone();
+    r.speed_limit[3] = 0.0;
+    route_err(r);
+    let mut r = good.clone();
+    r.speed_limit[3] = -1.0;
+    route_err(r);
+    let mut r = good.clone();
+    r.start_speed = 20.0; // above the 50 km/h first limit
+    route_err(r);
+    let mut r = good.clone();
+    r.slope[2] = f64::NAN;
+    route_err(r);
+    // a single segment: 1000 m at 1000 m spacing without signs
+    let one = Route {
+        x: vec![0.0, 1000.0],
+        speed_limit: vec![10.0, 10.0],
+        slope: vec![0.0, 0.0],
+        start_speed: 0.0,
+        end_speed: 0.0,
+    };
+    assert!(matches!(
+        plan::plan_speed(
+            &one,
+            &model,
+            &PlanOptions {
+                spacing: 1000.0,
+                ..opts.clone()
+            }
+        ),
+        Err(Error::InvalidRoute { .. })
+    ));
+    let mut o = opts.clone();
+    o.limits.accel_max = 0.0;
+    field_err(o, "limits.accelMax");
+    let mut o = opts.clone();
+    o.limits.accel_max = -1.0;
+    field_err(o, "limits.accelMax");
+    field_err(
+        PlanOptions {
+            spacing: 0.0,
+            ..opts.clone()
+        },
+        "spacing",
+    );
+    field_err(
+        PlanOptions {
+            spacing: -5.0,
+            ..opts.clone()
+        },
+        "spacing",
+    );
+    field_err(
+        PlanOptions {
+            final_time: Some(f64::NAN),
+            ..opts.clone()
+        },
+        "finalTime",
+    );
+    field_err(
+        PlanOptions {
+            tolerance: 0.0,
+            ..opts.clone()
+        },
+        "tolerance",
+    );
+    field_err(
+        PlanOptions {
+            max_iterations: 0,
+            ..opts.clone()
+        },
+        "maxIterations",
+    );
+    field_err(
+        PlanOptions {
+            gamma: Some(-1.0),
+            ..opts.clone()
+        },
+        "gamma",
+    );
+    let mut o = opts.clone();
+    o.limits.power_min = Some(10.0);
+    field_err(o, "limits.powerMin");
+    // unknown option fields are rejected by serde
+    assert!(serde_json::from_str::<PlanOptions>(r#"{"finalTme": 80}"#).is_err());
+    let o: PlanOptions =
+        serde_json::from_str(r#"{"finalTime": 80, "limits": {"accelMax": 3}}"#).unwrap();
+    assert_eq!(o.final_time, Some(80.0));
+    // the sweep rejects negative slowdowns
+    let so = SweepOptions {
+        slowdowns: vec![0.0, -0.1],
+        limits: car_limits(),
+        ..SweepOptions::default()
+    };
+    assert!(matches!(
+        plan::sweep_final_time(&good, &model, &so, &mut |_, _| {}),
+        Err(Error::InvalidOption { .. })
+    ));
+    // limits no profile can meet: a 20 % grade with 100 N·m
+    let mut steep = cases::case_b_route();
+    steep.slope = vec![0.2; steep.x.len()];
+    let t = TruckParams::default().true_model();
+    let r = plan::plan_speed(
+        &steep,
+        &t,
+        &PlanOptions {
+            limits: Limits::symmetric(0.8, 100.0),
+            ..PlanOptions::default()
+        },
+    );
+    assert!(matches!(r, Err(Error::InvalidRoute { .. })), "{r:?}");
+}
