@@ -16,10 +16,14 @@
 //! acceleration, input and power limits (evaluated at speed v_0) but carries no energy term:
 //! at rest h = Δx/v is infinite, so the rest state cannot be a segment of its own. The last
 //! segment decelerates to the end speed with the paper's formula (v_N := end speed).
-//! Discretisation error: the forward difference counts kinetic energy as
-//! Σ (v_{k+1} − v_k) v_k = ½(v_N² − v_0²) − ½ Σ (v_{k+1} − v_k)², so each transition is off by
-//! ½ m Δv² ≤ ½ m a_max Δx (≈ 160 kJ for the 40 t truck at Δx = 10 m, a_max = 0.8 m/s²: mostly
-//! at the start and end transitions; it shrinks linearly with the spacing).
+//! **Energy (trapezoid for the inertial part).** Taken literally, Σ η u_k v_k h_k counts the
+//! kinetic energy as Σ (v_{k+1} − v_k) v_k = ½(v_N² − v_0²) − ½ Σ (v_{k+1} − v_k)², under-counting
+//! ½ m Δv² per transition (measured: −1.2 % of the case A energy at Δx = 10 m, −5 % at 40 m,
+//! against the convex reference). The objective therefore splits the work of segment k into
+//! the resistance work P_mech(π(v_k, 0, α_k), v_k) h_k at the segment speed and the inertial work
+//! of the transition at its mean speed v̄_k = (v_k + v_{k+1})/2 (and likewise the start
+//! transition, which carries only inertial work): kinetic energy then telescopes exactly.
+//! η is applied to each segment's total work. Constraints use the paper's u_k and P_k.
 
 use crate::model::Model;
 

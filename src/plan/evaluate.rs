@@ -5,7 +5,12 @@
 //! With h_k = t_{k+1} − t_k and the conventions of [`super::discretise`]:
 //! v_k = Δx_k/h_k, v̇_k = (v_{k+1} − v_k)/h_k (v_N := end speed), v̇_start = (v_0 − v_start)/h_0,
 //! u_k = π(v_k, v̇_k, α((x_k + x_{k+1})/2)), P_k = P_mech(u_k, v_k), battery power
-//! η(P_k) P_k with the exact efficiency step, energy E = Σ η(P_k) P_k h_k [J]. The segment speed
+//! η(P_k) P_k with the exact efficiency step. Energy [J]: E = Σ_k η(W_k) W_k + η(W_s) W_s with
+//! the segment work W_k = P_mech(u⁰_k, v_k) h_k + P_mech(u_k − u⁰_k, v_k) (v̄_k / v_k) h_k,
+//! u⁰_k = π(v_k, 0, α_k) the coasting input and v̄_k = (v_k + v_{k+1})/2, and the start
+//! work W_s = P_mech(u_s − u⁰_0, v_0) ((v_start + v_0)/2 / v_0) h_0: resistance work at the
+//! segment speed, inertial work at the transition's mean speed, so kinetic energy telescopes
+//! exactly (½ m Σ (v_{k+1}² − v_k²) for a force model). The segment speed
 //! limit is the least route limit on [x_k, x_{k+1}]. Violations are relative to each limit:
 //! (v_k − v_lim)/v_lim, (|v̇| − v̇_lim)/v̇_lim, (u − u_max)/max(|u_min|, |u_max|), likewise for
 //! power, and (Σh − T_f)/T_f. Failure modes: x and t of different lengths or fewer than 3
@@ -105,7 +110,41 @@ pub fn evaluate(
         .iter()
         .map(|&p| model.efficiency.exact(p) * p)
         .collect();
-    let energy = battery_power.iter().zip(&h).map(|(p, h)| p * h).sum();
+    // work: resistance at v_k plus inertial work at the transition's mean speed
+    let work = |u: f64, vk: f64, vn: f64, a: f64, alpha: f64, hk: f64, with_res: bool| {
+        let u0 = model.inverse(vk, 0.0, alpha);
+        let inertial = model.mech_power(u - u0, vk) * (0.5 * (vk + vn) / vk) * hk;
+        let _ = a;
+        inertial
+            + if with_res {
+                model.mech_power(u0, vk) * hk
+            } else {
+                0.0
+            }
+    };
+    let mut energy = 0.0;
+    for k in 0..n {
+        let w = work(
+            u[k],
+            v[k],
+            next(k),
+            vdot[k],
+            route.slope_at(mid(k)),
+            h[k],
+            true,
+        );
+        energy += model.efficiency.exact(w) * w;
+    }
+    let ws = work(
+        u_start,
+        v[0],
+        route.start_speed,
+        start_accel,
+        route.slope_at(mid(0)),
+        h[0],
+        false,
+    );
+    energy += model.efficiency.exact(ws) * ws;
     let peak_power = battery_power
         .iter()
         .copied()

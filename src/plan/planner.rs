@@ -227,9 +227,11 @@ pub fn minimum_time(
 /// Plans an energy-optimal speed profile (paper eq. TO; see [`super::temporal`]).
 ///
 /// Steps: validate, discretise ([`Grid`]), compute T_min ([`super::min_time`]); if
-/// T_f < T_min return status `infeasible` with `minTime`; otherwise start from the minimum-time
-/// profile scaled by T_min/T_f (feasible: scaling speeds by c < 1 scales accelerations by c²
-/// and keeps inputs between their value and the static grade load) and run the SQP. With
+/// T_f < T_min return status `infeasible` with `minTime`; otherwise run the SQP from the
+/// convex reference's speeds (energy objective, force/torque model; see [`super::reference`]),
+/// else from the minimum-time profile scaled by T_min/T_f (feasible: scaling speeds by c < 1
+/// scales accelerations by c² and keeps inputs between their value and the static grade
+/// load). With
 /// `method: "reference"` the convex SOCP of [`super::reference`] is returned instead.
 /// Errors are bad inputs only (typed, naming the field); solver outcomes are `status`.
 pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Plan> {
@@ -309,7 +311,33 @@ pub(crate) fn plan_on_grid(
         tolerance: opts.tolerance,
         max_iterations: opts.max_iterations,
     };
-    let start: Vec<f64> = match warm {
+    // The convex reference (force/torque models): for the gap, and as the warm start — its
+    // segment mean speeds (w_k + w_{k+1})/2, rescaled so that Σ Δx/v = T_f, are near the
+    // optimum; otherwise the previous sweep row or the minimum-time profile, scaled.
+    let refsol = if goal == Goal::Energy || opts.reference {
+        reference::solve(grid, model, limits, None).and_then(|rmin| {
+            let tf_ref = rmin.time * tf / tmin;
+            reference::solve(grid, model, limits, Some(tf_ref))
+                .filter(|r| r.status == super::conic::ConicStatus::Solved)
+                .map(|r| (r, tf_ref))
+        })
+    } else {
+        None
+    };
+    let scaled = |w: &[f64]| -> Vec<f64> {
+        let tw: f64 = grid.dx.iter().zip(w).map(|(d, v)| d / v).sum();
+        let c = tw / tf;
+        w.iter().map(|v| v * c).collect()
+    };
+    let from_ref: Option<Vec<f64>> =
+        refsol
+            .as_ref()
+            .filter(|_| goal == Goal::Energy)
+            .map(|(r, _)| {
+                let v: Vec<f64> = grid.dx.iter().zip(&r.tau).map(|(d, t)| d / t).collect();
+                scaled(&v)
+            });
+    let fallback: Vec<f64> = match warm {
         Some(w) if w.len() == mt.v.len() => {
             let tw: f64 = grid.dx.iter().zip(w).map(|(d, v)| d / v).sum();
             let c = (tw / tf).min(1.0);
@@ -317,7 +345,7 @@ pub(crate) fn plan_on_grid(
         }
         _ => mt.v.iter().map(|v| v * tmin / tf).collect(),
     };
-    let r = prob.solve(&start);
+    let r = prob.solve(from_ref.as_deref().unwrap_or(&fallback));
     let t = times_of(grid, &r.v);
     let mut plan = assemble(
         route,
@@ -332,19 +360,16 @@ pub(crate) fn plan_on_grid(
         started,
     )?;
     if opts.reference {
-        if let Some(rmin) = reference::solve(grid, model, limits, None) {
-            let tf_ref = rmin.time * tf / tmin;
-            if let Some(r) = reference::solve(grid, model, limits, Some(tf_ref)) {
-                if r.status == super::conic::ConicStatus::Solved && r.energy.abs() > 0.0 {
-                    plan.reference = Some(ReferenceGap {
-                        energy: r.energy,
-                        final_time: tf_ref,
-                        gap: (plan.energy - r.energy) / r.energy.abs(),
-                    });
-                }
+        if let Some((r, tf_ref)) = refsol {
+            if r.energy.abs() > 0.0 {
+                plan.reference = Some(ReferenceGap {
+                    energy: r.energy,
+                    final_time: tf_ref,
+                    gap: (plan.energy - r.energy) / r.energy.abs(),
+                });
             }
         }
-        plan.solve_time_ms = started.elapsed().as_secs_f64() * 1e3;
     }
+    plan.solve_time_ms = started.elapsed().as_secs_f64() * 1e3;
     Ok(plan)
 }

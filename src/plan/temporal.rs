@@ -26,13 +26,15 @@
 //!
 //! B is the Hessian of the Lagrangian (objective plus the previous QP's multipliers times the
 //! constraint Hessians), assembled from 2×2 blocks per transition, each projected onto the
-//! positive semidefinite cone, so B is tridiagonal and PSD; derivatives are central finite
+//! positive semidefinite cone (a global diagonal shift was tried: the tanh of η makes the raw
+//! Hessian strongly indefinite and the shift stalls the steps), so B is tridiagonal and PSD,
+//! plus 10⁻⁸·mean diag; derivatives are central finite
 //! differences of the exact local relations (any model form, including the power-input kink
 //! at 1 m/s). The QP is solved by Clarabel (sparse LDLᵀ: the KKT matrix is banded). The
 //! merit is the exact ℓ1 penalty φ = f + μ Σ violations; a step is accepted when the actual
 //! merit reduction is ≥ 1 % of the QP's predicted reduction; ρ doubles after a good step on the
 //! trust-region boundary and shrinks to ¼‖d‖ after a rejection. μ (start 10) grows ×10 when a
-//! QP cannot remove most of the current violation.
+//! QP cannot remove most of the current violation (up to 10⁴).
 //!
 //! **Stop.** `optimal` when the iterate violates no constraint by more than `tolerance`
 //! (relative) and either the predicted reduction is below 10⁻³·tolerance·max(1, |φ|) or the
@@ -187,19 +189,46 @@ impl Problem<'_> {
 
     fn eval_local(&self, kind: Transition, p: f64, q: f64) -> (Local, f64) {
         let g = self.grid;
+        let e = &self.model.efficiency;
         match kind {
-            Transition::Start => (local(self.model, p, q, q, g.dx[0], g.slope[0]), 0.0),
+            Transition::Start => {
+                let l = local(self.model, p, q, q, g.dx[0], g.slope[0]);
+                let obj = match self.goal {
+                    Goal::Energy => {
+                        let w = inertial_work(self.model, &l, q, 0.5 * (p + q), g.slope[0]);
+                        e.smooth(w, self.gamma * self.work_to_input(q)) * w
+                    }
+                    Goal::PseudoPower => {
+                        e.smooth(l.vdot, self.gamma) * l.vdot * 0.5 * (p + q) * l.h
+                    }
+                    Goal::Time => 0.0,
+                };
+                (l, obj)
+            }
             Transition::Segment(k) => {
                 let l = local(self.model, p, q, p, g.dx[k], g.slope[k]);
-                let e = &self.model.efficiency;
                 let obj = match self.goal {
-                    Goal::Energy => e.smooth(l.u, self.gamma) * l.power * l.h,
-                    Goal::PseudoPower => e.smooth(l.vdot, self.gamma) * l.vdot * g.dx[k],
+                    Goal::Energy => {
+                        let w = segment_work(self.model, &l, p, 0.5 * (p + q), g.slope[k]);
+                        e.smooth(w, self.gamma * self.work_to_input(p)) * w
+                    }
+                    Goal::PseudoPower => {
+                        e.smooth(l.vdot, self.gamma) * l.vdot * 0.5 * (p + q) * l.h
+                    }
                     Goal::Time => l.h,
                 };
                 (l, obj)
             }
         }
+    }
+
+    /// Factor turning a segment work [J] into the input unit at speed v (for η's argument):
+    /// u ≈ W / (P_mech(1, v) h) — the sign is what matters, the scale keeps γ matched to u.
+    fn work_to_input(&self, v: f64) -> f64 {
+        let per_unit = self.model.mech_power(1.0, v).abs().max(1e-12);
+        // W = P h; over a typical segment h = Δx/v
+        let dxm = self.grid.dx.iter().sum::<f64>() / self.grid.dx.len() as f64;
+        v / (per_unit * dxm)
     }
 
     fn values(&self, kind: Transition, p: f64, q: f64, b: &[Bounds; KINDS]) -> [f64; 1 + KINDS] {
@@ -456,7 +485,8 @@ impl Problem<'_> {
                     m += ho[k] * d[k] * d[k + 1];
                 }
             }
-            let lin_viol: f64 = sol.x[n..].iter().map(|t| t.max(0.0)).sum();
+            // slacks below 1e-10 are interior-point noise, not violation
+            let lin_viol: f64 = sol.x[n..].iter().filter(|t| **t > 1e-10).sum();
             m += mu * lin_viol;
             let pred = mu * vsum - m;
             let step = (0..n).map(|k| d[k].abs() / vmax[k]).fold(0.0, f64::max);
@@ -469,7 +499,7 @@ impl Problem<'_> {
             }
             let new_lambda_t = t_row.map_or(0.0, |r| sol.z[r].max(0.0));
             // penalty update: the QP could not remove most of the violation
-            if vsum > tol && lin_viol > 0.1 * vsum && mu < 1e8 {
+            if vsum > 10.0 * tol && lin_viol > 0.1 * vsum && mu < 1e4 {
                 mu *= 10.0;
                 (phi, vsum) = self.merit(&v, mu, fscale);
                 lambda = new_lambda;
@@ -520,6 +550,23 @@ impl Problem<'_> {
             violation: violation.max(0.0),
         }
     }
+}
+
+/// Inertial work [J] of a transition with acceleration `l.vdot` at segment speed `speed`,
+/// counted at the transition's mean speed `mean` (trapezoid): the input increment over the
+/// coasting input, π(v, v̇, α) − π(v, 0, α), delivers P_mech(·, v)·mean/v over the duration.
+/// For a force model this is m v̇ (v_prev + v_next)/2 · h = ½ m (v_next² − v_prev²): kinetic
+/// energy telescopes exactly along the route.
+pub(crate) fn inertial_work(model: &Model, l: &Local, speed: f64, mean: f64, alpha: f64) -> f64 {
+    let u0 = model.inverse(speed, 0.0, alpha);
+    model.mech_power(l.u - u0, speed) * (mean / speed) * l.h
+}
+
+/// Work [J] of segment k: resistance work at the segment speed plus the inertial work of the
+/// transition to the next segment at the mean of the two speeds (see [`inertial_work`]).
+pub(crate) fn segment_work(model: &Model, l: &Local, speed: f64, mean: f64, alpha: f64) -> f64 {
+    let u0 = model.inverse(speed, 0.0, alpha);
+    model.mech_power(u0, speed) * l.h + inertial_work(model, l, speed, mean, alpha)
 }
 
 /// Least segment speed [m/s]: 1 % of the segment limit, and for a power-input model at least

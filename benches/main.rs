@@ -1,4 +1,0 @@
-//! Native benchmarks (`make bench`): prints one JSON object with timings.
-fn main() {
-    println!("{{}}");
-}
