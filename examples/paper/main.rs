@@ -3,12 +3,14 @@
 //! Each subcommand prints one JSON object with the paper's figures beside ours.
 
 mod fit;
+mod plan;
 mod robust;
 
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_default();
     let out = match which.as_str() {
         "fit" => fit::run(),
+        "plan" => plan::run(),
         "robust" => robust::run(),
         _ => {
             eprintln!("unknown or not yet implemented study `{which}`; expected one of fit, plan, track, robust, case-b, real");

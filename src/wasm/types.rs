@@ -1,4 +1,6 @@
 //! TypeScript declarations of the real shapes, appended to the generated `.d.ts`.
+//! Keep in step with the serde shapes of the core types (camelCase); `tests/js/` checks the
+//! runtime objects against these names.
 
 use wasm_bindgen::prelude::*;
 
@@ -10,20 +12,69 @@ export type ErrorCode =
   | "DUPLICATE_TIME" | "TOO_FEW_ROWS" | "OUT_OF_RANGE" | "FORMAT" | "INVALID_OPTION"
   | "INVALID_MODEL" | "INVALID_ROUTE" | "NOT_IDENTIFIABLE";
 
-/** An `Error` thrown by ecodrive for bad input. */
+/** An `Error` thrown by ecodrive for bad input (never for a solver outcome). */
 export interface EcodriveError extends Error { code: ErrorCode }
 
-/** Numeric series: `Float64Array` in results (length ≥ 8), arrays or typed arrays accepted as input. */
+/** Numeric series: `Float64Array` in results (length ≥ 8); arrays or typed arrays accepted as input. */
 export type Series = Float64Array | number[];
 
 /** Unit of the input u. */
 export type InputKind = { kind: "force" } | { kind: "torque"; radius: number } | { kind: "power" };
+
+/** Regressor names of v̇ = Σ θ_i φ_i(u, v, α). */
+export type Term = "u" | "u/v" | "1" | "v" | "v2" | "alpha" | "alpha2" | (string & {});
+
+/** Drive/regen efficiency (θ7, θ8): P_batt = η · P_mech. */
+export interface Efficiency { /** default 1.1 */ drive: number; /** default 0.9 */ regen: number }
+
+/** A fitted (or known) model v̇ = Σ θ_i φ_i(u, v, α). */
+export interface Model {
+  terms: Term[]; theta: Series; input: InputKind; efficiency: Efficiency;
+  /** First-order input lag T [s], or null. */ inputLag: number | null;
+}
+
+/** A driving log in SI units. */
+export interface Log {
+  t: Series; v: Series; u: Series; alpha: Series | null; power: Series | null;
+  input: InputKind; warnings: string[];
+}
+
+/** Column names of a log file (defaults try common names: t, t_s, v, speed_kmh, u, torque, …). */
+export interface LogColumns {
+  time?: string; speed?: string; input?: string; alpha?: string; power?: string;
+  voltage?: string; current?: string; voltage2?: string; current2?: string; elevation?: string;
+}
+
+/** Options of `parseLog`. Units left out are taken from header suffixes (`_kmh`, `_ms`, `_kW`, `_pct`), else SI. */
+export interface LogOptions {
+  columns?: LogColumns;
+  timeUnit?: "s" | "ms"; speedUnit?: "m/s" | "km/h" | "mph"; inputKind?: InputKind;
+  /** Factor on the input column (e.g. 1000 for kW). */ inputScale?: number;
+  slopeUnit?: "rad" | "percent" | "deg" | "fraction"; powerUnit?: "W" | "kW";
+  /** Power = currentSign · V · I (default false). */ powerFromVoltageCurrent?: boolean;
+  /** default −1 (negative current = discharge). */ currentSign?: number;
+  /** Slope from an elevation column, smoothed over `elevationWindow` m (default false, 200 m). */
+  slopeFromElevation?: boolean; elevationWindow?: number;
+  /** Average repeated timestamps with a warning instead of an error (default false). */
+  mergeDuplicateTimes?: boolean;
+  /** Resample to this rate with an anti-alias filter. */ resampleHz?: number;
+  /** Drop leading and trailing standstill (default false). */ trimStandstill?: boolean;
+  format?: "auto" | "csv" | "json";
+}
 
 /** Route in SI units: speedLimit[i] [m/s] applies from x[i] on; slope [rad] at x[i]. */
 export interface Route {
   x: Series; speedLimit: Series; slope: Series;
   /** Speed at the start [m/s], default 0. */ startSpeed?: number;
   /** Speed at the end [m/s], default 0. */ endSpeed?: number;
+}
+
+/** Options of `parseRoute`. JSON may also be `{segments: [{from, to?, limitKmh? | limit?}], length?, slope?}`. */
+export interface RouteOptions {
+  columns?: { x?: string; speedLimit?: string; slope?: string; elevation?: string };
+  speedUnit?: "m/s" | "km/h" | "mph"; slopeUnit?: "rad" | "percent" | "deg" | "fraction";
+  /** default 0 */ startSpeed?: number; /** default 0 */ endSpeed?: number;
+  constantSpeedLimit?: number; format?: "auto" | "csv" | "json";
 }
 
 /** Truck of case A. */
@@ -41,9 +92,108 @@ export type TruthPlant = ({ kind: "truck" } & TruckParams) | ({ kind: "car" } & 
 
 /** A built-in case (`cases()`). */
 export interface Case {
-  id: "truckA" | "carB" | string; title: string; section: string;
+  id: string; title: string; section: string;
   plant: TruthPlant; route: Route; accelMax: number;
   inputLimits: [number, number]; powerLimits: [number, number] | null;
   slowdowns: number[]; paper: Record<string, unknown>;
 }
+
+/** Options of `generateLog` (defaults: cycle "udds", 300 s, 10 Hz, σ_v 0.05 m/s, σ_u 1 %, case A slope). */
+export interface LogGenOptions {
+  cycle?: "udds" | "hwfet" | "nedc" | "us06" | "wltc_class3b" | "custom";
+  customCycle?: { t: Series; v: Series };
+  duration?: number; sampleRate?: number; noiseSpeed?: number; noiseInput?: number; noisePower?: number;
+  inputNoise?: "command" | "measurement"; seed?: number;
+  slope?: { kind: "caseA" } | { kind: "flat" } | { kind: "sine"; amplitude: number; wavelength: number };
+  speedScale?: number; substeps?: number;
+}
+
+/** Options of `fitModel` (defaults: automatic selection, prediction-error method, no lag). */
+export interface FitSpec {
+  /** Terms to fit; omitted = automatic selection from all applicable terms. */ terms?: Term[];
+  fixed?: { term: Term; value: number }[];
+  bounds?: { term: Term; min: number; max: number }[];
+  /** Estimate a first-order input lag T (default false). */ inputLag?: boolean;
+  inputLagGuess?: number; fitEfficiency?: boolean | null; method?: "pem" | "lsq";
+  maxIterations?: number; tolerance?: number; minSpeedPowerForm?: number;
+  minSpeedForceForm?: number; derivativeWindow?: number;
+}
+
+/** Result of `fitModel`. */
+export interface FitReport {
+  model: Model; terms: Term[]; theta: Series; stderr: Series;
+  correlation: Series[]; fixed: boolean[]; method: "pem" | "lsq";
+  /** 100 (1 − ‖v − v̂‖ / ‖v − mean v‖) */ fitPercent: number; rmse: number; aic: number;
+  noiseVariance: number; freeParameters: number; iterations: number;
+  status: "converged" | "iterationLimit" | "stalled";
+  dropped: { term: Term; reason: string }[];
+  samplesUsed: number; samplesExcluded: number; exclusionRule: string; segments: number;
+  inputLag: { value: number; stderr: number } | null;
+  efficiency: { drive: number; regen: number; driveStderr: number | null; regenStderr: number | null;
+    samplesDrive: number; samplesRegen: number; rmse: number; note: string | null } | null;
+  /** Simulated speed v̂ at the log's times. */ simulated: Series;
+  inverseForm: { name: string; value: number; stderr: number }[];
+  [extra: string]: unknown;
+}
+
+/** Options of `designController` (defaults: h 0.1 s, rhoI 1e-4, rhoU 25, 20 speeds in [0.5, 30] m/s, anti-windup on). */
+export interface ControllerOptions {
+  h?: number; rhoI?: number; rhoU?: number; speedMin?: number; speedMax?: number;
+  gridPoints?: number; grid?: number[]; inputMin?: number; inputMax?: number;
+  antiWindup?: boolean; useSlope?: boolean;
+}
+
+/** LQ design at one reference speed. */
+export interface GainPoint {
+  speed: number; uRef: number; a: number; b: number; phi: number; gamma: number; rhoU: number;
+  kp: number; ki: number; ti: number; tiSeconds: number; poles: { re: number; im: number }[];
+  closedLoopRadius: number; dareResidual: number; ok: boolean; message: string;
+}
+
+/** A gain-scheduled PI controller with anti-windup. */
+export interface Controller {
+  h: number; points: GainPoint[]; rhoI: number; rhoU: number;
+  inputMin: number | null; inputMax: number | null; antiWindup: boolean; useSlope: boolean;
+  maxClosedLoopRadius: number; maxDareResidual: number; status: string; message: string;
+}
+
+/** A reference sampled equidistantly in time. */
+export interface Reference { t: Series; x: Series; v: Series; vdot: Series; alpha: Series }
+
+/** Closed-loop disturbances (defaults: none). */
+export interface Disturbance { massFactor?: number; extraMotorLag?: number; unknownSlope?: boolean }
+
+/** Summary of a closed-loop run. */
+export interface Metrics {
+  /** Battery energy [J] */ energy: number; finalTime: number; distance: number;
+  rmsError: number; maxError: number; maxLimitExcess: number;
+  /** ‖Δu‖ / ‖u‖ */ feedbackShare: number; saturatedFraction: number;
+}
+
+/** A closed-loop trace. */
+export interface Trace {
+  t: Series; x: Series; v: Series; vRef: Series; u: Series; uRef: Series; du: Series;
+  uUnsat: Series; power: Series; energy: Series; limitExcess: Series; metrics: Metrics;
+  status: "completed" | "timeLimit" | "diverged" | string;
+}
+
+/** Options of `robustnessStudy` (defaults: the paper's τ, M_S ≤ 1.7, M_T ≤ 1.3, h = 0.1, 5000 samples). */
+export interface StudyOptions {
+  taus?: number[]; msMax?: number; mtMax?: number; h?: number; quGrid?: number[];
+  bisectionSteps?: number; samples?: number; episodeLength?: number; explorationNoise?: number;
+  initialStateStd?: number; seed?: number; initialGain?: [number, number];
+  maxIterations?: number; tolerance?: number;
+}
+
+/** One τ of the robustness study (null where no feasible design was found). */
+export interface StudyRow {
+  tau: number; riseTimeModelFree: number | null; riseTimeModelBased: number | null;
+  quModelFree: number | null; quModelBased: number | null;
+  msModelFree: number | null; mtModelFree: number | null; msModelBased: number | null; mtModelBased: number | null;
+  gainModelFree: [number, number] | null; gainModelBased: [number, number] | null;
+  statusModelFree: string | null; paperModelFree: number | null; paperModelBased: number | null;
+}
+
+/** Result of `robustnessStudy`. */
+export interface Study { rows: StudyRow[]; settings: Required<StudyOptions> }
 "#;
