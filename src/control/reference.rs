@@ -304,3 +304,16 @@ impl Reference {
         e
     }
 }
+
+impl From<crate::plan::TimePlan> for Reference {
+    /// The planner's equidistant resampling (paper end of section 6.3) as a tracking reference.
+    fn from(p: crate::plan::TimePlan) -> Reference {
+        Reference {
+            t: p.t,
+            x: p.x,
+            v: p.v,
+            vdot: p.vdot,
+            alpha: p.alpha,
+        }
+    }
+}

@@ -368,8 +368,13 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     let lagged = plant.motor_lag() > 0.0;
     let kind = plant.input_kind();
     let eta = Efficiency::default();
+    // A vehicle at rest on its brakes regenerates nothing: with power input the plant's force
+    // cap u/max(v, 1 m/s) would otherwise credit η·u of "regeneration" while standing still.
     let batt = |u: f64, v: f64| {
         let p = kind.mech_power(u, v);
+        if p < 0.0 && v <= REST_SPEED {
+            return 0.0;
+        }
         eta.exact(p) * p
     };
     let cursor = req.route.as_ref().map(|r| RouteCursor {

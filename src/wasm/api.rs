@@ -2,6 +2,7 @@
 
 use super::convert::{from_js, from_js_required, js_error, to_js};
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 /// Installs the panic hook (runs once when the module is instantiated).
 #[wasm_bindgen(start)]
@@ -81,4 +82,123 @@ pub fn design_controller(
     let model: crate::model::Model = from_js_required(model, "model")?;
     let opts: crate::control::ControllerOptions = from_js(options, "options", true)?;
     to_js(&crate::control::design_controller(&model, &opts).map_err(js_error)?)
+}
+
+/// The least final time T_min [s] for which the limits can be kept, with its plan.
+#[wasm_bindgen(js_name = minimumTime, unchecked_return_type = "MinTime")]
+pub fn minimum_time(
+    #[wasm_bindgen(unchecked_param_type = "Route")] route: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Model")] model: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Limits")] limits: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "number | undefined")] spacing: Option<f64>,
+) -> Result<JsValue, JsValue> {
+    let route: crate::data::Route = from_js_required(route, "route")?;
+    let model: crate::model::Model = from_js_required(model, "model")?;
+    let limits: crate::plan::Limits = from_js_required(limits, "limits")?;
+    let spacing = spacing.unwrap_or(crate::plan::PlanOptions::default().spacing);
+    to_js(&crate::plan::minimum_time(&route, &model, &limits, spacing).map_err(js_error)?)
+}
+
+/// The energy-optimal speed plan by temporal optimisation (paper section 6, eq. TO). A final
+/// time below T_min is `status: "infeasible"` with `minTime`, not an exception.
+#[wasm_bindgen(js_name = planSpeed, unchecked_return_type = "Plan")]
+pub fn plan_speed(
+    #[wasm_bindgen(unchecked_param_type = "Route")] route: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Model")] model: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "PlanOptions")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let route: crate::data::Route = from_js_required(route, "route")?;
+    let model: crate::model::Model = from_js_required(model, "model")?;
+    let opts: crate::plan::PlanOptions = from_js_required(options, "options")?;
+    to_js(&crate::plan::plan_speed(&route, &model, &opts).map_err(js_error)?)
+}
+
+/// Plans at T_f = (1 + s_i) T_min for each slowdown s_i, warm-starting each from the last.
+/// `onProgress(done, total)` is called after each solve.
+#[wasm_bindgen(js_name = sweepFinalTime, unchecked_return_type = "Sweep")]
+pub fn sweep_final_time(
+    #[wasm_bindgen(unchecked_param_type = "Route")] route: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Model")] model: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "SweepOptions")] options: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "((done: number, total: number) => void) | undefined")]
+    on_progress: JsValue,
+) -> Result<JsValue, JsValue> {
+    let route: crate::data::Route = from_js_required(route, "route")?;
+    let model: crate::model::Model = from_js_required(model, "model")?;
+    let opts: crate::plan::SweepOptions = from_js_required(options, "options")?;
+    let callback = on_progress.dyn_into::<js_sys::Function>().ok();
+    let mut progress = |done: usize, total: usize| {
+        if let Some(f) = &callback {
+            let _ = f.call2(
+                &JsValue::NULL,
+                &(done as f64).into(),
+                &(total as f64).into(),
+            );
+        }
+    };
+    to_js(&crate::plan::sweep_final_time(&route, &model, &opts, &mut progress).map_err(js_error)?)
+}
+
+/// Arguments of [`simulate`]: either a `plan` (resampled at the control step) or a `reference`.
+#[derive(serde::Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+struct SimulateArgs {
+    plant: crate::sim::TruthPlant,
+    model: crate::model::Model,
+    controller: crate::control::Controller,
+    #[serde(default)]
+    plan: Option<crate::plan::Plan>,
+    #[serde(default)]
+    reference: Option<crate::control::Reference>,
+    #[serde(default)]
+    route: Option<crate::data::Route>,
+    #[serde(default)]
+    dt: Option<f64>,
+    #[serde(default)]
+    substeps: Option<usize>,
+    #[serde(default)]
+    noise_speed: f64,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    disturbance: crate::sim::Disturbance,
+}
+
+/// The closed loop: feedforward + gain-scheduled PI with anti-windup on a truth plant.
+#[wasm_bindgen(unchecked_return_type = "Trace")]
+pub fn simulate(
+    #[wasm_bindgen(unchecked_param_type = "SimulateArgs")] args: JsValue,
+) -> Result<JsValue, JsValue> {
+    let a: SimulateArgs = from_js_required(args, "args")?;
+    let reference = match (a.plan, a.reference) {
+        (Some(plan), None) => {
+            let route = a.route.as_ref().ok_or_else(|| {
+                js_error(crate::Error::option(
+                    "route",
+                    "a plan needs the route it was planned on",
+                ))
+            })?;
+            let dt = a.dt.unwrap_or(a.controller.h);
+            crate::plan::resample(&plan, route, &a.model, dt)
+                .map_err(js_error)?
+                .into()
+        }
+        (None, Some(r)) => r,
+        _ => {
+            return Err(js_error(crate::Error::option(
+                "plan",
+                "give exactly one of `plan` and `reference`",
+            )))
+        }
+    };
+    let mut req = crate::sim::SimRequest::new(a.plant, a.model, a.controller, reference);
+    req.route = a.route;
+    req.dt = a.dt;
+    if let Some(s) = a.substeps {
+        req.substeps = s;
+    }
+    req.noise_speed = a.noise_speed;
+    req.seed = a.seed;
+    req.disturbance = a.disturbance;
+    to_js(&crate::sim::simulate(&req).map_err(js_error)?)
 }
