@@ -1,6 +1,6 @@
 //! The exported functions of the npm package `ecodrive` (see DESIGN.md, "JS API").
 
-use super::convert::{from_js, from_js_required, js_error, to_js};
+use super::convert::{from_js, from_js_required, js_error, strict, to_js};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
@@ -94,7 +94,7 @@ pub fn minimum_time(
 ) -> Result<JsValue, JsValue> {
     let route: crate::data::Route = from_js_required(route, "route")?;
     let model: crate::model::Model = from_js_required(model, "model")?;
-    let limits: crate::plan::Limits = from_js_required(limits, "limits")?;
+    let limits: crate::plan::Limits = strict(limits, "limits")?;
     let spacing = spacing.unwrap_or(crate::plan::PlanOptions::default().spacing);
     to_js(&crate::plan::minimum_time(&route, &model, &limits, spacing).map_err(js_error)?)
 }
@@ -109,7 +109,7 @@ pub fn plan_speed(
 ) -> Result<JsValue, JsValue> {
     let route: crate::data::Route = from_js_required(route, "route")?;
     let model: crate::model::Model = from_js_required(model, "model")?;
-    let opts: crate::plan::PlanOptions = from_js_required(options, "options")?;
+    let opts: crate::plan::PlanOptions = strict(options, "options")?;
     to_js(&crate::plan::plan_speed(&route, &model, &opts).map_err(js_error)?)
 }
 
@@ -125,7 +125,7 @@ pub fn sweep_final_time(
 ) -> Result<JsValue, JsValue> {
     let route: crate::data::Route = from_js_required(route, "route")?;
     let model: crate::model::Model = from_js_required(model, "model")?;
-    let opts: crate::plan::SweepOptions = from_js_required(options, "options")?;
+    let opts: crate::plan::SweepOptions = strict(options, "options")?;
     let callback = on_progress.dyn_into::<js_sys::Function>().ok();
     let mut progress = |done: usize, total: usize| {
         if let Some(f) = &callback {

@@ -18,7 +18,11 @@ pub(crate) fn shape_error(what: &str, e: impl std::fmt::Display) -> JsValue {
     js_error(Error::option(what, e.to_string()))
 }
 
-/// Reads a JS value into `T`; `undefined`/`null` gives `T::default()` when `allow_default`.
+/// Reads an options object into `T`; `undefined`/`null` gives `T::default()` when
+/// `allow_default`.
+///
+/// Goes through `serde_json::Value` so that `deny_unknown_fields` is enforced (serde-wasm-bindgen
+/// reads only the fields a struct asks for, so a misspelt option would pass silently).
 pub(crate) fn from_js<T: DeserializeOwned + Default>(
     v: JsValue,
     what: &str,
@@ -27,7 +31,42 @@ pub(crate) fn from_js<T: DeserializeOwned + Default>(
     if allow_default && (v.is_undefined() || v.is_null()) {
         return Ok(T::default());
     }
-    serde_wasm_bindgen::from_value(v).map_err(|e| shape_error(what, e))
+    strict(v, what)
+}
+
+/// A required options object, with unknown fields rejected (see [`from_js`]).
+pub(crate) fn strict<T: DeserializeOwned>(v: JsValue, what: &str) -> Result<T, JsValue> {
+    if v.is_undefined() || v.is_null() {
+        return Err(shape_error(what, "is required"));
+    }
+    let json: serde_json::Value =
+        serde_wasm_bindgen::from_value(plain_arrays(v)).map_err(|e| shape_error(what, e))?;
+    serde_json::from_value(json).map_err(|e| shape_error(what, e))
+}
+
+/// Typed arrays → plain arrays, recursively (for the JSON path of [`strict`]).
+fn plain_arrays(v: JsValue) -> JsValue {
+    if v.has_type::<Float64Array>() {
+        return Array::from(&v).into();
+    }
+    if js_sys::ArrayBuffer::is_view(&v) {
+        return Array::from(&v).into();
+    }
+    if Array::is_array(&v) {
+        let arr = Array::from(&v);
+        return arr.iter().map(plain_arrays).collect::<Array>().into();
+    }
+    if v.is_object() && !v.is_function() {
+        let obj = Object::from(v.clone());
+        let out = Object::new();
+        for key in Object::keys(&obj).iter() {
+            if let Ok(val) = Reflect::get(&obj, &key) {
+                let _ = Reflect::set(&out, &key, &plain_arrays(val));
+            }
+        }
+        return out.into();
+    }
+    v
 }
 
 /// Reads a required JS value into `T` (no default).

@@ -196,4 +196,59 @@ export interface StudyRow {
 
 /** Result of `robustnessStudy`. */
 export interface Study { rows: StudyRow[]; settings: Required<StudyOptions> }
+/** Limits of a plan. `accelMax` [m/s²] is required; input [unit of u] and mechanical power [W] limits optional. */
+export interface Limits {
+  accelMax: number; inputMin?: number | null; inputMax?: number | null;
+  powerMin?: number | null; powerMax?: number | null;
+}
+
+/** Options of `planSpeed` (defaults: energy objective, temporal optimisation, 10 m spacing, tolerance 1e-6, 100 iterations, reference on). */
+export interface PlanOptions {
+  /** T_f [s]; omitted = the minimum time. */ finalTime?: number;
+  limits: Limits; objective?: "energy" | "pseudoPower"; method?: "temporal" | "reference";
+  spacing?: number; gamma?: number | null; tolerance?: number; maxIterations?: number;
+  /** Also solve the convex space-domain reference and report the gap (default true). */ reference?: boolean;
+}
+
+/** Solver outcome of a plan: never an exception. */
+export type PlanStatus = "optimal" | "infeasible" | "iterationLimit" | "numericalError";
+
+/** A speed plan on fixed positions x_0 … x_N (segment values v, vdot, u, power have N entries). */
+export interface Plan {
+  status: PlanStatus; finalTime: number;
+  /** T_min [s] (always given when `status` is "infeasible"). */ minTime: number | null;
+  x: Series; t: Series; v: Series; vdot: Series; u: Series; power: Series;
+  /** Battery energy [J] */ energy: number; /** [W] */ peakPower: number;
+  iterations: number; constraintViolation: number; solveTimeMs: number;
+  reference: { energy: number; finalTime: number; gap: number } | null;
+}
+
+/** Result of `minimumTime`. */
+export interface MinTime { time: number; plan: Plan }
+
+/** Options of `sweepFinalTime` (default slowdowns 0, 2.56 %, 7.7 %, 12.8 %: the paper's table). */
+export interface SweepOptions {
+  slowdowns?: number[]; limits: Limits; spacing?: number;
+  objective?: "energy" | "pseudoPower"; reference?: boolean;
+}
+
+/** One final time of a sweep. */
+export interface SweepRow {
+  slowdown: number; finalTime: number; status: PlanStatus; energy: number; energyKwh: number;
+  relativeEnergy: number; peakPower: number; peakPowerReduction: number; iterations: number;
+  solveTimeMs: number; gap: number | null; plan: Plan;
+}
+
+/** Result of `sweepFinalTime`. */
+export interface Sweep { minTime: number; rows: SweepRow[] }
+
+/** Arguments of `simulate`: a `plan` (resampled at the control step, needs `route`) or a `reference`. */
+export interface SimulateArgs {
+  plant: TruthPlant; model: Model; controller: Controller;
+  plan?: Plan; reference?: Reference; route?: Route;
+  /** Control step [s], default the controller's h. */ dt?: number;
+  /** RK4 steps per control step, default 10. */ substeps?: number;
+  /** σ of the speed measurement [m/s], default 0. */ noiseSpeed?: number;
+  seed?: number; disturbance?: Disturbance;
+}
 "#;

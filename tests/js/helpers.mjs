@@ -5,7 +5,8 @@ import { fileURLToPath } from "node:url";
 
 export const pkgDir = fileURLToPath(new URL("../../pkg/", import.meta.url));
 const eco = await import(new URL("../../pkg/ecodrive.js", import.meta.url));
-eco.initSync({ module: readFileSync(pkgDir + "ecodrive_bg.wasm") });
+/** The wasm exports (memory included), as returned by initSync. */
+export const wasm = eco.initSync({ module: readFileSync(pkgDir + "ecodrive_bg.wasm") });
 export default eco;
 
 /** Asserts that `fn` throws an ecodrive error with `code`; returns the error. */

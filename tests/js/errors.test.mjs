@@ -1,0 +1,53 @@
+// Every error code from a bad input, through the package; and no leak over repeated calls.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import eco, { throwsCode, wasm } from "./helpers.mjs";
+
+const torque = { inputKind: { kind: "torque", radius: 0.1 } };
+const csv = (rows) => "t,v,u\n" + rows.map((r) => r.join(",")).join("\n") + "\n";
+const good = Array.from({ length: 50 }, (_, i) => [i * 0.1, 5 + Math.sin(i / 5), 1000 + 100 * Math.cos(i / 3)]);
+
+test("log errors name the row and column", () => {
+  throwsCode(assert, () => eco.parseLog("", torque), "EMPTY");
+  throwsCode(assert, () => eco.parseLog("t,speed\n0,1\n", torque), "MISSING_COLUMN", /u/);
+  throwsCode(assert, () => eco.parseLog(csv([[0, 1, 2], [0.1, "abc", 2]]), torque), "NON_NUMERIC", /row 2.*`v`.*abc/);
+  throwsCode(assert, () => eco.parseLog(csv([[0, 1, 2], [0.1, "nan", 2]]), torque), "NON_FINITE", /row 2/);
+  throwsCode(assert, () => eco.parseLog(csv([[0, 1, 2], [0.2, 1, 2], [0.1, 1, 2]]), torque), "NON_INCREASING_TIME", /row 3/);
+  throwsCode(assert, () => eco.parseLog(csv([[0, 1, 2], [0.1, 1, 2], [0.1, 1, 2]]), torque), "DUPLICATE_TIME", /row 3/);
+  throwsCode(assert, () => eco.parseLog(csv([[0, 1, 2], [0.1, -3, 2]]), torque), "OUT_OF_RANGE", /row 2/);
+  throwsCode(assert, () => eco.parseLog(csv([[0, 150, 2], [0.1, 1, 2]]), torque), "OUT_OF_RANGE", /km\/h/);
+  throwsCode(assert, () => eco.parseLog("t,v,u\n0,1,2\n0.1,1\n", torque), "FORMAT");
+  throwsCode(assert, () => eco.parseLog(csv(good), { speedUnit: "furlongs" }), "INVALID_OPTION", /options/);
+  throwsCode(assert, () => eco.parseLog(csv(good), { colums: {} }), "INVALID_OPTION", /colums/);
+});
+
+test("fit, model and route errors", () => {
+  const log = eco.parseLog(csv(good.slice(0, 3)), torque);
+  throwsCode(assert, () => eco.fitModel(log, {}), "TOO_FEW_ROWS");
+  const flat = eco.parseLog(csv(good.map(([t]) => [t, 5, 1000])), torque);
+  throwsCode(assert, () => eco.fitModel(flat, { terms: ["u", "1"] }), "NOT_IDENTIFIABLE");
+  const route = eco.cases()[1].route;
+  const badModel = { terms: ["1"], theta: [1], input: { kind: "force" }, efficiency: { drive: 1.1, regen: 0.9 }, inputLag: null };
+  throwsCode(assert, () => eco.minimumTime(route, badModel, { accelMax: 1 }), "INVALID_MODEL");
+  const model = eco.cases()[1].plant && eco.fitModel(eco.generateLog(eco.cases()[1].plant, { duration: 120, seed: 2, slope: { kind: "flat" } }), {}).model;
+  throwsCode(assert, () => eco.planSpeed({ ...route, x: [0, 10, 5] , speedLimit: [1, 1, 1], slope: [0, 0, 0] }, model, { finalTime: 100, limits: { accelMax: 1 } }), "INVALID_ROUTE");
+  throwsCode(assert, () => eco.planSpeed(route, model, { finalTime: 100, limits: { accelMax: 0 } }), "INVALID_OPTION", /accelMax/);
+  throwsCode(assert, () => eco.parseRoute(JSON.stringify({ segments: [{ from: 0, to: 10, limitKmh: -5 }] }), { format: "json" }), "INVALID_ROUTE");
+  throwsCode(assert, () => eco.simulate({ plant: eco.cases()[0].plant }), "INVALID_OPTION", /args/);
+});
+
+test("1000 repeated calls do not grow wasm memory beyond 4 MiB", () => {
+  const log = eco.parseLog(csv(good), torque);
+  const mem = () => wasm.memory.buffer.byteLength;
+  const run = () => {
+    eco.parseLog(csv(good), torque);
+    eco.cases();
+    try { eco.parseLog("t,v,u\n0,x,1\n", torque); } catch { /* an error must not leak either */ }
+    return log;
+  };
+  for (let i = 0; i < 50; i++) run();
+  const before = mem();
+  for (let i = 0; i < 1000; i++) run();
+  const after = mem();
+  assert.ok(after - before <= 4 * 1024 * 1024, `memory grew by ${after - before} bytes`);
+});

@@ -1,0 +1,67 @@
+// The truck pipeline end to end through the built package, as a user would call it.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import eco from "./helpers.mjs";
+
+const truck = eco.cases().find((c) => c.id === "truckA");
+const limits = { accelMax: truck.accelMax, inputMin: truck.inputLimits[0], inputMax: truck.inputLimits[1] };
+// A 3 km route with the case A slope and two limit changes (the full 20 km case is in the native tests).
+const slope = Array.from({ length: 151 }, (_, i) => [i * 20, 0.02 * Math.sin((2 * Math.PI * i * 20) / 3000)]);
+const route = eco.parseRoute(JSON.stringify({
+  segments: [{ from: 0, to: 1000, limitKmh: 50 }, { from: 1000, to: 2200, limitKmh: 80 }, { from: 2200, to: 3000, limitKmh: 60 }],
+  slope,
+}), { format: "json" });
+
+test("generateLog → fitModel → planSpeed → designController → simulate", () => {
+  const log = eco.generateLog(truck.plant, { cycle: "us06", duration: 200, seed: 3 });
+  assert.ok(log.t instanceof Float64Array && log.t.length === 2001);
+  const fit = eco.fitModel(log, { inputLag: true });
+  assert.equal(fit.status, "converged");
+  assert.deepEqual([...fit.terms].sort(), ["1", "alpha", "u", "v2"]);
+  assert.ok(fit.fitPercent > 95, `fit ${fit.fitPercent}`);
+  const truth = { u: 1 / 4000, "1": -0.006 * 9.81, v2: -(1.29 * 0.5 * 10) / 80000, alpha: -9.81 };
+  fit.terms.forEach((t, i) => assert.ok(Math.abs(fit.theta[i] / truth[t] - 1) < 0.01, `${t}: ${fit.theta[i]}`));
+
+  const tmin = eco.minimumTime(route, fit.model, limits, 20);
+  assert.ok(tmin.time > 3000 / (80 / 3.6) && tmin.time < 400, `T_min ${tmin.time}`);
+  const plan = eco.planSpeed(route, fit.model, { finalTime: tmin.time * 1.05, limits, spacing: 20 });
+  assert.ok(["optimal", "iterationLimit"].includes(plan.status), plan.status);
+  assert.ok(Math.abs(plan.t[plan.t.length - 1] - tmin.time * 1.05) < 1e-6 * tmin.time);
+  for (let k = 0; k < plan.v.length; k++) {
+    const lim = plan.x[k] < 1000 ? 50 / 3.6 : plan.x[k] < 2200 ? 80 / 3.6 : 60 / 3.6;
+    assert.ok(plan.v[k] <= lim * (1 + 1e-6), `segment ${k}: ${plan.v[k]} > ${lim}`);
+  }
+  assert.ok(plan.energy > 0 && Number.isFinite(plan.energy));
+  assert.ok(tmin.plan.energy > plan.energy, "more time must save energy");
+
+  const controller = eco.designController(fit.model, { inputMin: limits.inputMin, inputMax: limits.inputMax });
+  assert.equal(controller.status, "ok");
+  const trace = eco.simulate({ plant: truck.plant, model: fit.model, controller, plan, route, seed: 1 });
+  assert.equal(trace.status, "completed");
+  // The plan at 1.05 T_min uses the full torque on this short route, so the feedback saturates
+  // at times (about 8 % of steps): tracking is looser than on the paper's 20 km case.
+  assert.ok(trace.metrics.rmsError < 0.5, `rms ${trace.metrics.rmsError}`);
+  assert.ok(Math.abs(trace.metrics.energy / plan.energy - 1) < 0.05, `${trace.metrics.energy} vs ${plan.energy}`);
+  assert.ok(trace.metrics.maxLimitExcess < 0.6, `excess ${trace.metrics.maxLimitExcess} m/s`); // plan at the limit, input saturating
+});
+
+test("a final time below T_min is a status with T_min, not an exception", () => {
+  const model = truck.plant && eco.fitModel(eco.generateLog(truck.plant, { cycle: "us06", duration: 120, seed: 5 }), { inputLag: true }).model;
+  const tmin = eco.minimumTime(route, model, limits, 20).time;
+  const plan = eco.planSpeed(route, model, { finalTime: 0.9 * tmin, limits, spacing: 20 });
+  assert.equal(plan.status, "infeasible");
+  assert.ok(Math.abs(plan.minTime - tmin) < 1e-6 * tmin);
+  assert.equal(plan.v.length, 0);
+});
+
+test("sweepFinalTime reports progress and falling energy", () => {
+  const model = eco.fitModel(eco.generateLog(truck.plant, { cycle: "us06", duration: 120, seed: 6 }), { inputLag: true }).model;
+  const seen = [];
+  const sweep = eco.sweepFinalTime(route, model, { limits, spacing: 20, slowdowns: [0, 0.05, 0.1] }, (d, n) => seen.push([d, n]));
+  const [done, total] = seen.at(-1);
+  assert.ok(done === total && total >= 3, `progress ${seen}`);
+  assert.ok(seen.every(([d], i) => i === 0 || d >= seen[i - 1][0]), "progress only grows");
+  assert.equal(sweep.rows.length, 3);
+  assert.ok(sweep.rows[1].energy < sweep.rows[0].energy && sweep.rows[2].energy < sweep.rows[1].energy);
+  assert.equal(sweep.rows[0].relativeEnergy, 1);
+});
