@@ -90,7 +90,7 @@ pub fn minimum_time(
     #[wasm_bindgen(unchecked_param_type = "Route")] route: JsValue,
     #[wasm_bindgen(unchecked_param_type = "Model")] model: JsValue,
     #[wasm_bindgen(unchecked_param_type = "Limits")] limits: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "number | undefined")] spacing: Option<f64>,
+    spacing: Option<f64>,
 ) -> Result<JsValue, JsValue> {
     let route: crate::data::Route = from_js_required(route, "route")?;
     let model: crate::model::Model = from_js_required(model, "model")?;
