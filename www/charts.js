@@ -3,7 +3,13 @@ import uPlot from "/node_modules/uplot/dist/uPlot.esm.js";
 
 const charts = new WeakMap();
 
-function width(el) { return Math.max(280, Math.floor(el.clientWidth || el.parentElement.clientWidth || 600)); }
+// The section's content width (not the chart's own, which its canvas sets).
+function width(el) {
+  const p = el.parentElement;
+  const cs = getComputedStyle(p);
+  const w = p.clientWidth - parseFloat(cs.paddingLeft) - parseFloat(cs.paddingRight);
+  return Math.max(260, Math.floor(w || 600));
+}
 
 /**
  * Draws (or redraws) a line chart in `el`. `data` is [x, y1, y2, …] (arrays of equal length),
@@ -16,7 +22,7 @@ export function lineChart(el, title, xLabel, data, series, opts = {}) {
   const scales = { x: { time: false } };
   if (opts.slope) { axes.push({ side: 1, scale: "slope", label: "slope [%]", grid: { show: false } }); scales.slope = {}; }
   const u = new uPlot({
-    title, width: width(el), height: el.clientWidth < 420 ? 200 : 260, scales, axes,
+    title, width: width(el), height: width(el) < 420 ? 200 : 260, scales, axes,
     series: [{ label: xLabel }, ...series.map((s) => ({
       label: s.label, stroke: s.stroke, width: 1.5, dash: s.dash, scale: s.scale ?? "y",
       points: { show: !!s.points },

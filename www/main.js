@@ -56,7 +56,11 @@ function readHeader(text) {
   live.header = lines.length ? splitCsvLine(lines[0]) : [];
   live.rows = lines.slice(1, 9).map(splitCsvLine);
   const h = live.header;
-  const m = st.mapping ?? {};
+  // A mapping is kept across reloads for the same header; a file with another header is
+  // mapped afresh from its names and unit suffixes.
+  const same = Array.isArray(st.header) && st.header.join(",") === h.join(",");
+  const m = same ? st.mapping ?? {} : {};
+  st.header = h;
   const inHeader = (c) => (c && h.includes(c) ? c : "");
   fillSelect($("col-time"), h, inHeader(m.time) || guess(h, ["t", "t_s", "time", "time_s", "time_ms"]));
   fillSelect($("col-speed"), h, inHeader(m.speed) || guess(h, ["v", "v_mps", "speed", "speed_kmh", "speed_mps"]));
@@ -65,8 +69,16 @@ function readHeader(text) {
   if (!m.alpha) $("col-alpha").value = guess(h, ["alpha", "slope", "grade"]);
   fillSelect($("col-power"), h, inHeader(m.power) || guess(h, ["power", "power_w", "batt_power_w"]), true);
   const sp = $("col-speed").value.toLowerCase();
-  if (!m.speedUnit) $("unit-speed").value = sp.endsWith("kmh") ? "km/h" : "m/s";
+  if (!m.speedUnit) $("unit-speed").value = sp.endsWith("kmh") || sp.endsWith("kph") ? "km/h" : sp.endsWith("mph") ? "mph" : "m/s";
   if (!m.timeUnit) $("unit-time").value = $("col-time").value.toLowerCase().endsWith("ms") ? "ms" : "s";
+  if (!m.inputKind) {
+    const inp = $("col-input").value.toLowerCase();
+    $("unit-input").value = inp.startsWith("power") || inp.endsWith("_w") || inp.endsWith("_kw") ? "power" : inp.startsWith("force") ? "force" : "torque";
+  }
+  if (!m.slopeUnit) {
+    const a = $("col-alpha").value.toLowerCase();
+    $("unit-slope").value = a.endsWith("_pct") || a.endsWith("_percent") ? "percent" : a.endsWith("_deg") ? "deg" : "rad";
+  }
   const pv = $("log-preview");
   pv.innerHTML = "";
   const tr = pv.createTHead().insertRow();
@@ -261,13 +273,14 @@ async function buildRoute() {
 
 function limits() {
   st.limits = { accelMax: Number($("accel-max").value), inputMin: Number($("input-min").value), inputMax: Number($("input-max").value) };
+  st.spacing = Number($("spacing").value) || 50;
   saveState(st);
   return { ...st.limits };
 }
 
 // ---------------------------------------------------------------- plan + closed loop
 async function doMinTime() {
-  const mt = await run("minimumTime", [live.route, live.fit.model, limits()]);
+  const mt = await run("minimumTime", [live.route, live.fit.model, limits(), st.spacing]);
   live.tmin = mt.time;
   $("tmin").textContent = fixed(mt.time, 1);
   return mt;
@@ -294,7 +307,7 @@ async function doPlan() {
     if (!st.tf) st.tf = live.tmin * 1.0256;
     $("tf").value = fixed(st.tf, 1);
     syncTf(false);
-    const plan = await run("planSpeed", [live.route, live.fit.model, { finalTime: st.tf, limits: limits() }]);
+    const plan = await run("planSpeed", [live.route, live.fit.model, { finalTime: st.tf, limits: limits(), spacing: st.spacing }]);
     live.plan = plan;
     if (plan.status === "infeasible") {
       $("plan-status").textContent = `T_f = ${fixed(st.tf, 1)} s is below the minimum time T_min = ${fixed(plan.minTime ?? live.tmin, 1)} s: no plan can keep the limits. Choose T_f ≥ T_min.`;
@@ -374,7 +387,7 @@ async function doSweep() {
   $("sweep-run").disabled = true;
   showError("sweep-error", null);
   try {
-    const sweep = await run("sweepFinalTime", [live.route, live.fit.model, { slowdowns, limits: limits() }],
+    const sweep = await run("sweepFinalTime", [live.route, live.fit.model, { slowdowns, limits: limits(), spacing: st.spacing }],
       (done, total) => { bar.max = total; bar.value = done; });
     bar.value = bar.max;
     renderSweep(sweep);
@@ -494,7 +507,8 @@ async function main() {
   $("accel-max").value = lim.accelMax; $("input-min").value = lim.inputMin; $("input-max").value = lim.inputMax;
   if (st.slowdowns) $("slowdowns").value = st.slowdowns;
   if (st.structure === "manual") document.querySelector("input[name=structure][value=manual]").checked = true;
-  $("fit-lag").checked = !!st.inputLag;
+  $("fit-lag").checked = st.inputLag ?? true;
+  if (st.spacing) $("spacing").value = st.spacing;
   renderSegments();
   const ok = st.logText ? await readLog(st.logText, st.logName ?? "stored log") : await loadExampleLog();
   if (ok) await pipeline();

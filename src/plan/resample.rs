@@ -8,7 +8,9 @@
 //! v(t) = v_k + v̇_k (τ − h_k/2),   x(t) = x_k + (v_k − v̇_k h_k/2) τ + ½ v̇_k τ²
 //! ```
 //!
-//! which reaches x_{k+1} exactly at t_{k+1}; u(t) = π(v(t), v̇_k, α(x(t))). v is clamped at ≥ 0.
+//! which reaches x_{k+1} exactly at t_{k+1}; u(t) = π(v(t), v̇_k, α(x(t))). v is clamped at ≥ 0
+//! and at the speed limit in force at x(t) (the rise above v_k in the second half of a segment
+//! driven at its limit would otherwise pass it before a sign that raises the limit).
 
 use super::planner::{Plan, PlanStatus};
 use crate::data::Route;
@@ -76,9 +78,16 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
         }
         let h = plan.t[k + 1] - plan.t[k];
         let tau = (t - plan.t[k]).clamp(0.0, h);
-        let a = plan.vdot[k];
-        let v = (plan.v[k] + a * (tau - 0.5 * h)).max(0.0);
+        let mut a = plan.vdot[k];
+        let mut v = (plan.v[k] + a * (tau - 0.5 * h)).max(0.0);
         let x = plan.x[k] + (plan.v[k] - 0.5 * a * h) * tau + 0.5 * a * tau * tau;
+        // In the second half of a segment driven at its limit before a sign that raises it,
+        // v_k + v̇_k (τ − h/2) passes the limit still in force: hold the limit there.
+        let lim = route.limit_at(x.min(route.length()));
+        if v > lim {
+            v = lim;
+            a = 0.0;
+        }
         let alpha = route.slope_at(x);
         out.t.push(t);
         out.x.push(x);
