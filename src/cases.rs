@@ -119,7 +119,7 @@ mod tests {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct CaseInfo {
-    /// Stable identifier (`"truckA"`, `"carB"`).
+    /// Stable identifier (`"truckA"`, `"carB"`, `"carReal"`).
     pub id: String,
     /// Human-readable title.
     pub title: String,
@@ -174,5 +174,47 @@ pub fn all() -> Vec<CaseInfo> {
                 "energyKwh": 0.181, "finalTime": 75.2, "td3EnergyKwh": 0.197
             }),
         },
+        CaseInfo {
+            id: "carReal".into(),
+            title: "Real BEV (MOTIVES logs), flat 2 km route, 50/80 km/h (issue 9)".into(),
+            section: "issue 9".into(),
+            plant: crate::sim::TruthPlant::Car(case_real_car()),
+            route: case_real_route(),
+            accel_max: CASE_B_ACCEL_MAX,
+            input_limits: CASE_REAL_POWER,
+            power_limits: Some(CASE_REAL_POWER),
+            slowdowns: vec![0.0, 0.05, 0.1, 0.2],
+            paper: serde_json::json!({}),
+        },
     ]
 }
+
+/// Real-car case route: 2000 m flat, 50 km/h to 500 m, 80 km/h to 1500 m, 50 km/h to the end,
+/// 10 m grid, at rest at both ends.
+pub fn case_real_route() -> Route {
+    route_from_signs(
+        2000.0,
+        &[(0.0, 50.0), (500.0, 80.0), (1500.0, 50.0)],
+        |_| 0.0,
+        10.0,
+    )
+}
+
+/// A truth plant for the real car of the MOTIVES logs, with the quantities the EV preset
+/// implies from them (`cargo run --release --example paper -- real`): equivalent mass about
+/// 1.9 t, rolling resistance c_r ≈ 0.01, ½ρ c_d A_f ≈ 0.3 kg/m (ρ = 1.2, c_d A_f = 0.5 m²).
+pub fn case_real_car() -> CarParams {
+    CarParams {
+        mass: 1900.0,
+        air_density: 1.2,
+        drag_coefficient: 0.25,
+        frontal_area: 2.0,
+        rolling_resistance: 0.01,
+        ..CarParams::default()
+    }
+}
+
+/// Real-car battery power limits [W] (min, max): −50 kW regeneration, 150 kW traction.
+/// The 2 Hz expressway copy peaks at −33 kW and +150 kW (`batt_power_W`); these are the
+/// observed envelope rounded, not the car's rated limits.
+pub const CASE_REAL_POWER: (f64, f64) = (-50_000.0, 150_000.0);

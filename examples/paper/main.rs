@@ -2,11 +2,13 @@
 //! Each subcommand prints one JSON object with the paper's figures beside ours.
 
 mod fit;
+mod real;
 
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_default();
     let out = match which.as_str() {
         "fit" => fit::run(),
+        "real" => real::run(),
         _ => {
             eprintln!("unknown or not yet implemented study `{which}`; expected one of fit, plan, track, robust, case-b, real");
             std::process::exit(2);

@@ -7,7 +7,7 @@ use super::report::{fit_percent, t_quantile_975, FitReport, InverseCoefficient, 
 use super::select::{check_excitation, eliminate};
 use super::spec::FitSpec;
 use crate::data::Log;
-use crate::model::{Efficiency, Model, Term};
+use crate::model::{Efficiency, Model};
 use crate::{Error, Result};
 
 fn check_spec(spec: &FitSpec) -> Result<()> {
@@ -102,7 +102,7 @@ pub fn fit(log: &Log, spec: &FitSpec) -> Result<FitReport> {
             ));
         }
     }
-    let power_form = candidates.contains(&Term::UOverV);
+    let power_form = candidates.iter().any(|t| t.needs_min_speed());
     let data = Data::new(log, power_form, spec)?;
     // The smallest model considered: the free candidate terms (user's list) or the input term
     // alone (automatic), plus one initial speed per run and two degrees of freedom.
@@ -225,6 +225,7 @@ fn build_report(
         efficiency,
         simulated: est.vhat,
         inverse_form,
+        warnings: log.warnings.clone(),
         model,
     })
 }

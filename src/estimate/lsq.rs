@@ -42,7 +42,7 @@ impl Regression {
         let mut phi = vec![Vec::new(); terms.len()];
         let mut y = Vec::new();
         let mut v_smooth = data.v.clone();
-        let power = terms.contains(&Term::UOverV);
+        let power = terms.iter().any(|t| t.needs_min_speed());
         for &(s0, s1) in &data.segments {
             let mut lo = s0;
             let mut hi = s0;

@@ -10,11 +10,19 @@
 //! * [`select`] — automatic structure selection (backward elimination).
 //! * [`efficiency`] — θ7, θ8 by linear regression of measured power (paper section 6.1).
 //! * [`report`] — standard errors, 95 % intervals, correlation, fit %, RMSE, AIC.
+//! * [`ev_preset`] — the electric-vehicle structure (split drive/regen power, auxiliaries,
+//!   road load) with physical bounds and implied quantities (issue 9).
+//! * [`energy`] — battery energy of a trace or a plan from the fitted power model.
+//! * [`validate`] — fit on one log, validate on another: fit %, energy error, residual tests.
+//! * [`crossval`] — the cross-validation table over a set of logs.
 
 // Index loops over samples and parameters mirror the equations; keep them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod crossval;
 pub mod efficiency;
+pub mod energy;
+pub mod ev_preset;
 mod fit;
 mod lm;
 mod lsq;
@@ -24,10 +32,15 @@ pub mod report;
 pub mod select;
 mod simulate;
 mod spec;
+pub mod validate;
 
+pub use crossval::{cross_validate, CrossValidation, CrossValidationCell, NamedLog, TrainingFit};
 pub use efficiency::{fit_efficiency, EfficiencyFit};
+pub use energy::{log_energy, plan_energy, trace_energy, EnergyPrediction};
+pub use ev_preset::{ev_fit_spec, fit_ev, EvFit, EvPhysics, EvPresetOptions};
 pub use fit::fit;
 pub use lm::FitStatus;
 pub use prepare::validate_log;
 pub use report::{DroppedTerm, FitReport, InverseCoefficient, ParamEstimate};
 pub use spec::{Bound, FitSpec, FixedParam, Method};
+pub use validate::{validate, CorrelationTest, ValidationOptions, ValidationReport};

@@ -114,7 +114,26 @@ pub(crate) fn candidate_terms(log: &Log, spec: &FitSpec) -> Result<(Vec<Term>, b
                 }
             }
             let inputs: Vec<&Term> = ts.iter().filter(|t| t.is_input()).collect();
-            if inputs.len() != 1 {
+            let split = ts.contains(&Term::UPosOverV) || ts.contains(&Term::UNegOverV);
+            if split {
+                if !(ts.contains(&Term::UPosOverV)
+                    && ts.contains(&Term::UNegOverV)
+                    && inputs.len() == 2)
+                {
+                    return Err(Error::option(
+                        "terms",
+                        "the split power input needs both `u+/v` and `u-/v` and no other input term",
+                    ));
+                }
+                if log.input != InputKind::Power {
+                    return Err(Error::option(
+                        "terms",
+                        format!(
+                            "`u+/v` and `u-/v` need a power input log; use `{input}` for this log"
+                        ),
+                    ));
+                }
+            } else if inputs.len() != 1 {
                 return Err(Error::option(
                     "terms",
                     format!(
@@ -123,7 +142,7 @@ pub(crate) fn candidate_terms(log: &Log, spec: &FitSpec) -> Result<(Vec<Term>, b
                     ),
                 ));
             }
-            if *inputs[0] != input {
+            if !split && *inputs[0] != input {
                 return Err(Error::option(
                     "terms",
                     format!(

@@ -106,8 +106,13 @@ pub struct FitReport {
     /// through standstill samples left out of the cost); power form: the measured v at the
     /// excluded samples between runs.
     pub simulated: Vec<f64>,
-    /// The paper's inverse-form coefficients (u = c_v̇ v̇ + Σ c_i φ_i).
+    /// The paper's inverse-form coefficients (u = c_v̇ v̇ + Σ c_i φ_i). With the split power
+    /// input the first input term `u+/v` plays the role of u (traction side).
     pub inverse_form: Vec<InverseCoefficient>,
+    /// The log's reader warnings (held speed, power probably in kW, time gaps, dropped
+    /// all-zero power column), carried over so a fit on doubtful data says so.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// Two-sided 97.5 % quantile of Student's t with `dof` degrees of freedom.

@@ -26,12 +26,13 @@ pub const COLLINEAR: f64 = 1e-6;
 /// Priority order for the excitation check.
 fn rank(t: Term) -> usize {
     match t {
-        Term::U | Term::UOverV => 0,
+        Term::U | Term::UOverV | Term::UPosOverV | Term::UNegOverV => 0,
         Term::One => 1,
         Term::V2 => 2,
         Term::Alpha => 3,
         Term::V => 4,
         Term::Alpha2 => 5,
+        Term::InvV => 6,
     }
 }
 

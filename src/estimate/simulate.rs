@@ -25,8 +25,10 @@ use nalgebra::{DMatrix, DVector};
 
 /// Largest RK4 sub-step [s].
 pub const MAX_SUBSTEP: f64 = 0.25;
-/// Most sensitivities carried: 7 θ, T, v̂_0.
-const MS: usize = 9;
+/// Most terms a model can have (every [`Term`] once).
+const MT: usize = 10;
+/// Most sensitivities carried: every θ, T, v̂_0.
+const MS: usize = MT + 2;
 
 /// Which parameters are free and how the parameter vector is laid out:
 /// `p = [θ_free…, T (if lag_free), v̂_0 of segment 0, v̂_0 of segment 1, …]`.
@@ -94,7 +96,7 @@ impl Rhs<'_> {
         let mut f = 0.0;
         let mut fv = 0.0;
         let mut fue = 0.0;
-        let mut phi = [0.0; 7];
+        let mut phi = [0.0; MT];
         for (i, (&t, &th)) in self.terms.iter().zip(self.theta).enumerate() {
             let (p, dp) = match t {
                 Term::U => {
@@ -105,6 +107,22 @@ impl Rhs<'_> {
                     fue = th / veff;
                     let d = if v >= self.vmin { -ue / (v * v) } else { 0.0 };
                     (ue / veff, d)
+                }
+                Term::UPosOverV | Term::UNegOverV => {
+                    let side = if t == Term::UPosOverV {
+                        ue.max(0.0)
+                    } else {
+                        ue.min(0.0)
+                    };
+                    if side != 0.0 {
+                        fue = th / veff;
+                    }
+                    let d = if v >= self.vmin { -side / (v * v) } else { 0.0 };
+                    (side / veff, d)
+                }
+                Term::InvV => {
+                    let d = if v >= self.vmin { -1.0 / (v * v) } else { 0.0 };
+                    (1.0 / veff, d)
                 }
                 _ => (t.eval(0.0, v, alpha), t.d_dv(0.0, v, alpha)),
             };
@@ -136,7 +154,7 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
     let q = lay.q();
     let np = q + data.segments.len();
     let ns = q + 1;
-    let power = lay.terms.contains(&Term::UOverV);
+    let power = lay.terms.iter().any(|t| t.needs_min_speed());
     let rhs = Rhs {
         terms: &lay.terms,
         theta: &theta,

@@ -89,7 +89,23 @@ impl Model {
             return bad(format!("θ for `{}` is not finite", self.terms[i]));
         }
         let inputs: Vec<_> = self.terms.iter().filter(|t| t.is_input()).collect();
-        if inputs.len() != 1 {
+        let has_pos = self.terms.contains(&Term::UPosOverV);
+        let has_neg = self.terms.contains(&Term::UNegOverV);
+        if has_pos || has_neg {
+            if !(has_pos && has_neg && inputs.len() == 2) {
+                return bad(
+                    "the split power input needs both `u+/v` and `u-/v` and no other input term"
+                        .into(),
+                );
+            }
+            let (p, n) = self.split_coefficients();
+            if !(p > 0.0 && n > 0.0) {
+                return bad(format!(
+                    "the split power input needs θ(u+/v) > 0 and θ(u-/v) > 0 (got {p}, {n}): \
+                     otherwise the model cannot be inverted"
+                ));
+            }
+        } else if inputs.len() != 1 {
             return bad(format!(
                 "needs exactly one input term (`u` or `u/v`), found {}",
                 inputs.len()
@@ -132,6 +148,20 @@ impl Model {
             .unwrap_or(Term::U)
     }
 
+    /// Whether the input is the split power input `u+/v`, `u-/v` of the EV preset.
+    #[inline]
+    pub fn is_split_power(&self) -> bool {
+        self.terms.contains(&Term::UPosOverV)
+    }
+
+    /// (θ⁺, θ⁻): the coefficients of `u+/v` and `u-/v` (0 when absent).
+    pub fn split_coefficients(&self) -> (f64, f64) {
+        (
+            self.coefficient(Term::UPosOverV).unwrap_or(0.0),
+            self.coefficient(Term::UNegOverV).unwrap_or(0.0),
+        )
+    }
+
     /// θ of the input term (0 when absent).
     pub fn input_coefficient(&self) -> f64 {
         self.coefficient(self.input_term()).unwrap_or(0.0)
@@ -144,41 +174,63 @@ impl Model {
             .any(|t| matches!(t, Term::Alpha | Term::Alpha2))
     }
 
-    /// Speed at which the power regressor is evaluated: max(v, [`POWER_INPUT_MIN_SPEED`]).
+    /// Speed at which the power regressors (and `1/v`) are evaluated:
+    /// max(v, [`POWER_INPUT_MIN_SPEED`]) when the model has a term singular at standstill
+    /// (`u/v`, `u+/v`, `u-/v`, `1/v`), else v.
     #[inline]
     pub fn effective_speed(&self, v: f64) -> f64 {
-        if self.input_term() == Term::UOverV {
+        if self.input_term() == Term::UOverV || self.terms.iter().any(|t| t.needs_min_speed()) {
             v.max(POWER_INPUT_MIN_SPEED)
         } else {
             v
         }
     }
 
-    /// Acceleration not caused by the input: Σ_{i ∉ input} θ_i φ_i(v, α) [m/s²].
+    /// Acceleration not caused by the input: Σ_{i ∉ input} θ_i φ_i(v, α) [m/s²]
+    /// (`1/v` at the effective speed).
     #[inline]
     pub fn resistance_accel(&self, v: f64, alpha: f64) -> f64 {
         let mut a = 0.0;
         for (t, th) in self.terms.iter().zip(&self.theta) {
-            if !t.is_input() {
+            if *t == Term::InvV {
+                a += th / v.max(POWER_INPUT_MIN_SPEED);
+            } else if !t.is_input() {
                 a += th * t.eval(0.0, v, alpha);
             }
         }
         a
     }
 
-    /// Forward model v̇ = f(u, v, α) [m/s²].
+    /// Forward model v̇ = f(u, v, α) [m/s²]. Split power input:
+    /// v̇ = resistance + (θ⁺ u⁺ + θ⁻ u⁻)/v_eff.
     #[inline]
     pub fn accel(&self, u: f64, v: f64, alpha: f64) -> f64 {
+        if self.is_split_power() {
+            return self.resistance_accel(v, alpha) + self.input_gain_at(u, v) * u;
+        }
         self.resistance_accel(v, alpha) + self.input_gain(v) * u
     }
 
-    /// ∂v̇/∂u at speed v: θ_u, or θ_{u/v}/v_eff for power input.
+    /// ∂v̇/∂u at speed v: θ_u, or θ_{u/v}/v_eff for power input. For the split power input this
+    /// is the traction-side gain θ⁺/v_eff (use [`Model::input_gain_at`] for the side of a given u).
     #[inline]
     pub fn input_gain(&self, v: f64) -> f64 {
         let th = self.input_coefficient();
         match self.input_term() {
-            Term::UOverV => th / self.effective_speed(v),
+            Term::UOverV | Term::UPosOverV => th / self.effective_speed(v),
             _ => th,
+        }
+    }
+
+    /// ∂v̇/∂u at input u and speed v: [`Model::input_gain`], except for the split power input,
+    /// where it is θ⁺/v_eff for u ≥ 0 and θ⁻/v_eff for u < 0.
+    #[inline]
+    pub fn input_gain_at(&self, u: f64, v: f64) -> f64 {
+        if self.is_split_power() {
+            let (p, n) = self.split_coefficients();
+            (if u >= 0.0 { p } else { n }) / self.effective_speed(v)
+        } else {
+            self.input_gain(v)
         }
     }
 
@@ -188,7 +240,7 @@ impl Model {
         for (t, th) in self.terms.iter().zip(&self.theta) {
             a += th
                 * match t {
-                    Term::UOverV if v < POWER_INPUT_MIN_SPEED => 0.0,
+                    t if t.needs_min_speed() && v < POWER_INPUT_MIN_SPEED => 0.0,
                     _ => t.d_dv(u, v, alpha),
                 };
         }
@@ -196,8 +248,18 @@ impl Model {
     }
 
     /// Inverse model π (paper eq. uBalance): the input u that gives acceleration v̇ at (v, α).
+    ///
+    /// Split power input: with R = v̇ − resistance(v, α), u = R v_eff/θ⁺ when R ≥ 0 (traction)
+    /// and R v_eff/θ⁻ when R < 0 (regeneration); both θ > 0, so the inverse is unique and
+    /// continuous (u = 0 at R = 0).
     #[inline]
     pub fn inverse(&self, v: f64, vdot: f64, alpha: f64) -> f64 {
+        if self.is_split_power() {
+            let r = vdot - self.resistance_accel(v, alpha);
+            let (p, n) = self.split_coefficients();
+            let ve = self.effective_speed(v);
+            return if r >= 0.0 { r * ve / p } else { r * ve / n };
+        }
         (vdot - self.resistance_accel(v, alpha)) / self.input_gain(v)
     }
 
@@ -277,6 +339,55 @@ mod tests {
         assert!(m.accel(10_000.0, 0.0, 0.0).is_finite());
         let u = m.inverse(12.0, 1.0, 0.0);
         assert!((m.accel(u, 12.0, 0.0) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn split_power_model_inverts_on_both_sides() {
+        // η_d = 0.9, η_r = 0.8, m_eq = 1900 kg, P_aux = 600 W.
+        let m = Model::new(
+            vec![
+                Term::UPosOverV,
+                Term::UNegOverV,
+                Term::InvV,
+                Term::One,
+                Term::V2,
+            ],
+            vec![
+                0.9 / 1900.0,
+                1.0 / (0.8 * 1900.0),
+                -600.0 * 0.9 / 1900.0,
+                -0.1,
+                -2e-4,
+            ],
+            InputKind::Power,
+        )
+        .unwrap();
+        for &(v, a) in &[(12.0, 1.0), (12.0, -1.0), (0.0, 0.0), (30.0, -0.05)] {
+            let u = m.inverse(v, a, 0.0);
+            assert!((m.accel(u, v, 0.0) - a).abs() < 1e-12, "{v} {a} {u}");
+        }
+        // Hard braking regenerates (u < 0), cruising draws power.
+        assert!(m.inverse(12.0, -1.0, 0.0) < 0.0);
+        assert!(m.inverse(20.0, 0.0, 0.0) > 0.0);
+        // Standstill is finite.
+        assert!(m.accel(5000.0, 0.0, 0.0).is_finite());
+        let h = 1e-6;
+        let fd = (m.accel(-3000.0, 10.0 + h, 0.0) - m.accel(-3000.0, 10.0 - h, 0.0)) / (2.0 * h);
+        assert!((fd - m.accel_dv(-3000.0, 10.0, 0.0)).abs() < 1e-7);
+        // Only one side, or a non-positive side, is rejected.
+        assert!(Model::new(vec![Term::UPosOverV], vec![1e-3], InputKind::Power).is_err());
+        assert!(Model::new(
+            vec![Term::UPosOverV, Term::UNegOverV],
+            vec![1e-3, -1e-3],
+            InputKind::Power
+        )
+        .is_err());
+        assert!(Model::new(
+            vec![Term::UPosOverV, Term::UNegOverV, Term::UOverV],
+            vec![1e-3, 1e-3, 1e-3],
+            InputKind::Power
+        )
+        .is_err());
     }
 
     #[test]

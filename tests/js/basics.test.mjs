@@ -6,9 +6,9 @@ test("version matches Cargo.toml", () => {
   assert.match(eco.version(), /^\d+\.\d+\.\d+$/);
 });
 
-test("cases() gives the paper's two cases with typed routes", () => {
+test("cases() gives the paper's two cases and the real car with typed routes", () => {
   const cs = eco.cases();
-  assert.deepEqual(cs.map((c) => c.id), ["truckA", "carB"]);
+  assert.deepEqual(cs.map((c) => c.id), ["truckA", "carB", "carReal"]);
   const a = cs[0];
   assert.equal(a.plant.kind, "truck");
   assert.equal(a.plant.mass, 40000);

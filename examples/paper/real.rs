@@ -1,0 +1,140 @@
+//! Study `real`: the EV preset fitted on the four real BEV logs (MOTIVES-LAB, 2 Hz copies) and
+//! cross-validated (issue 9): per (train, test) pair the simulated-speed fit % and the battery
+//! energy prediction error %, the implied physical quantities per training log with their
+//! spread, and a torque-input fit of the real truck log.
+
+use ecodrive::data::{Log, LogColumns, LogOptions};
+use ecodrive::estimate::{
+    cross_validate, fit, EvPresetOptions, FitSpec, NamedLog, ValidationOptions,
+};
+use ecodrive::model::InputKind;
+use serde_json::{json, Value};
+
+fn read(path: &str) -> Result<String, String> {
+    std::fs::read_to_string(format!("{}/{path}", env!("CARGO_MANIFEST_DIR")))
+        .map_err(|e| format!("{path}: {e}"))
+}
+
+/// The four car logs with the readers' options of `tests/data.rs`.
+pub fn car_logs() -> Result<Vec<NamedLog>, String> {
+    let mut out = Vec::new();
+    for (name, file, dyno) in [
+        ("udds", "bev_motives_dyno_udds_2hz.csv", true),
+        ("hwfet", "bev_motives_dyno_hwfet_2hz.csv", true),
+        ("urban001", "bev_motives_road_001_urban_2hz.csv", false),
+        (
+            "express027",
+            "bev_motives_road_027_expressway_2hz.csv",
+            false,
+        ),
+    ] {
+        let text = read(&format!("data/logs/{file}"))?;
+        let o = LogOptions {
+            columns: if dyno {
+                LogColumns {
+                    voltage2: Some("batt_voltage2_V".into()),
+                    current2: Some("batt_current2_A".into()),
+                    ..Default::default()
+                }
+            } else {
+                LogColumns::default()
+            },
+            power_from_voltage_current: true,
+            input_kind: Some(InputKind::Power),
+            slope_from_elevation: !dyno,
+            ..Default::default()
+        };
+        let log = Log::parse(&text, &o).map_err(|e| format!("{file}: {e}"))?;
+        out.push(NamedLog {
+            name: name.into(),
+            log,
+        });
+    }
+    Ok(out)
+}
+
+fn spread(x: &[f64]) -> Value {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let min = x.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    json!({"mean": mean, "min": min, "max": max, "spreadPercent": 100.0 * (max - min) / mean.abs()})
+}
+
+fn truck() -> Value {
+    let text = match read("data/logs/truck_isuzu_class4_road_5hz.csv") {
+        Ok(t) => t,
+        Err(e) => return json!({"error": e}),
+    };
+    let o = LogOptions {
+        columns: LogColumns {
+            speed: Some("wheel_speed_kmh".into()),
+            input: Some("eng_torque_actual_Nm".into()),
+            ..Default::default()
+        },
+        input_kind: Some(InputKind::Torque { radius: 0.1 }),
+        slope_from_elevation: true,
+        ..Default::default()
+    };
+    let log = match Log::parse(&text, &o) {
+        Ok(l) => l,
+        Err(e) => return json!({"error": e.to_string()}),
+    };
+    match fit(&log, &FitSpec::default()) {
+        Ok(r) => json!({
+            "terms": r.terms.iter().map(|t| t.name()).collect::<Vec<_>>(),
+            "theta": r.theta, "stderr": r.stderr, "fitPercent": r.fit_percent,
+            "status": r.status, "dropped": r.dropped, "warnings": r.warnings,
+        }),
+        Err(e) => json!({"error": e.to_string()}),
+    }
+}
+
+/// The preset as a user of this car would set it: the equivalent mass within ±20 % of 1.9 t
+/// and efficiencies of at least 0.7 (the other bounds at their defaults).
+pub fn preset() -> EvPresetOptions {
+    let (m, e) = (1900.0, 0.7);
+    EvPresetOptions {
+        mass_min: 0.8 * m,
+        mass_max: 1.2 * m,
+        drive_efficiency_min: e,
+        regen_efficiency_min: e,
+        ..Default::default()
+    }
+}
+
+/// Runs the study.
+pub fn run() -> Value {
+    let logs = match car_logs() {
+        Ok(l) => l,
+        Err(e) => return json!({"error": e}),
+    };
+    let t0 = web_time::Instant::now();
+    let preset = preset();
+    let cv = match cross_validate(&logs, &preset, &ValidationOptions::default()) {
+        Ok(c) => c,
+        Err(e) => return json!({"error": e.to_string()}),
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    eprintln!("{}", cv.to_text());
+    let phys: Vec<_> = cv.fits.iter().filter_map(|f| f.physics.clone()).collect();
+    let q = |f: fn(&ecodrive::estimate::EvPhysics) -> f64| {
+        spread(&phys.iter().map(f).collect::<Vec<_>>())
+    };
+    json!({
+        "study": "real",
+        "table": cv.to_text(),
+        "crossValidation": cv,
+        "physicsSpread": {
+            "equivalentMass": q(|p| p.equivalent_mass),
+            "massOverDriveEfficiency": q(|p| p.mass_over_drive_efficiency),
+            "roundTripEfficiency": q(|p| p.round_trip_efficiency),
+            "roadLoadA": q(|p| p.road_load_a),
+            "roadLoadB": q(|p| p.road_load_b),
+            "roadLoadC": q(|p| p.road_load_c),
+            "auxPower": q(|p| p.aux_power),
+        },
+        "seconds": secs,
+        "truck": truck(),
+    })
+}

@@ -1,0 +1,429 @@
+//! The electric-vehicle structure preset (issue 9): split drive/regen battery power, auxiliary
+//! power and road load, with physical bounds, and the physical quantities it implies.
+//!
+//! Physics. With battery power u [W] (discharge positive), wheel power P_w, equivalent mass
+//! m_eq [kg] (mass plus rotating inertia), road load A + B v + C v² [N], grade force m g α and
+//! auxiliary power P_aux [W] drawn from the battery:
+//!
+//! ```text
+//! u = P_aux + P_w / η_d        (traction)          P_w = (m_eq v̇ + A + B v + C v² + m g α) v
+//! u = P_aux + η_r P_w          (regeneration)
+//! ```
+//!
+//! The paper's form v̇ = θ u/v (section 7.2, case B) cannot express two efficiencies or the
+//! auxiliaries. The preset uses the linear-in-θ forward model
+//!
+//! ```text
+//! v̇ = θ⁺ u⁺/v + θ⁻ u⁻/v + θ_aux/v + θ_1 + θ_v v + θ_v2 v² + θ_α α,    u± = max/min(u, 0)
+//! θ⁺ = η_d/m_eq,  θ⁻ = 1/(η_r m_eq),  θ_aux = −η_d P_aux/m_eq,
+//! θ_1 = −A/m_eq,  θ_v = −B/m_eq,  θ_v2 = −C/m_eq,  θ_α = −g m/m_eq
+//! ```
+//!
+//! **Regime split.** The split is on the sign of the battery power u, not of the wheel power:
+//! that keeps the model linear in θ (so the equation-error start and the PEM of
+//! [`super::pem`] apply unchanged) and the inverse unique. The price: when 0 < u < P_aux
+//! (light braking with the auxiliaries on) the small negative wheel power η_d (u − P_aux) is
+//! booked at the drive efficiency, and while regenerating the auxiliary draw is counted as
+//! η_d η_r P_aux instead of P_aux (≈ 20 % of a few hundred watts, only while braking). Both
+//! errors are bounded by P_aux and vanish with it. Below 1 m/s u/v and 1/v are evaluated at
+//! 1 m/s (see [`crate::model::POWER_INPUT_MIN_SPEED`]) and those samples are excluded from the
+//! fit, as for `u/v`.
+//!
+//! **Bounds** (passed through [`FitSpec::bounds`], defaults in [`EvPresetOptions`]): m_eq in
+//! [massMin, massMax], η_d in [driveEfficiencyMin, 1], η_r in [regenEfficiencyMin, 1],
+//! 0 ≤ P_aux ≤ auxPowerMax, 0 ≤ A ≤ rollingMax·g·m_eq, 0 ≤ B ≤ linearMax, 0 ≤ C ≤ dragMax.
+//! Each becomes a box on one θ using the extreme mass (e.g. θ⁺ ∈ [η_min/m_max, 1/m_min]), so
+//! the box is a little wider than the physical set. θ_α is fixed at `gradeCoefficient`
+//! (−g: coarse elevation cannot identify it, and a dyno log has no slope); it is appended to
+//! a model fitted on a flat log so that the model predicts the grade power of a hilly trip.
+//!
+//! **Auxiliary power.** Speed data identify P_aux poorly (its 1/v effect trades off against
+//! rolling resistance), but at standstill the battery feeds only the auxiliaries, so by
+//! default P_aux is the median measured battery power at standstill
+//! ([`standstill_aux_power`]). The preset then fits the wheel-side input u − P_aux without the
+//! `1/v` term (so the drive/regen split falls on the sign of the wheel power, as in the
+//! physics) and books θ_aux = −θ⁺ P_aux in the returned model. Without standstill samples
+//! (e.g. a highway dyno cycle) θ_aux is fitted within its bounds.
+//!
+//! **Implied quantities** ([`EvPhysics`]): speed data determine m_eq/η_d = 1/θ⁺ and
+//! η_r m_eq = 1/θ⁻ but not m_eq and the efficiencies separately (only the product
+//! η_d η_r = θ⁺/θ⁻). With a known `mass` (equivalent mass) m_eq = mass; otherwise the report
+//! assumes η_d = η_r, giving m_eq = 1/√(θ⁺θ⁻) and η = √(θ⁺/θ⁻). `assumption` says which.
+
+use super::fit::fit;
+use super::report::FitReport;
+use super::spec::{Bound, FitSpec, FixedParam};
+use crate::data::Log;
+use crate::model::{Efficiency, InputKind, Model, Term};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity [m/s²].
+pub const G: f64 = 9.81;
+
+/// Options of the EV preset.
+///
+/// Defaults: `massMin` 800 kg, `massMax` 4000 kg, `driveEfficiencyMin` 0.5,
+/// `regenEfficiencyMin` 0.3, `auxPowerMax` 5000 W, `rollingMax` 0.03 (c_r), `linearMax`
+/// 50 N/(m/s), `dragMax` 1.5 N/(m/s)² (½ρ c_d A_f), `linearTerm` true, `gradeCoefficient`
+/// −9.81 m/s², `mass` none (symmetric-efficiency assumption for the report), `maxIterations`
+/// 100, `auxPower` none (estimated at standstill), `standstillSpeed` 0.1 m/s,
+/// `minStandstillSamples` 5.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct EvPresetOptions {
+    /// Least equivalent mass [kg] (> 0).
+    pub mass_min: f64,
+    /// Largest equivalent mass [kg] (≥ massMin).
+    pub mass_max: f64,
+    /// Least drive efficiency η_d, in (0, 1].
+    pub drive_efficiency_min: f64,
+    /// Least regeneration efficiency η_r, in (0, 1].
+    pub regen_efficiency_min: f64,
+    /// Largest auxiliary power [W] (≥ 0).
+    pub aux_power_max: f64,
+    /// Largest rolling-resistance coefficient c_r = A/(m_eq g) (≥ 0).
+    pub rolling_max: f64,
+    /// Largest linear road-load coefficient B [N/(m/s)] (≥ 0).
+    pub linear_max: f64,
+    /// Largest aerodynamic coefficient C = ½ρ c_d A_f [N/(m/s)²] (≥ 0).
+    pub drag_max: f64,
+    /// Include the linear road-load term B v.
+    pub linear_term: bool,
+    /// Fixed θ_α = −g m/m_eq [m/s²] (< 0).
+    pub grade_coefficient: f64,
+    /// Known equivalent mass [kg] for the implied efficiencies; `None`: assume η_d = η_r.
+    pub mass: Option<f64>,
+    /// Levenberg–Marquardt iteration limit.
+    pub max_iterations: usize,
+    /// Known auxiliary power [W]; `None`: the median measured battery power at standstill.
+    pub aux_power: Option<f64>,
+    /// Speed [m/s] below which a sample counts as standstill for the auxiliary power.
+    pub standstill_speed: f64,
+    /// Fewest standstill samples with measured power for the standstill estimate of P_aux;
+    /// with fewer, θ_aux is fitted from the speed data within its bounds.
+    pub min_standstill_samples: usize,
+}
+
+impl Default for EvPresetOptions {
+    fn default() -> Self {
+        EvPresetOptions {
+            mass_min: 800.0,
+            mass_max: 4000.0,
+            drive_efficiency_min: 0.5,
+            regen_efficiency_min: 0.3,
+            aux_power_max: 5000.0,
+            rolling_max: 0.03,
+            linear_max: 50.0,
+            drag_max: 1.5,
+            linear_term: true,
+            grade_coefficient: -G,
+            mass: None,
+            max_iterations: 100,
+            aux_power: None,
+            standstill_speed: 0.1,
+            min_standstill_samples: 5,
+        }
+    }
+}
+
+impl EvPresetOptions {
+    /// Checks the options: masses > 0 with massMin ≤ massMax, efficiencies in (0, 1], the
+    /// maxima ≥ 0, gradeCoefficient < 0, mass > 0 when given, maxIterations ≥ 1
+    /// ([`Error::InvalidOption`] naming the field).
+    pub fn check(&self) -> Result<()> {
+        let pos = |name: &str, x: f64| -> Result<()> {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::option(name, format!("must be > 0, got {x}")))
+            }
+        };
+        pos("massMin", self.mass_min)?;
+        pos("massMax", self.mass_max)?;
+        if self.mass_max < self.mass_min {
+            return Err(Error::option(
+                "massMax",
+                format!(
+                    "must be ≥ massMin ({}), got {}",
+                    self.mass_min, self.mass_max
+                ),
+            ));
+        }
+        for (name, x) in [
+            ("driveEfficiencyMin", self.drive_efficiency_min),
+            ("regenEfficiencyMin", self.regen_efficiency_min),
+        ] {
+            if !(x.is_finite() && x > 0.0 && x <= 1.0) {
+                return Err(Error::option(name, format!("must be in (0, 1], got {x}")));
+            }
+        }
+        for (name, x) in [
+            ("auxPowerMax", self.aux_power_max),
+            ("rollingMax", self.rolling_max),
+            ("linearMax", self.linear_max),
+            ("dragMax", self.drag_max),
+        ] {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(Error::option(name, format!("must be ≥ 0, got {x}")));
+            }
+        }
+        if !(self.grade_coefficient.is_finite() && self.grade_coefficient < 0.0) {
+            return Err(Error::option(
+                "gradeCoefficient",
+                format!("must be < 0 m/s², got {}", self.grade_coefficient),
+            ));
+        }
+        if let Some(m) = self.mass {
+            pos("mass", m)?;
+        }
+        if let Some(p) = self.aux_power {
+            if !(p.is_finite() && (0.0..=self.aux_power_max).contains(&p)) {
+                return Err(Error::option(
+                    "auxPower",
+                    format!(
+                        "must be in [0, auxPowerMax = {}] W, got {p}",
+                        self.aux_power_max
+                    ),
+                ));
+            }
+        }
+        if !(self.standstill_speed.is_finite() && self.standstill_speed > 0.0) {
+            return Err(Error::option(
+                "standstillSpeed",
+                format!("must be > 0 m/s, got {}", self.standstill_speed),
+            ));
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::option("maxIterations", "must be ≥ 1"));
+        }
+        Ok(())
+    }
+}
+
+/// The preset's terms for a log: `u+/v`, `u-/v`, `1/v`, `1`, `v` (if `linearTerm`), `v2`, and
+/// `alpha` when the log has a slope.
+pub fn ev_terms(log: &Log, opts: &EvPresetOptions) -> Vec<Term> {
+    let mut t = vec![Term::UPosOverV, Term::UNegOverV, Term::InvV, Term::One];
+    if opts.linear_term {
+        t.push(Term::V);
+    }
+    t.push(Term::V2);
+    if log.alpha.is_some() {
+        t.push(Term::Alpha);
+    }
+    t
+}
+
+/// The [`FitSpec`] of the preset for `log`: terms, bounds (see the module docs), θ_α fixed,
+/// no efficiency fit (the efficiencies are inside θ⁺, θ⁻).
+///
+/// Errors: invalid options ([`Error::InvalidOption`]); a log whose input is not power
+/// ([`Error::InvalidOption`] on `input`).
+pub fn ev_fit_spec(log: &Log, opts: &EvPresetOptions) -> Result<FitSpec> {
+    opts.check()?;
+    if log.input != InputKind::Power {
+        return Err(Error::option(
+            "input",
+            "the EV preset needs a log whose input u is battery power [W] (inputKind power)",
+        ));
+    }
+    let (m0, m1) = (opts.mass_min, opts.mass_max);
+    let b = |term: Term, min: f64, max: f64| Bound { term, min, max };
+    let mut bounds = vec![
+        b(Term::UPosOverV, opts.drive_efficiency_min / m1, 1.0 / m0),
+        b(
+            Term::UNegOverV,
+            1.0 / m1,
+            1.0 / (opts.regen_efficiency_min * m0),
+        ),
+        b(Term::InvV, -opts.aux_power_max / m0, 0.0),
+        b(Term::One, -opts.rolling_max * G, 0.0),
+        b(Term::V2, -opts.drag_max / m0, 0.0),
+    ];
+    if opts.linear_term {
+        bounds.push(b(Term::V, -opts.linear_max / m0, 0.0));
+    }
+    let fixed = if log.alpha.is_some() {
+        vec![FixedParam {
+            term: Term::Alpha,
+            value: opts.grade_coefficient,
+        }]
+    } else {
+        vec![]
+    };
+    Ok(FitSpec {
+        terms: Some(ev_terms(log, opts)),
+        fixed,
+        bounds,
+        fit_efficiency: Some(false),
+        max_iterations: opts.max_iterations,
+        ..FitSpec::default()
+    })
+}
+
+/// Physical quantities implied by a fitted EV-preset model (see the module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct EvPhysics {
+    /// Equivalent mass m_eq [kg] (given, or 1/√(θ⁺θ⁻) under η_d = η_r).
+    pub equivalent_mass: f64,
+    /// m_eq/η_d = 1/θ⁺ [kg], identified without assumptions.
+    pub mass_over_drive_efficiency: f64,
+    /// η_r m_eq = 1/θ⁻ [kg], identified without assumptions.
+    pub mass_times_regen_efficiency: f64,
+    /// η_d η_r = θ⁺/θ⁻, the round-trip efficiency, identified without assumptions.
+    pub round_trip_efficiency: f64,
+    /// η_d.
+    pub drive_efficiency: f64,
+    /// η_r.
+    pub regen_efficiency: f64,
+    /// Road load A = −θ_1 m_eq [N].
+    pub road_load_a: f64,
+    /// Road load B = −θ_v m_eq [N/(m/s)] (0 without the term).
+    pub road_load_b: f64,
+    /// Road load C = −θ_v2 m_eq [N/(m/s)²].
+    pub road_load_c: f64,
+    /// Rolling-resistance coefficient A/(m_eq g).
+    pub rolling_coefficient: f64,
+    /// Auxiliary power P_aux = −θ_aux/θ⁺ [W], identified without assumptions.
+    pub aux_power: f64,
+    /// How m_eq and the efficiencies were separated.
+    pub assumption: String,
+}
+
+impl EvPhysics {
+    /// Implied quantities of a split-power model, with an optional known equivalent mass [kg].
+    ///
+    /// Errors: [`Error::InvalidModel`] when the model has no split power input; a non-positive
+    /// or non-finite `mass` ([`Error::InvalidOption`]).
+    pub fn from_model(model: &Model, mass: Option<f64>) -> Result<EvPhysics> {
+        if !model.is_split_power() {
+            return Err(Error::InvalidModel {
+                message: "implied EV quantities need the split power input `u+/v`, `u-/v`".into(),
+            });
+        }
+        model.validate()?;
+        let (p, n) = model.split_coefficients();
+        let c = |t: Term| model.coefficient(t).unwrap_or(0.0);
+        let (m_eq, assumption) = match mass {
+            Some(m) if m.is_finite() && m > 0.0 => (m, format!("equivalent mass given: {m} kg")),
+            Some(m) => return Err(Error::option("mass", format!("must be > 0 kg, got {m}"))),
+            None => (
+                1.0 / (p * n).sqrt(),
+                "drive and regen efficiency assumed equal (speed data identify only their \
+                 product); m_eq = 1/√(θ⁺θ⁻)"
+                    .to_string(),
+            ),
+        };
+        Ok(EvPhysics {
+            equivalent_mass: m_eq,
+            mass_over_drive_efficiency: 1.0 / p,
+            mass_times_regen_efficiency: 1.0 / n,
+            round_trip_efficiency: p / n,
+            drive_efficiency: p * m_eq,
+            regen_efficiency: 1.0 / (n * m_eq),
+            road_load_a: -c(Term::One) * m_eq,
+            road_load_b: -c(Term::V) * m_eq,
+            road_load_c: -c(Term::V2) * m_eq,
+            rolling_coefficient: -c(Term::One) / G,
+            aux_power: -c(Term::InvV) / p,
+            assumption,
+        })
+    }
+}
+
+/// The auxiliary power [W] and how it was found: `auxPower` when given; else the median
+/// measured battery power over standstill samples (v < `standstillSpeed`), when there are at
+/// least `minStandstillSamples` of them, clipped to [0, auxPowerMax]; else `None`.
+pub fn standstill_aux_power(log: &Log, opts: &EvPresetOptions) -> Option<(f64, String)> {
+    if let Some(p) = opts.aux_power {
+        return Some((p, "given".into()));
+    }
+    let power = log.power.as_ref()?;
+    let mut at_rest: Vec<f64> = (0..log.len().min(power.len()))
+        .filter(|&k| log.v[k] < opts.standstill_speed && power[k].is_finite())
+        .map(|k| power[k])
+        .collect();
+    if at_rest.len() < opts.min_standstill_samples.max(1) {
+        return None;
+    }
+    at_rest.sort_by(f64::total_cmp);
+    let med = at_rest[at_rest.len() / 2];
+    Some((
+        med.clamp(0.0, opts.aux_power_max),
+        format!(
+            "median battery power over {} standstill samples (v < {} m/s)",
+            at_rest.len(),
+            opts.standstill_speed
+        ),
+    ))
+}
+
+/// An EV-preset fit: the report, the model to predict with, and the implied quantities.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct EvFit {
+    /// The fit report of [`fit`] with the preset's spec.
+    pub report: FitReport,
+    /// The model to predict with: `report.model` with ideal efficiency (u already is battery
+    /// power, so `Model::battery_power` = u) and, for a flat log, the fixed grade term
+    /// θ_α = `gradeCoefficient` appended.
+    pub model: Model,
+    /// Implied physical quantities.
+    pub physics: EvPhysics,
+    /// How P_aux was found: `"given"`, the standstill median, or fitted from speed data.
+    pub aux_power_source: String,
+}
+
+/// Fits the EV preset to a battery-power log (see the module docs).
+///
+/// Errors: those of [`ev_fit_spec`] and of [`fit`] (empty or invalid log, too few moving
+/// samples, constant input or speed, singular Jacobian). The log's warnings are in
+/// `report.warnings`.
+pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
+    let mut spec = ev_fit_spec(log, opts)?;
+    let aux = standstill_aux_power(log, opts);
+    let (report, mut model, source) = match aux {
+        Some((p_aux, source)) => {
+            // Known P_aux: fit the wheel-side power u − P_aux (the split then falls on the sign
+            // of the wheel power), then book the auxiliaries as θ_aux = −θ⁺ P_aux.
+            let mut shifted = log.clone();
+            for u in shifted.u.iter_mut() {
+                *u -= p_aux;
+            }
+            if let Some(t) = spec.terms.as_mut() {
+                t.retain(|&t| t != Term::InvV);
+            }
+            spec.bounds.retain(|b| b.term != Term::InvV);
+            let report = fit(&shifted, &spec)?;
+            let mut model = report.model.clone();
+            let thp = model.coefficient(Term::UPosOverV).unwrap_or(0.0);
+            model.terms.insert(2, Term::InvV);
+            model.theta.insert(2, -thp * p_aux);
+            (report, model, format!("{source}: {p_aux:.0} W"))
+        }
+        None => {
+            let report = fit(log, &spec)?;
+            let model = report.model.clone();
+            (
+                report,
+                model,
+                "fitted from the speed data (no standstill power)".into(),
+            )
+        }
+    };
+    model.efficiency = Efficiency::IDEAL;
+    if !model.terms.contains(&Term::Alpha) {
+        model.terms.push(Term::Alpha);
+        model.theta.push(opts.grade_coefficient);
+    }
+    model.validate()?;
+    let physics = EvPhysics::from_model(&model, opts.mass)?;
+    Ok(EvFit {
+        report,
+        model,
+        physics,
+        aux_power_source: source,
+    })
+}

@@ -1,0 +1,265 @@
+//! Real logs (issue 9): the EV preset fitted on the four MOTIVES BEV logs, cross-validated; the
+//! truck log with its own structure; bad real-world input errors or carries a warning.
+//! The tolerances record what was measured (see the final report of the `real` branch) with a
+//! margin, so a regression in the fit, the energy model or the readers shows.
+
+use ecodrive::data::{Log, LogColumns, LogOptions};
+use ecodrive::estimate::{
+    cross_validate, fit, fit_ev, validate, CrossValidation, EvPresetOptions, FitSpec, NamedLog,
+    ValidationOptions,
+};
+use ecodrive::model::{InputKind, Term};
+use ecodrive::Error;
+
+fn read(path: &str) -> String {
+    std::fs::read_to_string(format!("{}/{path}", env!("CARGO_MANIFEST_DIR")))
+        .unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn car_log(file: &str, dyno: bool) -> Log {
+    let o = LogOptions {
+        columns: if dyno {
+            LogColumns {
+                voltage2: Some("batt_voltage2_V".into()),
+                current2: Some("batt_current2_A".into()),
+                ..Default::default()
+            }
+        } else {
+            LogColumns::default()
+        },
+        power_from_voltage_current: true,
+        input_kind: Some(InputKind::Power),
+        slope_from_elevation: !dyno,
+        ..Default::default()
+    };
+    Log::parse(&read(&format!("data/logs/{file}")), &o).unwrap()
+}
+
+fn car_logs() -> Vec<NamedLog> {
+    [
+        ("udds", "bev_motives_dyno_udds_2hz.csv", true),
+        ("hwfet", "bev_motives_dyno_hwfet_2hz.csv", true),
+        ("urban001", "bev_motives_road_001_urban_2hz.csv", false),
+        (
+            "express027",
+            "bev_motives_road_027_expressway_2hz.csv",
+            false,
+        ),
+    ]
+    .into_iter()
+    .map(|(name, file, dyno)| NamedLog {
+        name: name.into(),
+        log: car_log(file, dyno),
+    })
+    .collect()
+}
+
+/// The preset as for this car: equivalent mass within ±20 % of 1.9 t, efficiencies ≥ 0.7.
+fn preset() -> EvPresetOptions {
+    EvPresetOptions {
+        mass_min: 0.8 * 1900.0,
+        mass_max: 1.2 * 1900.0,
+        drive_efficiency_min: 0.7,
+        regen_efficiency_min: 0.7,
+        ..Default::default()
+    }
+}
+
+fn table() -> CrossValidation {
+    cross_validate(&car_logs(), &preset(), &ValidationOptions::default()).unwrap()
+}
+
+fn err(cv: &CrossValidation, tr: &str, te: &str) -> f64 {
+    cv.cell(tr, te).unwrap().energy_error_percent.unwrap()
+}
+
+#[test]
+fn cross_validation_table_over_the_four_car_logs() {
+    let cv = table();
+    println!("{}", cv.to_text());
+    assert_eq!(cv.cells.len(), 16);
+    assert!(cv.cells.iter().all(|c| c.error.is_none()), "{cv:?}");
+    assert!(cv.fits.iter().all(|f| f.error.is_none()));
+    // Measured (2 Hz copies): UDDS → HWFET −3.3 %, → expressway −10.9 %, → urban −30.1 %;
+    // HWFET on itself −0.4 %; expressway → HWFET +1.0 %, → UDDS −5.6 %.
+    assert!(err(&cv, "udds", "hwfet").abs() < 4.0);
+    assert!(err(&cv, "udds", "express027").abs() < 12.0);
+    assert!(err(&cv, "hwfet", "hwfet").abs() < 1.0);
+    assert!(err(&cv, "express027", "hwfet").abs() < 3.0);
+    assert!(err(&cv, "express027", "udds").abs() < 8.0);
+    // The worst cell (urban trip as the test log, slope from coarse elevation) stays bounded.
+    assert!(cv
+        .cells
+        .iter()
+        .all(|c| c.energy_error_percent.unwrap().abs() < 35.0));
+    // Speed fit on the training log itself and from the dyno cycles to each other.
+    for n in ["udds", "hwfet", "express027"] {
+        assert!(cv.cell(n, n).unwrap().fit_percent.unwrap() > 80.0, "{n}");
+    }
+    assert!(cv.cell("udds", "hwfet").unwrap().fit_percent.unwrap() > 80.0);
+}
+
+#[test]
+fn implied_physics_is_plausible_for_a_1_9_t_car_and_stable() {
+    let cv = table();
+    let phys: Vec<_> = cv.fits.iter().map(|f| f.physics.clone().unwrap()).collect();
+    for p in &phys {
+        assert!(
+            p.equivalent_mass > 1700.0 && p.equivalent_mass < 2100.0,
+            "{p:?}"
+        );
+        assert!(
+            p.round_trip_efficiency > 0.6 && p.round_trip_efficiency <= 1.0,
+            "{p:?}"
+        );
+        assert!(p.aux_power > 350.0 && p.aux_power < 500.0, "{p:?}");
+        assert!(p.road_load_a >= 0.0 && p.road_load_c >= 0.0 && p.road_load_b >= 0.0);
+        assert!(p.rolling_coefficient < 0.03);
+    }
+    // m_eq/η_d, which the speed data identify without assumptions, varies by < 10 % across
+    // the four training logs (measured 6.5 %: 2086…2225 kg).
+    let x: Vec<f64> = phys.iter().map(|p| p.mass_over_drive_efficiency).collect();
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    assert!((hi - lo) / lo < 0.10, "{x:?}");
+}
+
+#[test]
+fn validation_reports_residual_tests_with_their_bands() {
+    let udds = car_log("bev_motives_dyno_udds_2hz.csv", true);
+    let hwfet = car_log("bev_motives_dyno_hwfet_2hz.csv", true);
+    let f = fit_ev(&udds, &preset()).unwrap();
+    assert!(f.model.is_split_power());
+    assert!(
+        f.aux_power_source.contains("standstill"),
+        "{}",
+        f.aux_power_source
+    );
+    let opts = ValidationOptions::default();
+    let r = validate(&f.model, &hwfet, &opts).unwrap();
+    let n = r.samples_used as f64;
+    assert!((r.residual_autocorrelation.band - 1.96 / n.sqrt()).abs() < 1e-12);
+    assert_eq!(r.residual_autocorrelation.lags.len(), opts.max_lag);
+    assert_eq!(r.input_cross_correlation.lags.len(), 2 * opts.max_lag + 1);
+    // A simulation-error residual of a real car integrates its equation error: not white.
+    assert!(!r.residual_autocorrelation.passes);
+    assert!(r.residual_autocorrelation.values[0] > 0.5);
+    assert!(r.energy.traction_kwh > 0.0 && r.energy.regen_kwh < 0.0);
+    assert!((r.energy.measured_kwh.unwrap() - 1.947).abs() < 0.01);
+    // A torque model cannot be validated on a power log.
+    let truck = truck_log();
+    let tr = fit(&truck, &FitSpec::default()).unwrap();
+    assert!(matches!(
+        validate(&tr.model, &hwfet, &opts),
+        Err(Error::InvalidOption { ref field, .. }) if field == "input"
+    ));
+}
+
+fn truck_log() -> Log {
+    let o = LogOptions {
+        columns: LogColumns {
+            speed: Some("wheel_speed_kmh".into()),
+            input: Some("eng_torque_actual_Nm".into()),
+            ..Default::default()
+        },
+        input_kind: Some(InputKind::Torque { radius: 0.1 }),
+        slope_from_elevation: true,
+        ..Default::default()
+    };
+    Log::parse(&read("data/logs/truck_isuzu_class4_road_5hz.csv"), &o).unwrap()
+}
+
+#[test]
+fn truck_log_fits_its_own_torque_structure() {
+    let r = fit(&truck_log(), &FitSpec::default()).unwrap();
+    assert!(r.terms.contains(&Term::U) && !r.terms.contains(&Term::UPosOverV));
+    assert!(r.theta[0] > 0.0);
+    // Measured: terms [u, 1, alpha], fit 61.5 %.
+    assert!(r.fit_percent > 50.0, "{}", r.fit_percent);
+    assert!(
+        r.warnings.iter().any(|w| w.contains("held")),
+        "{:?}",
+        r.warnings
+    );
+    // The EV preset refuses a torque log.
+    assert!(matches!(
+        fit_ev(&truck_log(), &EvPresetOptions::default()),
+        Err(Error::InvalidOption { ref field, .. }) if field == "input"
+    ));
+}
+
+/// The urban trip as `t_s,speed_kmh,<power column>` text with the power scaled by `scale`.
+fn urban_text(power_header: &str, scale: f64, gap_after: Option<usize>) -> String {
+    let log = car_log("bev_motives_road_001_urban_2hz.csv", false);
+    let mut s = format!("t_s,speed_kmh,{power_header}\n");
+    for k in 0..log.len() {
+        let t = log.t[k]
+            + if gap_after.is_some_and(|g| k > g) {
+                300.0
+            } else {
+                0.0
+            };
+        s.push_str(&format!("{t},{},{}\n", log.v[k] * 3.6, log.u[k] * scale));
+    }
+    s
+}
+
+fn power_opts() -> LogOptions {
+    LogOptions {
+        input_kind: Some(InputKind::Power),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn bad_real_input_errors_or_carries_a_warning_into_the_fit() {
+    // A column of zeros as input: the reader refuses it.
+    let e = Log::parse(&urban_text("power_W", 0.0, None), &power_opts()).unwrap_err();
+    assert!(
+        matches!(e, Error::NotIdentifiable { ref message } if message.contains("all zeros")),
+        "{e:?}"
+    );
+    // A log that never moves.
+    let still = "t,v,u_W\n0,0,400\n1,0,410\n2,0.1,420\n3,0,400\n";
+    let e = Log::parse(still, &power_opts()).unwrap_err();
+    assert!(
+        matches!(e, Error::NotIdentifiable { ref message } if message.contains("never moves")),
+        "{e:?}"
+    );
+    // Power in kW labelled W: warned, and the warning is in the fit report.
+    let log = Log::parse(&urban_text("power_W", 1e-3, None), &power_opts()).unwrap();
+    let f = fit_ev(&log, &EvPresetOptions::default()).unwrap();
+    assert!(
+        f.report.warnings.iter().any(|w| w.contains("kW")),
+        "{:?}",
+        f.report.warnings
+    );
+    // A gap of five minutes: warned with its row, and carried into the report.
+    let log = Log::parse(&urban_text("power_W", 1.0, Some(1000)), &power_opts()).unwrap();
+    let f = fit_ev(&log, &preset()).unwrap();
+    assert!(
+        f.report
+            .warnings
+            .iter()
+            .any(|w| w.contains("gap") && w.contains("row 1002")),
+        "{:?}",
+        f.report.warnings
+    );
+    // Invalid preset options name the field.
+    let bad = EvPresetOptions {
+        mass_min: -1.0,
+        ..Default::default()
+    };
+    assert!(
+        matches!(fit_ev(&log, &bad), Err(Error::InvalidOption { ref field, .. }) if field == "massMin")
+    );
+    let bad = EvPresetOptions {
+        drive_efficiency_min: 1.5,
+        ..Default::default()
+    };
+    assert!(
+        matches!(cross_validate(&car_logs()[..2], &bad, &ValidationOptions::default()), Err(Error::InvalidOption { ref field, .. }) if field == "driveEfficiencyMin")
+    );
+    assert!(cross_validate(&car_logs()[..1], &preset(), &ValidationOptions::default()).is_err());
+}
