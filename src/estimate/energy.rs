@@ -114,6 +114,10 @@ pub struct EnergyPrediction {
     pub regen_kwh: f64,
     /// Measured ∫ P dt [kWh] from the log's `power`, when it has one.
     pub measured_kwh: Option<f64>,
+    /// Measured energy drawn while the measured P > 0 [kWh].
+    pub measured_traction_kwh: Option<f64>,
+    /// Measured energy returned while the measured P < 0 [kWh] (≤ 0).
+    pub measured_regen_kwh: Option<f64>,
     /// 100 (predicted − measured)/|measured| [%], when measured and non-zero.
     pub error_percent: Option<f64>,
     /// Duration of the trace [s].
@@ -221,6 +225,11 @@ pub fn trace_energy(
     let neg: Vec<f64> = power.iter().map(|p| p.min(0.0)).collect();
     let predicted_kwh = trapezoid(t, &power) / J_PER_KWH;
     let measured_kwh = measured.map(|p| trapezoid(t, p) / J_PER_KWH);
+    let part = |f: fn(f64) -> f64| {
+        measured.map(|p| trapezoid(t, &p.iter().map(|&x| f(x)).collect::<Vec<_>>()) / J_PER_KWH)
+    };
+    let measured_traction_kwh = part(|x| x.max(0.0));
+    let measured_regen_kwh = part(|x| x.min(0.0));
     let error_percent = measured_kwh
         .filter(|m| *m != 0.0)
         .map(|m| 100.0 * (predicted_kwh - m) / m.abs());
@@ -229,6 +238,8 @@ pub fn trace_energy(
         traction_kwh: trapezoid(t, &pos) / J_PER_KWH,
         regen_kwh: trapezoid(t, &neg) / J_PER_KWH,
         measured_kwh,
+        measured_traction_kwh,
+        measured_regen_kwh,
         error_percent,
         duration: t[t.len() - 1] - t[0],
         power,

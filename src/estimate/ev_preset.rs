@@ -31,7 +31,8 @@
 //!
 //! **Bounds** (passed through [`FitSpec::bounds`], defaults in [`EvPresetOptions`]): m_eq in
 //! [massMin, massMax], η_d in [driveEfficiencyMin, 1], η_r in [regenEfficiencyMin, 1],
-//! 0 ≤ P_aux ≤ auxPowerMax, 0 ≤ A ≤ rollingMax·g·m_eq, 0 ≤ B ≤ linearMax, 0 ≤ C ≤ dragMax.
+//! 0 ≤ P_aux ≤ auxPowerMax, rollingMin ≤ A/(m_eq g) ≤ rollingMax, 0 ≤ B ≤ linearMax,
+//! dragMin ≤ C ≤ dragMax.
 //! Each becomes a box on one θ using the extreme mass (e.g. θ⁺ ∈ [η_min/m_max, 1/m_min]), so
 //! the box is a little wider than the physical set. θ_α is fixed at `gradeCoefficient`
 //! (−g: coarse elevation cannot identify it, and a dyno log has no slope); it is appended to
@@ -45,11 +46,20 @@
 //! physics) and books θ_aux = −θ⁺ P_aux in the returned model. Without standstill samples
 //! (e.g. a highway dyno cycle) θ_aux is fitted within its bounds.
 //!
+//! **Objective.** The PEM fit minimises the simulated-speed error, which weights the slow drift
+//! of v̂ and not the power that energy prediction needs. With `objective: "power"` (default)
+//! the PEM estimate is the start of a second, bounded least-squares fit of the measured
+//! battery power itself ([`super::ev_power_fit`]), in the same bounds, with P_aux held at the
+//! standstill value (free within [0, auxPowerMax] when there is none). `report` stays the PEM
+//! fit (its fit %, covariance and status); `model` and `physics` are the refined ones, and
+//! `powerFit` says how the refinement ended.
+//!
 //! **Implied quantities** ([`EvPhysics`]): speed data determine m_eq/η_d = 1/θ⁺ and
 //! η_r m_eq = 1/θ⁻ but not m_eq and the efficiencies separately (only the product
 //! η_d η_r = θ⁺/θ⁻). With a known `mass` (equivalent mass) m_eq = mass; otherwise the report
 //! assumes η_d = η_r, giving m_eq = 1/√(θ⁺θ⁻) and η = √(θ⁺/θ⁻). `assumption` says which.
 
+use super::ev_power_fit::{refine_power, PowerFit};
 use super::fit::fit;
 use super::report::FitReport;
 use super::spec::{Bound, FitSpec, FixedParam};
@@ -61,14 +71,28 @@ use serde::{Deserialize, Serialize};
 /// Standard gravity [m/s²].
 pub const G: f64 = 9.81;
 
+/// What the EV preset's final parameters minimise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum EvObjective {
+    /// The simulated-speed error (PEM) only.
+    Speed,
+    /// PEM, then the battery-power equation error from the PEM estimate within the same
+    /// bounds ([`super::ev_power_fit`]); the energy predictions use this model. The default.
+    #[default]
+    Power,
+}
+
 /// Options of the EV preset.
 ///
 /// Defaults: `massMin` 800 kg, `massMax` 4000 kg, `driveEfficiencyMin` 0.5,
-/// `regenEfficiencyMin` 0.3, `auxPowerMax` 5000 W, `rollingMax` 0.03 (c_r), `linearMax`
-/// 50 N/(m/s), `dragMax` 1.5 N/(m/s)² (½ρ c_d A_f), `linearTerm` true, `gradeCoefficient`
+/// `regenEfficiencyMin` 0.3, `auxPowerMax` 5000 W, `rollingMin` 0.005 and `rollingMax` 0.03
+/// (c_r; any road tyre is above 0.005), `linearMax` 50 N/(m/s), `dragMin` 0.2 and `dragMax`
+/// 1.5 N/(m/s)² (½ρ c_d A_f; 0.2 is c_d A_f = 0.33 m² at ρ = 1.2, below any passenger car,
+/// so a low-speed log that cannot see aerodynamic drag still extrapolates to a motorway), `linearTerm` true, `gradeCoefficient`
 /// −9.81 m/s², `mass` none (symmetric-efficiency assumption for the report), `maxIterations`
 /// 100, `auxPower` none (estimated at standstill), `standstillSpeed` 0.1 m/s,
-/// `minStandstillSamples` 5.
+/// `minStandstillSamples` 5, `objective` power.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct EvPresetOptions {
@@ -82,11 +106,15 @@ pub struct EvPresetOptions {
     pub regen_efficiency_min: f64,
     /// Largest auxiliary power [W] (≥ 0).
     pub aux_power_max: f64,
-    /// Largest rolling-resistance coefficient c_r = A/(m_eq g) (≥ 0).
+    /// Least rolling-resistance coefficient c_r = A/(m_eq g) (≥ 0).
+    pub rolling_min: f64,
+    /// Largest rolling-resistance coefficient c_r = A/(m_eq g) (≥ rollingMin).
     pub rolling_max: f64,
     /// Largest linear road-load coefficient B [N/(m/s)] (≥ 0).
     pub linear_max: f64,
-    /// Largest aerodynamic coefficient C = ½ρ c_d A_f [N/(m/s)²] (≥ 0).
+    /// Least aerodynamic coefficient C = ½ρ c_d A_f [N/(m/s)²] (≥ 0).
+    pub drag_min: f64,
+    /// Largest aerodynamic coefficient C = ½ρ c_d A_f [N/(m/s)²] (≥ dragMin).
     pub drag_max: f64,
     /// Include the linear road-load term B v.
     pub linear_term: bool,
@@ -103,6 +131,8 @@ pub struct EvPresetOptions {
     /// Fewest standstill samples with measured power for the standstill estimate of P_aux;
     /// with fewer, θ_aux is fitted from the speed data within its bounds.
     pub min_standstill_samples: usize,
+    /// `power` (default) or `speed`.
+    pub objective: EvObjective,
 }
 
 impl Default for EvPresetOptions {
@@ -113,8 +143,10 @@ impl Default for EvPresetOptions {
             drive_efficiency_min: 0.5,
             regen_efficiency_min: 0.3,
             aux_power_max: 5000.0,
+            rolling_min: 0.005,
             rolling_max: 0.03,
             linear_max: 50.0,
+            drag_min: 0.2,
             drag_max: 1.5,
             linear_term: true,
             grade_coefficient: -G,
@@ -123,6 +155,7 @@ impl Default for EvPresetOptions {
             aux_power: None,
             standstill_speed: 0.1,
             min_standstill_samples: 5,
+            objective: EvObjective::Power,
         }
     }
 }
@@ -160,13 +193,33 @@ impl EvPresetOptions {
         }
         for (name, x) in [
             ("auxPowerMax", self.aux_power_max),
+            ("rollingMin", self.rolling_min),
             ("rollingMax", self.rolling_max),
             ("linearMax", self.linear_max),
+            ("dragMin", self.drag_min),
             ("dragMax", self.drag_max),
         ] {
             if !(x.is_finite() && x >= 0.0) {
                 return Err(Error::option(name, format!("must be ≥ 0, got {x}")));
             }
+        }
+        if self.rolling_max < self.rolling_min {
+            return Err(Error::option(
+                "rollingMax",
+                format!(
+                    "must be ≥ rollingMin ({}), got {}",
+                    self.rolling_min, self.rolling_max
+                ),
+            ));
+        }
+        if self.drag_max < self.drag_min {
+            return Err(Error::option(
+                "dragMax",
+                format!(
+                    "must be ≥ dragMin ({}), got {}",
+                    self.drag_min, self.drag_max
+                ),
+            ));
         }
         if !(self.grade_coefficient.is_finite() && self.grade_coefficient < 0.0) {
             return Err(Error::option(
@@ -238,8 +291,8 @@ pub fn ev_fit_spec(log: &Log, opts: &EvPresetOptions) -> Result<FitSpec> {
             1.0 / (opts.regen_efficiency_min * m0),
         ),
         b(Term::InvV, -opts.aux_power_max / m0, 0.0),
-        b(Term::One, -opts.rolling_max * G, 0.0),
-        b(Term::V2, -opts.drag_max / m0, 0.0),
+        b(Term::One, -opts.rolling_max * G, -opts.rolling_min * G),
+        b(Term::V2, -opts.drag_max / m0, -opts.drag_min / m1),
     ];
     if opts.linear_term {
         bounds.push(b(Term::V, -opts.linear_max / m0, 0.0));
@@ -374,6 +427,8 @@ pub struct EvFit {
     pub physics: EvPhysics,
     /// How P_aux was found: `"given"`, the standstill median, or fitted from speed data.
     pub aux_power_source: String,
+    /// The power-domain refinement, when `objective` is `power`.
+    pub power_fit: Option<PowerFit>,
 }
 
 /// Fits the EV preset to a battery-power log (see the module docs).
@@ -384,6 +439,7 @@ pub struct EvFit {
 pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
     let mut spec = ev_fit_spec(log, opts)?;
     let aux = standstill_aux_power(log, opts);
+    let aux_fixed = aux.is_some();
     let (report, mut model, source) = match aux {
         Some((p_aux, source)) => {
             // Known P_aux: fit the wheel-side power u − P_aux (the split then falls on the sign
@@ -413,6 +469,25 @@ pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
             )
         }
     };
+    let power_fit = if opts.objective == EvObjective::Power && log.power.is_some() {
+        let (p, _) = model.split_coefficients();
+        let p_aux = -model.coefficient(Term::InvV).unwrap_or(0.0) / p;
+        let p_aux = p_aux.clamp(0.0, opts.aux_power_max);
+        let aux_max = if aux_fixed { p_aux } else { opts.aux_power_max };
+        let (refined, _, summary) = refine_power(
+            &model,
+            log,
+            p_aux,
+            aux_max,
+            &spec.bounds,
+            spec.derivative_window,
+            opts.max_iterations,
+        )?;
+        model = refined;
+        Some(summary)
+    } else {
+        None
+    };
     model.efficiency = Efficiency::IDEAL;
     if !model.terms.contains(&Term::Alpha) {
         model.terms.push(Term::Alpha);
@@ -425,5 +500,6 @@ pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
         model,
         physics,
         aux_power_source: source,
+        power_fit,
     })
 }

@@ -22,6 +22,7 @@
 pub mod crossval;
 pub mod efficiency;
 pub mod energy;
+pub mod ev_power_fit;
 pub mod ev_preset;
 mod fit;
 mod lm;
@@ -37,7 +38,8 @@ pub mod validate;
 pub use crossval::{cross_validate, CrossValidation, CrossValidationCell, NamedLog, TrainingFit};
 pub use efficiency::{fit_efficiency, EfficiencyFit};
 pub use energy::{log_energy, plan_energy, trace_energy, EnergyPrediction};
-pub use ev_preset::{ev_fit_spec, fit_ev, EvFit, EvPhysics, EvPresetOptions};
+pub use ev_power_fit::PowerFit;
+pub use ev_preset::{ev_fit_spec, fit_ev, EvFit, EvObjective, EvPhysics, EvPresetOptions};
 pub use fit::fit;
 pub use lm::FitStatus;
 pub use prepare::validate_log;
