@@ -113,6 +113,16 @@ mod tests {
         assert!((r.limit_at(20000.0) - 80.0 * KMH).abs() < 1e-12);
         assert!((r.slope_at(1234.0) - case_a_slope(1234.0)).abs() < 1e-4);
     }
+
+    #[test]
+    fn real_car_case_is_small_and_flat() {
+        let c = all().into_iter().find(|c| c.id == "carReal").unwrap();
+        assert_eq!(c.route.length(), 2000.0);
+        assert!(c.route.slope.iter().all(|&a| a == 0.0));
+        assert!((c.route.limit_at(1000.0) - 80.0 * KMH).abs() < 1e-12);
+        assert!((c.route.limit_at(1999.0) - 50.0 * KMH).abs() < 1e-12);
+        c.route.validate().unwrap();
+    }
 }
 
 /// A built-in case as the page and the JS API see it (`cases()`).

@@ -272,3 +272,62 @@ fn bad_real_input_errors_or_carries_a_warning_into_the_fit() {
     );
     assert!(cross_validate(&car_logs()[..1], &preset(), &ValidationOptions::default()).is_err());
 }
+
+#[test]
+fn a_plan_on_the_real_car_case_uses_the_same_power_model() {
+    use ecodrive::estimate::{plan_energy, trace_energy};
+    let case = ecodrive::cases::all()
+        .into_iter()
+        .find(|c| c.id == "carReal")
+        .unwrap();
+    let route = &case.route;
+    let f = fit_ev(&car_log("bev_motives_dyno_udds_2hz.csv", true), &preset()).unwrap();
+    // A plan on the route's fixed positions: 1 m/s² up to 0.9 × the limit, 1 m/s² down to 0.
+    let n = route.x.len();
+    let mut v = vec![0.0; n];
+    for k in 1..n {
+        let lim = 0.9 * route.speed_limit[k];
+        v[k] = (v[k - 1] * v[k - 1] + 2.0 * (route.x[k] - route.x[k - 1]))
+            .sqrt()
+            .min(lim);
+    }
+    v[n - 1] = 0.0;
+    for k in (0..n - 1).rev() {
+        v[k] = v[k].min((v[k + 1] * v[k + 1] + 2.0 * (route.x[k + 1] - route.x[k])).sqrt());
+    }
+    let e_plan = plan_energy(&f.model, &route.x, &v, &route.slope).unwrap();
+    // The same motion as a 0.5 s time trace (constant acceleration per segment).
+    let (mut t, mut vt) = (vec![0.0], vec![0.0]);
+    let (mut time, mut x) = (0.0, 0.0);
+    let dt = 0.5;
+    let mut k = 0;
+    while k + 1 < n {
+        let (x0, x1, v0, v1) = (route.x[k], route.x[k + 1], v[k], v[k + 1]);
+        let h = 2.0 * (x1 - x0) / (v0 + v1);
+        let a = (v1 - v0) / h;
+        let t0 = time;
+        while t.last().copied().unwrap_or(0.0) + dt <= t0 + h {
+            let tau = t.last().unwrap() + dt - t0;
+            t.push(t0 + tau);
+            vt.push(v0 + a * tau);
+        }
+        time += h;
+        x = x1;
+        k += 1;
+    }
+    assert!((x - route.length()).abs() < 1e-9);
+    let e_trace = trace_energy(&f.model, &t, &vt, None, None, 1.0).unwrap();
+    println!(
+        "plan {e_plan:.4} kWh, trace {:.4} kWh",
+        e_trace.predicted_kwh
+    );
+    assert!(e_plan > 0.05 && e_plan < 0.5, "{e_plan} kWh");
+    assert!(
+        ((e_trace.predicted_kwh - e_plan) / e_plan).abs() < 0.03,
+        "plan {e_plan} vs trace {} kWh",
+        e_trace.predicted_kwh
+    );
+    // The case itself: 2 km at the real car's limits.
+    assert_eq!(route.length(), 2000.0);
+    assert_eq!(case.power_limits, Some((-50_000.0, 150_000.0)));
+}
