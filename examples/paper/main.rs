@@ -5,6 +5,7 @@
 mod fit;
 mod plan;
 mod robust;
+mod real;
 
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_default();
@@ -12,6 +13,7 @@ fn main() {
         "fit" => fit::run(),
         "plan" => plan::run(),
         "robust" => robust::run(),
+        "real" => real::run(),
         _ => {
             eprintln!("unknown or not yet implemented study `{which}`; expected one of fit, plan, track, robust, case-b, real");
             std::process::exit(2);
