@@ -1,0 +1,181 @@
+//! `paper -- case-b`: the BMW i3 on the LongiControl track against the DRL policies trained by
+//! `bench/drl/` (paper section 7.2, table sensitivity), on the same simulator.
+//!
+//! ecodrive fits θ from a short generated log, plans with T_f equal to each DRL policy's final
+//! time, tracks the plan in the closed loop and reports the realised battery energy (η = 1.1 /
+//! 0.9, the same as the DRL environment, which `bench/drl/test_parity.py` keeps identical).
+//! Data efficiency: fits from logs of 50 … 3000 samples (3 seeds) against the DRL learning curves.
+use ecodrive::{cases, control, estimate, plan, sim};
+use serde_json::{json, Value};
+
+fn car_limits() -> plan::Limits {
+    plan::Limits {
+        accel_max: cases::CASE_B_ACCEL_MAX,
+        power_min: Some(cases::CASE_B_POWER.0),
+        power_max: Some(cases::CASE_B_POWER.1),
+        input_min: Some(cases::CASE_B_POWER.0),
+        input_max: Some(cases::CASE_B_POWER.1),
+    }
+}
+
+/// Fits the car from `samples` samples at 10 Hz (UDDS trace, flat, seeded noise).
+fn fit(samples: usize, seed: u64) -> Option<estimate::FitReport> {
+    let plant = sim::TruthPlant::car();
+    let opts = sim::LogGenOptions {
+        cycle: "udds".into(),
+        duration: samples as f64 / 10.0,
+        seed,
+        slope: sim::SlopeProfile::Flat,
+        ..Default::default()
+    };
+    let log = sim::generate_log(&plant, &opts).ok()?;
+    estimate::fit(&log, &estimate::FitSpec::default()).ok()
+}
+
+/// Plans at `tf` and tracks in the closed loop: (planned kWh, realised kWh, realised time, max excess km/h).
+fn ours(model: &ecodrive::model::Model, tf: f64) -> Option<(f64, f64, f64, f64, String)> {
+    let route = cases::case_b_route();
+    let opts = plan::PlanOptions {
+        final_time: Some(tf),
+        limits: car_limits(),
+        reference: false,
+        ..Default::default()
+    };
+    let p = plan::plan_speed(&route, model, &opts).ok()?;
+    if p.status == plan::PlanStatus::Infeasible {
+        return None;
+    }
+    let copts = control::ControllerOptions {
+        input_min: Some(cases::CASE_B_POWER.0),
+        input_max: Some(cases::CASE_B_POWER.1),
+        ..Default::default()
+    };
+    let ctrl = control::design_controller(model, &copts).ok()?;
+    let reference = control::Reference::from(plan::resample(&p, &route, model, ctrl.h).ok()?);
+    let mut req = sim::SimRequest::new(sim::TruthPlant::car(), model.clone(), ctrl, reference);
+    req.route = Some(route);
+    let tr = sim::simulate(&req).ok()?;
+    Some((
+        p.energy / 3.6e6,
+        tr.metrics.energy / 3.6e6,
+        tr.metrics.final_time,
+        tr.metrics.max_limit_excess * 3.6,
+        format!("{:?}", p.status),
+    ))
+}
+
+fn drl_results() -> Vec<Value> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/bench/drl/results");
+    let mut out = vec![];
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        let mut paths: Vec<_> = rd.flatten().map(|e| e.path()).collect();
+        paths.sort();
+        for p in paths {
+            if p.extension().and_then(|e| e.to_str()) != Some("json") {
+                continue;
+            }
+            if let Some(v) = std::fs::read_to_string(&p)
+                .ok()
+                .and_then(|s| serde_json::from_str::<Value>(&s).ok())
+            {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// Least training steps after which every evaluation is within 1 % of the run's final energy.
+fn drl_steps_to_1pct(run: &Value) -> Option<f64> {
+    let curve = run["learningCurve"].as_array()?;
+    let last = curve.last()?["energyKwh"].as_f64()?;
+    let mut steps = None;
+    for pt in curve.iter().rev() {
+        let ok = pt["completed"].as_bool() == Some(true)
+            && pt["energyKwh"]
+                .as_f64()
+                .is_some_and(|e| (e / last - 1.0).abs() <= 0.01);
+        if !ok {
+            break;
+        }
+        steps = pt["timesteps"].as_f64();
+    }
+    steps
+}
+
+/// Runs the comparison and returns its JSON.
+pub fn run() -> Value {
+    let truth = cases::case_b_car().true_model();
+    let base = fit(1000, 1);
+    let Some(base) = base else {
+        return json!({ "error": "the car fit failed" });
+    };
+    let mut table = vec![];
+    for r in drl_results() {
+        let fin = &r["final"];
+        let (Some(e), Some(t)) = (fin["energyKwh"].as_f64(), fin["finalTime"].as_f64()) else {
+            continue;
+        };
+        let row = match ours(&base.model, t) {
+            Some((planned, realised, time, excess, status)) => json!({
+                "algo": r["algo"], "zetaEnergy": r["zetaEnergy"], "seed": r["seed"], "steps": r["steps"],
+                "drlEnergyKwh": e, "drlTime": t, "drlMaxExcessKmh": fin["maxSpeedExcessKmh"],
+                "oursPlannedKwh": planned, "oursRealisedKwh": realised, "oursTime": time,
+                "oursMaxExcessKmh": excess, "planStatus": status,
+                "savingPercent": 100.0 * (1.0 - realised / e),
+                "drlStepsTo1Percent": drl_steps_to_1pct(&r),
+            }),
+            None => {
+                json!({ "algo": r["algo"], "zetaEnergy": r["zetaEnergy"], "drlTime": t, "error": "infeasible at this time" })
+            }
+        };
+        table.push(row);
+    }
+    // Data efficiency at the paper's T = 75.2 s.
+    let t_ref = 75.2;
+    let mut eff = vec![];
+    for &n in &[50usize, 100, 200, 500, 1000, 3000] {
+        let mut energies = vec![];
+        let mut errs = vec![];
+        for seed in 1..=3u64 {
+            if let Some(f) = fit(n, seed) {
+                let err = f
+                    .terms
+                    .iter()
+                    .zip(&f.theta)
+                    .filter_map(|(t, th)| truth.coefficient(*t).map(|tv| (th / tv - 1.0).abs()))
+                    .fold(0.0, f64::max);
+                errs.push(100.0 * err);
+                if let Some((_, realised, ..)) = ours(&f.model, t_ref) {
+                    energies.push(realised);
+                }
+            }
+        }
+        let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+        eff.push(
+            json!({ "samples": n, "realisedEnergyKwh": energies, "meanEnergyKwh": mean(&energies),
+                         "maxThetaErrorPercent": errs }),
+        );
+    }
+    let best = eff
+        .last()
+        .and_then(|r| r["meanEnergyKwh"].as_f64())
+        .unwrap_or(f64::NAN);
+    let ours_steps = eff
+        .iter()
+        .find(|r| {
+            r["realisedEnergyKwh"].as_array().is_some_and(|a| {
+                a.len() == 3
+                    && a.iter()
+                        .all(|e| e.as_f64().is_some_and(|e| (e / best - 1.0).abs() <= 0.01))
+            })
+        })
+        .and_then(|r| r["samples"].as_u64());
+    json!({
+        "case": "B (BMW i3, LongiControl track, 1000 m)",
+        "paper": { "oursKwh": 0.181, "td3Kwh": 0.197, "time": 75.2, "drlStepsToMatch": 50000 },
+        "fit": { "samples": 1000, "terms": base.terms, "theta": base.theta, "fitPercent": base.fit_percent },
+        "comparison": table,
+        "dataEfficiency": { "finalTime": t_ref, "rows": eff, "oursSamplesTo1Percent": ours_steps },
+    })
+}
