@@ -45,8 +45,12 @@ test: lint test-native test-wasm test-js test-e2e
 demo: pkg
 	node scripts/serve.mjs --port $(PORT)
 
-bench: setup
+# Native benchmarks, then the same fit and plan through pkg in Node with the wasm/native ratio.
+bench: pkg
 	cargo bench --bench main
+	mkdir -p target/bench
+	cargo run --quiet --release --example bench_pair > target/bench/native.json
+	node benches/node.mjs target/bench/native.json
 
 clean:
 	cargo clean; rm -rf pkg node_modules

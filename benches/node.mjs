@@ -1,0 +1,31 @@
+// The wasm half of the benchmark pair: the same calls as examples/bench_pair.rs, through the
+// built package in Node. Usage: node benches/node.mjs <native.json>; prints JSON with the
+// wasm/native ratios and the gzipped size of pkg/ecodrive_bg.wasm (targets: ratio ≤ 2, < 400 KB).
+import { readFileSync } from "node:fs";
+import { gzipSync } from "node:zlib";
+
+const eco = await import(new URL("../pkg/ecodrive.js", import.meta.url));
+const bytes = readFileSync(new URL("../pkg/ecodrive_bg.wasm", import.meta.url));
+eco.initSync({ module: bytes });
+const native = JSON.parse(readFileSync(process.argv[2], "utf8"));
+const median = (v) => v.sort((a, b) => a - b)[v.length >> 1];
+
+const truck = eco.cases().find((c) => c.id === "truckA");
+const log = eco.generateLog(truck.plant, { cycle: "wltc_class3b", duration: 1000, seed: 1 });
+const fitMs = [];
+let model;
+for (let i = 0; i < 3; i++) { const t0 = performance.now(); model = eco.fitModel(log, {}).model; fitMs.push(performance.now() - t0); }
+const limits = { accelMax: truck.accelMax, inputMin: -4000, inputMax: 4000 };
+const tmin = eco.minimumTime(truck.route, model, limits, 100).time;
+const planMs = [];
+for (let i = 0; i < 3; i++) {
+  const t0 = performance.now();
+  eco.planSpeed(truck.route, model, { finalTime: 1.05 * tmin, limits, spacing: 100 });
+  planMs.push(performance.now() - t0);
+}
+const wasm = { fitMs: median(fitMs), planMs: median(planMs), samples: log.t.length };
+console.log(JSON.stringify({
+  native, wasm,
+  ratio: { fit: wasm.fitMs / native.fitMs, plan: wasm.planMs / native.planMs },
+  wasmBytes: bytes.length, wasmGzipBytes: gzipSync(bytes, { level: 9 }).length,
+}, null, 2));

@@ -1,0 +1,55 @@
+//! The native half of the wasm/native benchmark pair (`make bench` runs it and
+//! `benches/node.mjs`, which times the same calls through `pkg/` in Node).
+//! Cases: fit of a 10 000-sample truck log (WLTC 3b, automatic selection) and a case A plan on
+//! a 100 m grid (N = 200) at 1.05 T_min. Prints JSON with median milliseconds.
+use ecodrive::{cases, estimate, plan, sim};
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let log = sim::generate_log(
+        &sim::TruthPlant::truck(),
+        &sim::LogGenOptions {
+            cycle: "wltc_class3b".into(),
+            duration: 1000.0,
+            seed: 1,
+            ..Default::default()
+        },
+    )?;
+    let mut fit_ms = vec![];
+    let mut model = None;
+    for _ in 0..3 {
+        let t0 = Instant::now();
+        let f = estimate::fit(&log, &estimate::FitSpec::default())?;
+        fit_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        model = Some(f.model);
+    }
+    let model = model.ok_or("no fit")?;
+    let route = cases::case_a_route();
+    let limits = plan::Limits::symmetric(cases::CASE_A_ACCEL_MAX, cases::CASE_A_INPUT_MAX);
+    let tmin = plan::minimum_time(&route, &model, &limits, 100.0)?.time;
+    let mut plan_ms = vec![];
+    for _ in 0..3 {
+        let t0 = Instant::now();
+        plan::plan_speed(
+            &route,
+            &model,
+            &plan::PlanOptions {
+                final_time: Some(1.05 * tmin),
+                limits,
+                spacing: 100.0,
+                ..Default::default()
+            },
+        )?;
+        plan_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    println!(
+        "{}",
+        serde_json::json!({ "fitMs": median(fit_ms), "planMs": median(plan_ms), "samples": log.len() })
+    );
+    Ok(())
+}
