@@ -128,13 +128,13 @@ fn case_a_sweep_holds_every_limit_saves_energy_and_is_near_the_reference() {
     let mut last = f64::INFINITY;
     for row in &sweep.rows {
         let p = &row.plan;
-        // the SQP is trust-region limited and may stop at the iteration limit with a feasible
-        // iterate; the checks below are what matters
+        // every row converges (not the iteration limit), well within the default 100 QPs
+        assert_eq!(p.status, PlanStatus::Optimal, "row {}", row.slowdown);
         assert!(
-            matches!(p.status, PlanStatus::Optimal | PlanStatus::IterationLimit),
-            "row {}: {:?}",
+            row.iterations < 90,
+            "row {}: {} QPs",
             row.slowdown,
-            p.status
+            row.iterations
         );
         eprintln!(
             "row {}: T_f {:.1} s, E {:.4} kWh, rel {:.4}, gap {:?}, it {}, {:?}",

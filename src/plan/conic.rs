@@ -122,8 +122,14 @@ impl Conic {
         }
     }
 
-    /// Solves with Clarabel (quiet, default tolerances).
+    /// Solves with Clarabel (quiet, default tolerances 10⁻⁸).
     pub fn solve(self) -> ConicSolution {
+        self.solve_to(1e-8)
+    }
+
+    /// Solves with Clarabel (quiet) to the absolute/relative gap and feasibility tolerance
+    /// `tol` (Clarabel's `tol_gap_abs`, `tol_gap_rel`, `tol_feas`).
+    pub fn solve_to(self, tol: f64) -> ConicSolution {
         let m = self.b.len();
         let fail = |n: usize, m: usize| ConicSolution {
             status: ConicStatus::Failed,
@@ -144,6 +150,9 @@ impl Conic {
         let settings = DefaultSettings {
             verbose: false,
             max_iter: 200,
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
             ..DefaultSettings::default()
         };
         let Ok(mut solver) = DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, settings) else {

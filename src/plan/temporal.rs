@@ -30,15 +30,23 @@
 //! Hessian strongly indefinite and the shift stalls the steps), so B is tridiagonal and PSD,
 //! plus 10⁻⁸·mean diag; derivatives are central finite
 //! differences of the exact local relations (any model form, including the power-input kink
-//! at 1 m/s). The QP is solved by Clarabel (sparse LDLᵀ: the KKT matrix is banded). The
-//! merit is the exact ℓ1 penalty φ = f + μ Σ violations; a step is accepted when the actual
-//! merit reduction is ≥ 1 % of the QP's predicted reduction; ρ doubles after a good step on the
+//! at 1 m/s). The QP is solved by Clarabel (sparse LDLᵀ: the KKT matrix is banded) to a gap
+//! and feasibility tolerance of 10⁻⁶ (the step needs only the local model's accuracy). Rows
+//! are screened: a constraint whose value cannot come within 1 % + twice its linear reach
+//! Σ|∂g/∂v_i| ρ v_lim,i of a bound, and had no multiplier, is left out of the QP (the merit and
+//! the stop still check every constraint exactly). The merit is the exact ℓ1 penalty
+//! φ = f + μ Σ violations; a step is accepted when the actual merit reduction is ≥ 1 % of the
+//! QP's predicted reduction; otherwise a **second-order correction** is tried once (the QP
+//! re-solved with the constraint offsets g(v + d) − ∇g·d, against the Maratos effect of the
+//! bilinear accelerations) under the same test. ρ doubles after a good step on the
 //! trust-region boundary and shrinks to ¼‖d‖ after a rejection. μ (start 10) grows ×10 when a
 //! QP cannot remove most of the current violation (up to 10⁴).
 //!
 //! **Stop.** `optimal` when the iterate violates no constraint by more than `tolerance`
-//! (relative) and either the predicted reduction is below 10⁻³·tolerance·max(1, |φ|) or the
-//! step is below 10⁻²·tolerance·v_lim; `iterationLimit` after `maxIterations` QPs;
+//! (relative), the step is inside the trust region and either the predicted reduction is
+//! below tolerance·max(1, |φ|) (φ is scaled so that f ≈ 1 at the start: the remaining
+//! first-order energy improvement is below `tolerance` relative) or the step is below
+//! 10⁻²·tolerance·v_lim; `iterationLimit` after `maxIterations` QPs;
 //! `numericalError` when three QPs in a row fail or the trust region collapses at an
 //! infeasible point. The start point must be given by the caller (a scaled minimum-time
 //! profile is feasible, see [`super::min_time`]).
@@ -95,6 +103,11 @@ pub(crate) struct Problem<'a> {
     pub tolerance: f64,
     pub max_iterations: usize,
 }
+
+/// Clarabel gap/feasibility tolerance of the SQP's QPs: the step only needs the accuracy of
+/// the local model (the merit test and the stop use the exact functions), and 10⁻⁶ saves
+/// interior-point iterations against Clarabel's default 10⁻⁸.
+const QP_TOLERANCE: f64 = 1e-6;
 
 /// Number of constraint kinds per transition (acceleration, input, power).
 const KINDS: usize = 3;
@@ -293,6 +306,17 @@ impl Problem<'_> {
         (f, worst)
     }
 
+    /// Normalised constraint values g[j·KINDS + c] of every transition j at v.
+    fn row_values(&self, v: &[f64], b: &[Bounds; KINDS]) -> Vec<f64> {
+        let mut out = Vec::with_capacity((self.n() + 1) * KINDS);
+        for j in 0..=self.n() {
+            let (kind, p, q) = self.speeds(j, v);
+            let vals = self.values(kind, p, q, b);
+            out.extend_from_slice(&vals[1..]);
+        }
+        out
+    }
+
     /// Σ Δx_k / v_k [s].
     pub fn time(&self, v: &[f64]) -> f64 {
         self.grid.dx.iter().zip(v).map(|(dx, vk)| dx / vk).sum()
@@ -399,12 +423,30 @@ impl Problem<'_> {
             let mean_diag = hd.iter().sum::<f64>() / n as f64;
             let reg = 1e-8 * mean_diag.abs() + 1e-14;
             // --- build the QP ---
-            let build = |rho: f64, mu: f64| {
+            // `gv[j·KINDS + c]` is the constant term of row (j, c) (the constraint value at v,
+            // or the second-order-corrected value), `tv` that of the time row.
+            let build = |rho: f64, mu: f64, gv: &[f64], tv: f64| {
                 let mut slack_of: Vec<(usize, usize, usize)> = Vec::new(); // (j, c, var)
                 let mut nv = n;
                 for j in 0..=n {
+                    let (_, ip, iq) = self.transition(j);
+                    let reach_of = |c: usize| {
+                        let gr = &jets[j].grad[1 + c];
+                        ip.map_or(0.0, |i| gr[0].abs() * rho * vmax[i])
+                            + iq.map_or(0.0, |i| gr[1].abs() * rho * vmax[i])
+                    };
                     for (c, bd) in b.iter().enumerate() {
-                        if bd.lo.is_some() || bd.hi.is_some() {
+                        if bd.lo.is_none() && bd.hi.is_none() {
+                            continue;
+                        }
+                        // screening: a row the step cannot bring near its bound (twice the
+                        // linear reach, plus 1 % of the limit) is left out of the QP
+                        let g = gv[j * KINDS + c];
+                        let reach = 2.0 * reach_of(c) + 0.01;
+                        let near = bd.hi.is_some_and(|hi| g + reach >= hi)
+                            || bd.lo.is_some_and(|lo| g - reach <= lo)
+                            || lambda[j * KINDS + c] != 0.0;
+                        if near {
                             slack_of.push((j, c, nv));
                             nv += 1;
                         }
@@ -427,7 +469,7 @@ impl Problem<'_> {
                     qp.q[s] = mu;
                     let (_, ip, iq) = self.transition(j);
                     let jet = &jets[j];
-                    let g = jet.val[1 + c];
+                    let g = gv[j * KINDS + c];
                     let mut co: Vec<(usize, f64)> = Vec::with_capacity(3);
                     if let Some(i) = ip {
                         co.push((i, jet.grad[1 + c][0]));
@@ -449,12 +491,12 @@ impl Problem<'_> {
                     rows.push((j, c, hi_row, lo_row));
                 }
                 let mut t_row = None;
-                if let Some(tv) = t_var {
-                    qp.q[tv] = mu;
+                if let Some(tvar) = t_var {
+                    qp.q[tvar] = mu;
                     let mut co: Vec<(usize, f64)> = tgrad.iter().copied().enumerate().collect();
-                    co.push((tv, -1.0));
-                    t_row = Some(qp.le(&co, -tval));
-                    qp.le(&[(tv, -1.0)], 0.0);
+                    co.push((tvar, -1.0));
+                    t_row = Some(qp.le(&co, -tv));
+                    qp.le(&[(tvar, -1.0)], 0.0);
                 }
                 for k in 0..n {
                     let up = (vmax[k] - v[k]).min(rho * vmax[k]).max(0.0);
@@ -464,8 +506,12 @@ impl Problem<'_> {
                 }
                 (qp, rows, t_row, nv)
             };
-            let (qp, rows, t_row, nv) = build(rho, mu);
-            let sol = qp.solve();
+            let gv0: Vec<f64> = jets
+                .iter()
+                .flat_map(|jet| (0..KINDS).map(move |c| jet.val[1 + c]))
+                .collect();
+            let (qp, rows, t_row, nv) = build(rho, mu, &gv0, tval);
+            let sol = qp.solve_to(QP_TOLERANCE);
             if sol.status != ConicStatus::Solved || sol.x.len() != nv {
                 fails += 1;
                 rho *= 0.25;
@@ -497,7 +543,7 @@ impl Problem<'_> {
                 let zl = lo.map_or(0.0, |r| sol.z[r].max(0.0));
                 new_lambda[j * KINDS + c] = zh - zl;
             }
-            let new_lambda_t = t_row.map_or(0.0, |r| sol.z[r].max(0.0));
+            let mut new_lambda_t = t_row.map_or(0.0, |r| sol.z[r].max(0.0));
             // penalty update: the QP could not remove most of the violation
             if vsum > 10.0 * tol && lin_viol > 0.1 * vsum && mu < 1e4 {
                 mu *= 10.0;
@@ -508,9 +554,7 @@ impl Problem<'_> {
             }
             let (_, worst) = self.objective_and_violation(&v);
             let interior = step < 0.9 * rho;
-            if worst <= tol
-                && interior
-                && (pred <= 1e-3 * tol * phi.abs().max(1.0) || step <= 1e-2 * tol)
+            if worst <= tol && interior && (pred <= tol * phi.abs().max(1.0) || step <= 1e-2 * tol)
             {
                 status = SqpStatus::Optimal;
                 break;
@@ -519,8 +563,54 @@ impl Problem<'_> {
                 .map(|k| (v[k] + d[k]).clamp(self.floor(k), vmax[k]))
                 .collect();
             let (phi_t, vsum_t) = self.merit(&trial, mu, fscale);
-            let ared = phi - phi_t;
-            let ratio = if pred > 0.0 { ared / pred } else { -1.0 };
+            let mut ared = phi - phi_t;
+            let mut ratio = if pred > 0.0 { ared / pred } else { -1.0 };
+            let (mut trial, mut phi_t, mut vsum_t) = (trial, phi_t, vsum_t);
+            if ratio < 0.01 && pred > 0.0 {
+                // second-order correction (Maratos effect): re-solve with the constraint
+                // offsets g(v + d) − ∇g·d, so the linearisation matches the constraints at the
+                // trial point; judged against the original predicted reduction
+                let gt = self.row_values(&trial, &b);
+                let mut gsoc = gv0.clone();
+                for j in 0..=n {
+                    let (_, ip, iq) = self.transition(j);
+                    for c in 0..KINDS {
+                        let gr = &jets[j].grad[1 + c];
+                        let lin =
+                            ip.map_or(0.0, |i| gr[0] * d[i]) + iq.map_or(0.0, |i| gr[1] * d[i]);
+                        gsoc[j * KINDS + c] = gt[j * KINDS + c] - lin;
+                    }
+                }
+                let tsoc = self.final_time.map_or(0.0, |tf| {
+                    self.time(&trial) / tf
+                        - 1.0
+                        - tgrad.iter().zip(d).map(|(a, b)| a * b).sum::<f64>()
+                });
+                let (qp2, rows2, t_row2, nv2) = build(rho, mu, &gsoc, tsoc);
+                let sol2 = qp2.solve_to(QP_TOLERANCE);
+                if sol2.status == ConicStatus::Solved && sol2.x.len() == nv2 {
+                    let d2 = &sol2.x[..n];
+                    let trial2: Vec<f64> = (0..n)
+                        .map(|k| (v[k] + d2[k]).clamp(self.floor(k), vmax[k]))
+                        .collect();
+                    let (phi2, vsum2) = self.merit(&trial2, mu, fscale);
+                    let ared2 = phi - phi2;
+                    if ared2 / pred >= 0.01 {
+                        trial = trial2;
+                        phi_t = phi2;
+                        vsum_t = vsum2;
+                        ared = ared2;
+                        ratio = ared2 / pred;
+                        new_lambda = vec![0.0; (n + 1) * KINDS];
+                        for &(j, c, hi, lo) in &rows2 {
+                            let zh = hi.map_or(0.0, |r| sol2.z[r].max(0.0));
+                            let zl = lo.map_or(0.0, |r| sol2.z[r].max(0.0));
+                            new_lambda[j * KINDS + c] = zh - zl;
+                        }
+                        new_lambda_t = t_row2.map_or(0.0, |r| sol2.z[r].max(0.0));
+                    }
+                }
+            }
             if ratio >= 0.01 || (pred <= 0.0 && ared >= 0.0 && ared.is_finite()) {
                 v = trial;
                 phi = phi_t;
