@@ -238,17 +238,19 @@ pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Pl
     check_options(opts)?;
     check_common(model, &opts.limits)?;
     let grid = Grid::new(route, opts.spacing)?;
-    plan_on_grid(route, &grid, model, opts, None)
+    plan_on_grid(route, &grid, model, opts, None, None)
 }
 
 /// [`plan_speed`] on a prepared grid, optionally with a known minimum-time solution and a
-/// warm start (used by the sweep).
+/// warm start, and the reference's minimum time when already solved (used by the sweep: one
+/// minimum-time SOCP for all rows).
 pub(crate) fn plan_on_grid(
     route: &Route,
     grid: &Grid,
     model: &Model,
     opts: &PlanOptions,
     known: Option<(&SqpResult, Option<&[f64]>)>,
+    ref_min_time: Option<f64>,
 ) -> Result<Plan> {
     let started = Instant::now();
     let limits = &opts.limits;
@@ -315,12 +317,14 @@ pub(crate) fn plan_on_grid(
     // segment mean speeds (w_k + w_{k+1})/2, rescaled so that Σ Δx/v = T_f, are near the
     // optimum; otherwise the previous sweep row or the minimum-time profile, scaled.
     let refsol = if goal == Goal::Energy || opts.reference {
-        reference::solve(grid, model, limits, None).and_then(|rmin| {
-            let tf_ref = rmin.time * tf / tmin;
-            reference::solve(grid, model, limits, Some(tf_ref))
-                .filter(|r| r.status == super::conic::ConicStatus::Solved)
-                .map(|r| (r, tf_ref))
-        })
+        ref_min_time
+            .or_else(|| reference::solve(grid, model, limits, None).map(|r| r.time))
+            .and_then(|rmin| {
+                let tf_ref = rmin * tf / tmin;
+                reference::solve(grid, model, limits, Some(tf_ref))
+                    .filter(|r| r.status == super::conic::ConicStatus::Solved)
+                    .map(|r| (r, tf_ref))
+            })
     } else {
         None
     };

@@ -1,9 +1,10 @@
 //! Final-time sweep (paper table TruckEnergy): plans at T_f = (1 + s_i) T_min.
 
 use super::grid::Grid;
-use super::min_time;
+use super::options::Objective;
 use super::options::{PlanOptions, SweepOptions};
 use super::planner::{check_common, plan_on_grid, Plan, PlanStatus};
+use super::{min_time, reference};
 use crate::data::Route;
 use crate::model::Model;
 use crate::{Error, Result};
@@ -88,6 +89,11 @@ pub fn sweep_final_time(
         base.max_iterations,
     )?;
     let tmin: f64 = grid.dx.iter().zip(&mt.v).map(|(d, v)| d / v).sum();
+    // the reference's own minimum time, solved once for every row
+    let ref_min = (opts.objective == Objective::Energy || opts.reference)
+        .then(|| reference::solve(&grid, model, &opts.limits, None))
+        .flatten()
+        .map(|r| r.time);
     progress(1, total);
     let mut rows: Vec<SweepRow> = Vec::with_capacity(opts.slowdowns.len());
     let mut warm: Option<Vec<f64>> = None;
@@ -96,7 +102,14 @@ pub fn sweep_final_time(
             final_time: Some((1.0 + s) * tmin),
             ..base.clone()
         };
-        let p = plan_on_grid(route, &grid, model, &o, Some((&mt, warm.as_deref())))?;
+        let p = plan_on_grid(
+            route,
+            &grid,
+            model,
+            &o,
+            Some((&mt, warm.as_deref())),
+            ref_min,
+        )?;
         if p.status != PlanStatus::Infeasible {
             warm = Some(p.v.clone());
         }
