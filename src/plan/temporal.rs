@@ -20,7 +20,7 @@
 //!
 //! ```text
 //! min ½ dᵀB d + ∇f·d + μ Σ_i t_i
-//! s.t. lo_i − t_i ≤ g_i + ∇g_i·d ≤ hi_i + t_i,  t_i ≥ 0     (one elastic slack per constraint)
+//! s.t. lo_i − t_i ≤ g_i + ∇g_i·d ≤ hi_i + t_i,  t_i ≥ 0     (elastic slack, violated rows)
 //!      v_floor ≤ v + d ≤ v_lim,   |d_k| ≤ ρ v_lim,k            (bounds and trust region)
 //! ```
 //!
@@ -34,7 +34,10 @@
 //! and feasibility tolerance of 10⁻⁶ (the step needs only the local model's accuracy). Rows
 //! are screened: a constraint whose value cannot come within 1 % + twice its linear reach
 //! Σ|∂g/∂v_i| ρ v_lim,i of a bound, and had no multiplier, is left out of the QP (the merit and
-//! the stop still check every constraint exactly). The merit is the exact ℓ1 penalty
+//! the stop still check every constraint exactly); only rows violated at d = 0 get an
+//! elastic slack, the others (and the time row when it holds) are hard, so d = 0 is always
+//! feasible and the QP shrinks to the speeds plus the near-active rows once the iterate is
+//! feasible. The merit is the exact ℓ1 penalty
 //! φ = f + μ Σ violations; a step is accepted when the actual merit reduction is ≥ 1 % of the
 //! QP's predicted reduction; otherwise a **second-order correction** is tried once (the QP
 //! re-solved with the constraint offsets g(v + d) − ∇g·d, against the Maratos effect of the
@@ -426,7 +429,9 @@ impl Problem<'_> {
             // `gv[j·KINDS + c]` is the constant term of row (j, c) (the constraint value at v,
             // or the second-order-corrected value), `tv` that of the time row.
             let build = |rho: f64, mu: f64, gv: &[f64], tv: f64| {
-                let mut slack_of: Vec<(usize, usize, usize)> = Vec::new(); // (j, c, var)
+                // (j, c, elastic slack): only rows violated at d = 0 get a slack, so d = 0 is
+                // always feasible and the QP stays small once the iterate is feasible
+                let mut slack_of: Vec<(usize, usize, Option<usize>)> = Vec::new();
                 let mut nv = n;
                 for j in 0..=n {
                     let (_, ip, iq) = self.transition(j);
@@ -447,12 +452,17 @@ impl Problem<'_> {
                             || bd.lo.is_some_and(|lo| g - reach <= lo)
                             || lambda[j * KINDS + c] != 0.0;
                         if near {
-                            slack_of.push((j, c, nv));
-                            nv += 1;
+                            if viol(g, bd) > 0.0 {
+                                slack_of.push((j, c, Some(nv)));
+                                nv += 1;
+                            } else {
+                                slack_of.push((j, c, None));
+                            }
                         }
                     }
                 }
-                let t_var = self.final_time.map(|_| {
+                let t_elastic = tv > 0.0;
+                let t_var = self.final_time.filter(|_| t_elastic).map(|_| {
                     nv += 1;
                     nv - 1
                 });
@@ -466,7 +476,9 @@ impl Problem<'_> {
                 }
                 let mut rows = Vec::with_capacity(slack_of.len());
                 for &(j, c, s) in &slack_of {
-                    qp.q[s] = mu;
+                    if let Some(s) = s {
+                        qp.q[s] = mu;
+                    }
                     let (_, ip, iq) = self.transition(j);
                     let jet = &jets[j];
                     let g = gv[j * KINDS + c];
@@ -479,24 +491,34 @@ impl Problem<'_> {
                     }
                     let hi_row = b[c].hi.map(|hi| {
                         let mut r = co.clone();
-                        r.push((s, -1.0));
+                        if let Some(s) = s {
+                            r.push((s, -1.0));
+                        }
                         qp.le(&r, hi - g)
                     });
                     let lo_row = b[c].lo.map(|lo| {
                         let mut r: Vec<(usize, f64)> = co.iter().map(|&(i, a)| (i, -a)).collect();
-                        r.push((s, -1.0));
+                        if let Some(s) = s {
+                            r.push((s, -1.0));
+                        }
                         qp.le(&r, g - lo)
                     });
-                    qp.le(&[(s, -1.0)], 0.0);
+                    if let Some(s) = s {
+                        qp.le(&[(s, -1.0)], 0.0);
+                    }
                     rows.push((j, c, hi_row, lo_row));
                 }
                 let mut t_row = None;
-                if let Some(tvar) = t_var {
-                    qp.q[tvar] = mu;
+                if self.final_time.is_some() {
                     let mut co: Vec<(usize, f64)> = tgrad.iter().copied().enumerate().collect();
-                    co.push((tvar, -1.0));
+                    if let Some(tvar) = t_var {
+                        qp.q[tvar] = mu;
+                        co.push((tvar, -1.0));
+                    }
                     t_row = Some(qp.le(&co, -tv));
-                    qp.le(&[(tvar, -1.0)], 0.0);
+                    if let Some(tvar) = t_var {
+                        qp.le(&[(tvar, -1.0)], 0.0);
+                    }
                 }
                 for k in 0..n {
                     let up = (vmax[k] - v[k]).min(rho * vmax[k]).max(0.0);
