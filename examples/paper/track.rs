@@ -9,6 +9,8 @@ use ecodrive::{cases, control, estimate, model::Term, plan, sim};
 use serde_json::{json, Value};
 
 const SPACING: f64 = 20.0;
+/// Reference smoothing window [s] (see `control::Reference::smoothed`).
+const SMOOTHING: f64 = 2.0;
 
 fn closed_loop(
     plant: &sim::TruthPlant,
@@ -26,8 +28,10 @@ fn closed_loop(
         Ok(c) => c,
         Err(e) => return json!({ "error": e.to_string() }),
     };
-    let reference = match plan::resample(p, route, m, ctrl.h) {
-        Ok(r) => control::Reference::from(r),
+    let reference = match plan::resample(p, route, m, ctrl.h)
+        .and_then(|r| control::Reference::from(r).smoothed(SMOOTHING, Some(route)))
+    {
+        Ok(r) => r,
         Err(e) => return json!({ "error": e.to_string() }),
     };
     let mut req = sim::SimRequest::new(*plant, m.clone(), ctrl, reference);
@@ -138,6 +142,7 @@ pub fn run() -> Value {
     json!({
         "case": "A (truck, 20 km)",
         "spacing": SPACING,
+        "smoothingSeconds": SMOOTHING,
         "paper": { "claim": "with the slope in the model the feedback Δu is very small; without it the control is dominated by feedback" },
         "variants": [
             variant("model with slope (optTra)", &truck, with_slope.clone(), &[1.0, 0.9, 1.1]),

@@ -317,3 +317,89 @@ impl From<crate::plan::TimePlan> for Reference {
         }
     }
 }
+
+impl Reference {
+    /// A smoothed copy for tracking: the speed averaged over a centred window of `window`
+    /// seconds (a zero-phase moving average, shrinking at the ends), then capped at the lowest
+    /// speed limit within half a window's travel either side (so the smoothing never carries
+    /// the reference over a sign early or late), and x, v̇, α rebuilt by
+    /// [`Reference::from_speed`] from the first position.
+    ///
+    /// The planner's segment speeds change in steps from segment to segment; a feedforward
+    /// that inverts the model (and its input lag) turns those steps into input spikes that
+    /// saturate. A window of 1–3 s removes them at a cost of a few metres of position.
+    /// `window ≤ 0` returns the reference unchanged. Errors: a non-finite window, or an invalid
+    /// result (see [`Reference::validate`]).
+    pub fn smoothed(&self, window: f64, route: Option<&Route>) -> Result<Reference> {
+        if !window.is_finite() {
+            return Err(Error::option(
+                "smoothing",
+                format!("must be finite, got {window}"),
+            ));
+        }
+        let n = self.t.len();
+        if window <= 0.0 || n < 3 {
+            return Ok(self.clone());
+        }
+        let dt = (self.t[n - 1] - self.t[0]) / (n - 1) as f64;
+        let half = ((0.5 * window / dt).round() as usize).max(1);
+        let mut prefix = vec![0.0; n + 1];
+        for k in 0..n {
+            prefix[k + 1] = prefix[k] + self.v[k];
+        }
+        let mut v = Vec::with_capacity(n);
+        for k in 0..n {
+            // Shrink the window symmetrically at the ends so the ends keep their speeds.
+            let h = half.min(k).min(n - 1 - k);
+            let (a, b) = (k - h, k + h + 1);
+            let mut s = (prefix[b] - prefix[a]) / (b - a) as f64;
+            if let Some(r) = route {
+                let reach = self.v[k] * 0.5 * window;
+                let lo = (self.x[k] - reach).max(0.0);
+                let hi = (self.x[k] + reach).min(r.length());
+                s = s.min(r.min_limit_on(lo, hi.max(lo)));
+            }
+            v.push(s.max(0.0));
+        }
+        Reference::from_speed(self.t.clone(), v, self.x[0], route)
+    }
+}
+
+#[cfg(test)]
+mod smoothing_tests {
+    use super::*;
+
+    #[test]
+    fn smoothing_removes_steps_and_keeps_the_limits() {
+        // Speed in steps of 1 m/s every 2 s, on a route whose limit drops from 20 to 12 m/s.
+        let route = crate::cases::route_from_signs(
+            2000.0,
+            &[(0.0, 20.0 * 3.6), (600.0, 12.0 * 3.6)],
+            |_| 0.0,
+            10.0,
+        );
+        let t: Vec<f64> = (0..600).map(|k| k as f64 * 0.1).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < 25.0 {
+                    (t / 2.0).floor().min(19.0)
+                } else {
+                    11.0
+                }
+            })
+            .collect();
+        let r = Reference::from_speed(t, v, 0.0, Some(&route)).unwrap();
+        let s = r.smoothed(2.0, Some(&route)).unwrap();
+        let peak = |x: &Reference| x.vdot.iter().map(|a| a.abs()).fold(0.0, f64::max);
+        assert!(peak(&r) > 9.0, "the steps are sharp: {}", peak(&r));
+        assert!(peak(&s) < 1.0, "smoothed peak {}", peak(&s));
+        for k in 0..s.len() {
+            assert!(s.v[k] <= route.limit_at(s.x[k]) + 1e-9, "sample {k}");
+        }
+        let dx = (s.x[s.len() - 1] - r.x[r.len() - 1]).abs();
+        assert!(dx < 10.0, "end position moved {dx} m");
+        assert_eq!(r.smoothed(0.0, None).unwrap(), r);
+        assert!(r.smoothed(f64::NAN, None).is_err());
+    }
+}

@@ -162,6 +162,9 @@ struct SimulateArgs {
     seed: u64,
     #[serde(default)]
     disturbance: crate::sim::Disturbance,
+    /// Window [s] of the reference smoothing applied to a `plan` (default 2 s; 0 = none).
+    #[serde(default)]
+    smoothing: Option<f64>,
 }
 
 /// The closed loop: feedforward + gain-scheduled PI with anti-windup on a truth plant.
@@ -179,9 +182,11 @@ pub fn simulate(
                 ))
             })?;
             let dt = a.dt.unwrap_or(a.controller.h);
-            crate::plan::resample(&plan, route, &a.model, dt)
+            let r: crate::control::Reference = crate::plan::resample(&plan, route, &a.model, dt)
                 .map_err(js_error)?
-                .into()
+                .into();
+            r.smoothed(a.smoothing.unwrap_or(2.0), Some(route))
+                .map_err(js_error)?
         }
         (None, Some(r)) => r,
         _ => {

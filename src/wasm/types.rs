@@ -250,5 +250,6 @@ export interface SimulateArgs {
   /** RK4 steps per control step, default 10. */ substeps?: number;
   /** σ of the speed measurement [m/s], default 0. */ noiseSpeed?: number;
   seed?: number; disturbance?: Disturbance;
+  /** Smoothing window [s] applied to a `plan`'s reference (default 2; 0 = none). */ smoothing?: number;
 }
 "#;
