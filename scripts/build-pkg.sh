@@ -4,7 +4,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 WASM=target/wasm32-unknown-unknown/release/ecodrive.wasm
 rm -rf pkg
-wasm-bindgen --target web --out-dir pkg --out-name ecodrive "$WASM"
+# Names and producers sections are debugging aids: dropping them saves ~7 % of the download.
+wasm-bindgen --target web --remove-name-section --remove-producers-section --out-dir pkg --out-name ecodrive "$WASM"
 if command -v wasm-opt >/dev/null; then
   wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int -o pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm && mv pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm
 fi
