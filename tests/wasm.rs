@@ -16,11 +16,12 @@ const NATIVE: &str = include_str!(concat!(
 
 /// 1e-9 everywhere, except where an iterative solver stops at its own tolerance and the last
 /// digits of libm (wasm's and the host's `exp`, `tanh`, `sin` differ in the last bit) steer its
-/// path: the SQP's speeds (tolerance 1e-6; the energy, stationary at the optimum, agrees to
-/// ~1e-7), the closed loop driven by them, and the interior-point reference.
+/// path: the SQP's speeds (the QPs are solved to 1e-6 and the SQP stops at a predicted
+/// relative reduction of 1e-6, so speeds agree to ~1e-4; the energy, stationary at the
+/// optimum, to ~1e-7), the closed loop driven by them, and the interior-point reference.
 fn tolerance(path: &str) -> f64 {
     if path.ends_with(".plan") || path.ends_with(".trackV") {
-        1e-4
+        1e-3
     } else if path.ends_with(".trackMetrics") || path.ends_with(".planEnergy") {
         1e-3
     } else if path.ends_with(".planReferenceEnergy") {
