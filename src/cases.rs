@@ -228,3 +228,43 @@ pub fn case_real_car() -> CarParams {
 /// The 2 Hz expressway copy peaks at −33 kW and +150 kW (`batt_power_W`); these are the
 /// observed envelope rounded, not the car's rated limits.
 pub const CASE_REAL_POWER: (f64, f64) = (-50_000.0, 150_000.0);
+
+/// Reader options for the shipped battery-electric car logs (`data/logs/bev_motives_*`):
+/// battery power from voltage × current (negative current = discharge), power as the input;
+/// the chassis-dyno logs (`dyno`) add the second battery channel and are flat, the road logs
+/// take the slope from their elevation column.
+pub fn car_log_options(dyno: bool) -> crate::data::LogOptions {
+    use crate::data::{LogColumns, LogOptions};
+    LogOptions {
+        columns: if dyno {
+            LogColumns {
+                voltage2: Some("batt_voltage2_V".into()),
+                current2: Some("batt_current2_A".into()),
+                ..Default::default()
+            }
+        } else {
+            LogColumns::default()
+        },
+        power_from_voltage_current: true,
+        input_kind: Some(crate::model::InputKind::Power),
+        slope_from_elevation: !dyno,
+        ..Default::default()
+    }
+}
+
+/// Reader options for the shipped class-4 truck log (`data/logs/truck_isuzu_class4_road_5hz.csv`):
+/// wheel speed [km/h], engine torque [N·m] as input through a nominal 0.1 m radius (the real
+/// gearing is unknown), slope from the GPS altitude.
+pub fn truck_log_options() -> crate::data::LogOptions {
+    use crate::data::{LogColumns, LogOptions};
+    LogOptions {
+        columns: LogColumns {
+            speed: Some("wheel_speed_kmh".into()),
+            input: Some("eng_torque_actual_Nm".into()),
+            ..Default::default()
+        },
+        input_kind: Some(crate::model::InputKind::Torque { radius: 0.1 }),
+        slope_from_elevation: true,
+        ..Default::default()
+    }
+}

@@ -3,7 +3,8 @@
 //! The tolerances record what was measured (see the final report of the `real` branch) with a
 //! margin, so a regression in the fit, the energy model or the readers shows.
 
-use ecodrive::data::{Log, LogColumns, LogOptions};
+use ecodrive::cases;
+use ecodrive::data::{Log, LogOptions};
 use ecodrive::estimate::{
     cross_validate, fit, fit_ev, validate, CrossValidation, EvPresetOptions, FitSpec, NamedLog,
     ValidationOptions,
@@ -17,22 +18,11 @@ fn read(path: &str) -> String {
 }
 
 fn car_log(file: &str, dyno: bool) -> Log {
-    let o = LogOptions {
-        columns: if dyno {
-            LogColumns {
-                voltage2: Some("batt_voltage2_V".into()),
-                current2: Some("batt_current2_A".into()),
-                ..Default::default()
-            }
-        } else {
-            LogColumns::default()
-        },
-        power_from_voltage_current: true,
-        input_kind: Some(InputKind::Power),
-        slope_from_elevation: !dyno,
-        ..Default::default()
-    };
-    Log::parse(&read(&format!("data/logs/{file}")), &o).unwrap()
+    Log::parse(
+        &read(&format!("data/logs/{file}")),
+        &cases::car_log_options(dyno),
+    )
+    .unwrap()
 }
 
 fn car_logs() -> Vec<NamedLog> {
@@ -166,17 +156,11 @@ fn validation_reports_residual_tests_with_their_bands() {
 }
 
 fn truck_log() -> Log {
-    let o = LogOptions {
-        columns: LogColumns {
-            speed: Some("wheel_speed_kmh".into()),
-            input: Some("eng_torque_actual_Nm".into()),
-            ..Default::default()
-        },
-        input_kind: Some(InputKind::Torque { radius: 0.1 }),
-        slope_from_elevation: true,
-        ..Default::default()
-    };
-    Log::parse(&read("data/logs/truck_isuzu_class4_road_5hz.csv"), &o).unwrap()
+    Log::parse(
+        &read("data/logs/truck_isuzu_class4_road_5hz.csv"),
+        &cases::truck_log_options(),
+    )
+    .unwrap()
 }
 
 #[test]

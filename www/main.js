@@ -65,8 +65,7 @@ function readHeader(text) {
   fillSelect($("col-time"), h, inHeader(m.time) || guess(h, ["t", "t_s", "time", "time_s", "time_ms"]));
   fillSelect($("col-speed"), h, inHeader(m.speed) || guess(h, ["v", "v_mps", "speed", "speed_kmh", "speed_mps"]));
   fillSelect($("col-input"), h, inHeader(m.input) || guess(h, ["u", "torque", "force", "power", "input"]));
-  fillSelect($("col-alpha"), h, inHeader(m.alpha) ?? guess(h, ["alpha", "slope", "grade"]), true);
-  if (!m.alpha) $("col-alpha").value = guess(h, ["alpha", "slope", "grade"]);
+  fillSelect($("col-alpha"), h, inHeader(m.alpha) || guess(h, ["alpha", "slope", "grade"]), true);
   fillSelect($("col-power"), h, inHeader(m.power) || guess(h, ["power", "power_w", "batt_power_w"]), true);
   const sp = $("col-speed").value.toLowerCase();
   if (!m.speedUnit) $("unit-speed").value = sp.endsWith("kmh") || sp.endsWith("kph") ? "km/h" : sp.endsWith("mph") ? "mph" : "m/s";

@@ -3,11 +3,11 @@
 //! energy prediction error %, the implied physical quantities per training log with their
 //! spread, and a torque-input fit of the real truck log.
 
-use ecodrive::data::{Log, LogColumns, LogOptions};
+use ecodrive::cases;
+use ecodrive::data::Log;
 use ecodrive::estimate::{
     cross_validate, fit, EvPresetOptions, FitSpec, NamedLog, ValidationOptions,
 };
-use ecodrive::model::InputKind;
 use serde_json::{json, Value};
 
 fn read(path: &str) -> Result<String, String> {
@@ -29,21 +29,7 @@ pub fn car_logs() -> Result<Vec<NamedLog>, String> {
         ),
     ] {
         let text = read(&format!("data/logs/{file}"))?;
-        let o = LogOptions {
-            columns: if dyno {
-                LogColumns {
-                    voltage2: Some("batt_voltage2_V".into()),
-                    current2: Some("batt_current2_A".into()),
-                    ..Default::default()
-                }
-            } else {
-                LogColumns::default()
-            },
-            power_from_voltage_current: true,
-            input_kind: Some(InputKind::Power),
-            slope_from_elevation: !dyno,
-            ..Default::default()
-        };
+        let o = cases::car_log_options(dyno);
         let log = Log::parse(&text, &o).map_err(|e| format!("{file}: {e}"))?;
         out.push(NamedLog {
             name: name.into(),
@@ -66,16 +52,7 @@ fn truck() -> Value {
         Ok(t) => t,
         Err(e) => return json!({"error": e}),
     };
-    let o = LogOptions {
-        columns: LogColumns {
-            speed: Some("wheel_speed_kmh".into()),
-            input: Some("eng_torque_actual_Nm".into()),
-            ..Default::default()
-        },
-        input_kind: Some(InputKind::Torque { radius: 0.1 }),
-        slope_from_elevation: true,
-        ..Default::default()
-    };
+    let o = cases::truck_log_options();
     let log = match Log::parse(&text, &o) {
         Ok(l) => l,
         Err(e) => return json!({"error": e.to_string()}),

@@ -181,34 +181,45 @@ fn check(field: &str, v: f64, min: f64, strict: bool) -> Result<()> {
 }
 
 fn validate_plant(p: &TruthPlant) -> Result<()> {
-    match p {
-        TruthPlant::Truck(q) => {
-            check("plant.mass", q.mass, 0.0, true)?;
-            check("plant.radius", q.radius, 0.0, true)?;
-            check("plant.motorLag", q.motor_lag, 0.0, false)?;
-            for (f, v) in [
-                ("plant.airDensity", q.air_density),
-                ("plant.dragCoefficient", q.drag_coefficient),
-                ("plant.frontalArea", q.frontal_area),
-                ("plant.gravity", q.gravity),
-                ("plant.rollingResistance", q.rolling_resistance),
-            ] {
-                check(f, v, 0.0, false)?;
-            }
-        }
-        TruthPlant::Car(q) => {
-            check("plant.mass", q.mass, 0.0, true)?;
-            check("plant.motorLag", q.motor_lag, 0.0, false)?;
-            for (f, v) in [
-                ("plant.airDensity", q.air_density),
-                ("plant.dragCoefficient", q.drag_coefficient),
-                ("plant.frontalArea", q.frontal_area),
-                ("plant.gravity", q.gravity),
-                ("plant.rollingResistance", q.rolling_resistance),
-            ] {
-                check(f, v, 0.0, false)?;
-            }
-        }
+    // (mass, motor lag, ρ_a, c_d, A_f, g, c_r) are common to both plants; the truck adds R.
+    let (mass, lag, loads) = match p {
+        TruthPlant::Truck(q) => (
+            q.mass,
+            q.motor_lag,
+            [
+                q.air_density,
+                q.drag_coefficient,
+                q.frontal_area,
+                q.gravity,
+                q.rolling_resistance,
+            ],
+        ),
+        TruthPlant::Car(q) => (
+            q.mass,
+            q.motor_lag,
+            [
+                q.air_density,
+                q.drag_coefficient,
+                q.frontal_area,
+                q.gravity,
+                q.rolling_resistance,
+            ],
+        ),
+    };
+    check("plant.mass", mass, 0.0, true)?;
+    if let TruthPlant::Truck(q) = p {
+        check("plant.radius", q.radius, 0.0, true)?;
+    }
+    check("plant.motorLag", lag, 0.0, false)?;
+    let names = [
+        "plant.airDensity",
+        "plant.dragCoefficient",
+        "plant.frontalArea",
+        "plant.gravity",
+        "plant.rollingResistance",
+    ];
+    for (f, v) in names.into_iter().zip(loads) {
+        check(f, v, 0.0, false)?;
     }
     Ok(())
 }

@@ -1,5 +1,4 @@
 //! JS ↔ Rust conversions shared by the exported functions.
-#![allow(dead_code)] // some helpers are used only once every binding has landed
 
 use crate::Error;
 use js_sys::{Array, Float64Array, Object, Reflect};
