@@ -14,14 +14,15 @@ const truck = eco.cases().find((c) => c.id === "truckA");
 const log = eco.generateLog(truck.plant, { cycle: "wltc_class3b", duration: 1000, seed: 1 });
 const fitMs = [];
 let model;
-for (let i = 0; i < 3; i++) { const t0 = performance.now(); model = eco.fitModel(log, {}).model; fitMs.push(performance.now() - t0); }
+// One untimed call first: V8 compiles wasm lazily and tiers hot functions up in the background.
+for (let i = -1; i < 5; i++) { const t0 = performance.now(); model = eco.fitModel(log, {}).model; if (i >= 0) fitMs.push(performance.now() - t0); }
 const limits = { accelMax: truck.accelMax, inputMin: -4000, inputMax: 4000 };
 const tmin = eco.minimumTime(truck.route, model, limits, 100).time;
 const planMs = [];
-for (let i = 0; i < 3; i++) {
+for (let i = -1; i < 5; i++) {
   const t0 = performance.now();
   eco.planSpeed(truck.route, model, { finalTime: 1.05 * tmin, limits, spacing: 100 });
-  planMs.push(performance.now() - t0);
+  if (i >= 0) planMs.push(performance.now() - t0);
 }
 const wasm = { fitMs: median(fitMs), planMs: median(planMs), samples: log.t.length };
 console.log(JSON.stringify({

@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let mut fit_ms = vec![];
     let mut model = None;
-    for _ in 0..3 {
+    for _ in 0..5 {
         let t0 = Instant::now();
         let f = estimate::fit(&log, &estimate::FitSpec::default())?;
         fit_ms.push(t0.elapsed().as_secs_f64() * 1e3);
@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let limits = plan::Limits::symmetric(cases::CASE_A_ACCEL_MAX, cases::CASE_A_INPUT_MAX);
     let tmin = plan::minimum_time(&route, &model, &limits, 100.0)?.time;
     let mut plan_ms = vec![];
-    for _ in 0..3 {
+    for _ in 0..5 {
         let t0 = Instant::now();
         plan::plan_speed(
             &route,

@@ -6,8 +6,16 @@ WASM=target/wasm32-unknown-unknown/wasm/ecodrive.wasm
 rm -rf pkg
 # Names and producers sections are debugging aids: dropping them saves ~7 % of the download.
 wasm-bindgen --target web --remove-name-section --remove-producers-section --out-dir pkg --out-name ecodrive "$WASM"
-if command -v wasm-opt >/dev/null; then
-  wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int -o pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm && mv pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm
+# wasm-opt from the pinned npm package binaryen (package.json): Debian's binaryen 108 renumbers the
+# tables and breaks wasm-bindgen's externref table, so a system wasm-opt is not used.
+WASM_OPT=node_modules/.bin/wasm-opt
+WASM_OPT_LEVEL=${WASM_OPT_LEVEL:--Oz}
+if [ -x "$WASM_OPT" ]; then
+  "$WASM_OPT" "$WASM_OPT_LEVEL" --enable-bulk-memory --enable-nontrapping-float-to-int --enable-reference-types \
+    --enable-multivalue --enable-sign-ext --enable-mutable-globals \
+    -o pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm && mv pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm
+else
+  echo "warning: $WASM_OPT missing (run scripts/setup.sh): pkg/ is not size-optimised" >&2
 fi
 VERSION=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
 cat > pkg/package.json <<JSON

@@ -108,6 +108,7 @@ struct Rhs<'a> {
     power: bool,
     vmin: f64,
     lag_col: Option<usize>,
+    #[allow(dead_code)]
     ns: usize,
     losses: Option<PowerLosses>,
 }
@@ -186,12 +187,22 @@ pub(crate) fn invert_power(
 }
 
 impl Rhs<'_> {
-    /// (f, ds/dt) at speed v with sensitivities s, driving input ue, ∂ue/∂T due, slope α.
+    /// f at speed v with sensitivities s, driving input ue, ∂ue/∂T due, slope α; ds/dt is
+    /// written to `ds` (its first `ns` entries).
     #[inline]
-    fn eval(&self, v: f64, s: &[f64; MS], ue: f64, due: f64, alpha: f64) -> (f64, [f64; MS]) {
+    fn eval(
+        &self,
+        v: f64,
+        s: &[f64; MS],
+        ue: f64,
+        due: f64,
+        alpha: f64,
+        ds: &mut [f64; MS],
+    ) -> f64 {
         let veff = if self.power { v.max(self.vmin) } else { v };
         if let Some(l) = self.losses.as_ref() {
-            return (self.eval_losses(v, veff, ue, alpha, l), [0.0; MS]);
+            *ds = [0.0; MS];
+            return self.eval_losses(v, veff, ue, alpha, l);
         }
         let mut f = 0.0;
         let mut fv = 0.0;
@@ -230,12 +241,12 @@ impl Rhs<'_> {
             f += th * p;
             fv += th * dp;
         }
-        let mut ds = [0.0; MS];
         if v <= 0.0 && f < 0.0 {
-            return (0.0, ds);
+            *ds = [0.0; MS];
+            return 0.0;
         }
-        for j in 0..self.ns {
-            ds[j] = fv * s[j];
+        for (d, &sj) in ds.iter_mut().zip(s) {
+            *d = fv * sj;
         }
         for (j, &i) in self.free.iter().enumerate() {
             ds[j] += phi[i];
@@ -243,7 +254,7 @@ impl Rhs<'_> {
         if let Some(c) = self.lag_col {
             ds[c] += fue * due;
         }
-        (f, ds)
+        f
     }
 }
 
@@ -269,7 +280,33 @@ impl Rhs<'_> {
     }
 }
 
+/// (u_e, ∂u_e/∂T) at τ into a sample: the lagged input from u_m(t_k) = `um0` towards the held
+/// `uk` (module docs), or `uk` itself without a lag.
+#[inline(always)]
+fn lagged_input(lag: Option<f64>, uk: f64, um0: f64, dum0: f64, tau: f64) -> (f64, f64) {
+    match lag {
+        Some(tl) => {
+            let e = libm::exp(-tau / tl);
+            (
+                uk + (um0 - uk) * e,
+                dum0 * e + (um0 - uk) * e * tau / (tl * tl),
+            )
+        }
+        None => (uk, 0.0),
+    }
+}
+
+/// `st = s + c·l` over all [`MS`] entries (those past the carried ones stay zero; fixed bounds
+/// unroll): the sensitivities of an RK4 stage.
+#[inline(always)]
+fn rk4_stage(st: &mut [f64; MS], s: &[f64; MS], c: f64, l: &[f64; MS]) {
+    for ((o, &sj), &lj) in st.iter_mut().zip(s).zip(l) {
+        *o = sj + c * lj;
+    }
+}
+
 /// Simulates the model with parameters `p` (see [`Layout`]) over every segment of `data`.
+#[inline(never)]
 pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> Eval {
     let (theta, lag, v0s) = lay.unpack(p);
     let nf = lay.free.len();
@@ -313,6 +350,12 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
         s[q] = 1.0;
         let mut um = data.u[s0];
         let mut dum = 0.0;
+        // Σ s sᵀ and Σ s r of this segment (lower triangle), added to (a, g) at its end: the
+        // columns are θ/T (j < q) and this segment's v̂_0 (j = q → q + si).
+        let mut gram = [[0.0; MS]; MS];
+        let mut gv = [0.0; MS];
+        let (mut l1, mut l2, mut l3, mut l4) = ([0.0; MS], [0.0; MS], [0.0; MS], [0.0; MS]);
+        let mut st = [0.0; MS];
         for k in s0..s1 {
             vhat[k] = v;
             ue_out[k] = if lag_t.is_some() { um } else { data.u[k] };
@@ -321,20 +364,14 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
                 ssr += r * r;
             }
             if jacobian && data.used[k] {
-                let gc = |j: usize| if j < q { j } else { q + si };
                 for j in 0..ns {
-                    if s[j] == 0.0 {
+                    let sj = s[j];
+                    if sj == 0.0 {
                         continue;
                     }
-                    let cj = gc(j);
-                    g[cj] += s[j] * r;
-                    for l in 0..=j {
-                        let cl = gc(l);
-                        let val = s[j] * s[l];
-                        a[(cj, cl)] += val;
-                        if cj != cl {
-                            a[(cl, cj)] += val;
-                        }
+                    gv[j] += sj * r;
+                    for (gl, &sl) in gram[j][..=j].iter_mut().zip(&s) {
+                        *gl += sj * sl;
                     }
                 }
             }
@@ -347,49 +384,22 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
             let h = dt / nsub as f64;
             let (uk, a0, a1) = (data.u[k], data.alpha[k], data.alpha[k + 1]);
             let (um0, dum0) = (um, dum);
-            let input = |tau: f64| -> (f64, f64) {
-                match lag_t {
-                    Some(tl) => {
-                        let e = libm::exp(-tau / tl);
-                        (
-                            uk + (um0 - uk) * e,
-                            dum0 * e + (um0 - uk) * e * tau / (tl * tl),
-                        )
-                    }
-                    None => (uk, 0.0),
-                }
-            };
+            let input = |tau: f64| lagged_input(lag_t, uk, um0, dum0, tau);
             let al = |tau: f64| a0 + (a1 - a0) * tau / dt;
             for m in 0..nsub {
                 let tau = m as f64 * h;
                 let (u1, d1) = input(tau);
                 let (u2, d2) = input(tau + 0.5 * h);
                 let (u4, d4) = input(tau + h);
-                let (k1, l1) = rhs.eval(v, &s, u1, d1, al(tau));
-                let add = |c: f64, l: &[f64; MS]| {
-                    let mut o = s;
-                    for j in 0..ns {
-                        o[j] += c * l[j];
-                    }
-                    o
-                };
-                let (k2, l2) = rhs.eval(
-                    v + 0.5 * h * k1,
-                    &add(0.5 * h, &l1),
-                    u2,
-                    d2,
-                    al(tau + 0.5 * h),
-                );
-                let (k3, l3) = rhs.eval(
-                    v + 0.5 * h * k2,
-                    &add(0.5 * h, &l2),
-                    u2,
-                    d2,
-                    al(tau + 0.5 * h),
-                );
-                let (k4, l4) = rhs.eval(v + h * k3, &add(h, &l3), u4, d4, al(tau + h));
+                let k1 = rhs.eval(v, &s, u1, d1, al(tau), &mut l1);
+                rk4_stage(&mut st, &s, 0.5 * h, &l1);
+                let k2 = rhs.eval(v + 0.5 * h * k1, &st, u2, d2, al(tau + 0.5 * h), &mut l2);
+                rk4_stage(&mut st, &s, 0.5 * h, &l2);
+                let k3 = rhs.eval(v + 0.5 * h * k2, &st, u2, d2, al(tau + 0.5 * h), &mut l3);
+                rk4_stage(&mut st, &s, h, &l3);
+                let k4 = rhs.eval(v + h * k3, &st, u4, d4, al(tau + h), &mut l4);
                 v += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-                for j in 0..ns {
+                for j in 0..MS {
                     s[j] += h / 6.0 * (l1[j] + 2.0 * l2[j] + 2.0 * l3[j] + l4[j]);
                 }
                 if v.is_nan() || v <= 0.0 || v > vcap {
@@ -400,6 +410,20 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
             let (u_end, d_end) = input(dt);
             um = u_end;
             dum = d_end;
+        }
+        if jacobian {
+            let gc = |j: usize| if j < q { j } else { q + si };
+            for j in 0..ns {
+                let cj = gc(j);
+                g[cj] += gv[j];
+                for l in 0..=j {
+                    let cl = gc(l);
+                    a[(cj, cl)] += gram[j][l];
+                    if cj != cl {
+                        a[(cl, cj)] += gram[j][l];
+                    }
+                }
+            }
         }
     }
     if !ssr.is_finite() {
