@@ -523,7 +523,7 @@ fn request_and_trace_cross_to_js_as_camel_case() {
         minimal.as_object_mut().unwrap().remove(k);
     }
     let m: SimRequest = serde_json::from_value(minimal).unwrap();
-    assert_eq!(m.substeps, 10);
+    assert_eq!(m.substeps, 4);
     let mut bad = js;
     bad["disturbance"]["masFactor"] = 1.0.into();
     assert!(serde_json::from_value::<SimRequest>(bad).is_err());

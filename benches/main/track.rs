@@ -64,7 +64,9 @@ pub fn run() -> serde_json::Value {
     let mut req = SimRequest::new(TruthPlant::truck(), model, controller, reference(&route));
     req.route = Some(route);
     let mut out = serde_json::Map::new();
-    for substeps in [10usize, 1] {
+    // The default (4 sub-steps, the target's figure), and 10 and 1 for the trade-off.
+    let default_substeps = req.substeps;
+    for substeps in [default_substeps, 10, 1] {
         req.substeps = substeps;
         let first = simulate(&req).expect("valid request");
         let steps = first.t.len();
@@ -75,8 +77,13 @@ pub fn run() -> serde_json::Value {
         }
         let secs = start.elapsed().as_secs_f64() / reps as f64;
         out.insert(
-            format!("substeps{substeps}"),
+            if substeps == default_substeps {
+                "default".to_string()
+            } else {
+                format!("substeps{substeps}")
+            },
             json!({
+                "substeps": substeps,
                 "controlSteps": steps,
                 "secondsPerRun": secs,
                 "stepsPerSecond": steps as f64 / secs,

@@ -45,8 +45,13 @@ impl Default for Disturbance {
     }
 }
 
+/// Default RK4 steps per control step: 4, i.e. 25 ms at h = 0.1 s, 40 steps per time constant
+/// of the truck's 1 s motor lag. Measured on case A (truck, lags 0.2, 1 and 10 s, 1 000 s of
+/// tracking): realised energy, RMS error and distance agree with 100 sub-steps to 7e-9 relative
+/// and 5e-7 m, the same as 10 sub-steps (1e-9 relative), while 1 sub-step departs by up to
+/// 3e-6. Raise it for plants with time constants below ~0.2 s.
 fn default_substeps() -> usize {
-    10
+    4
 }
 
 /// A closed-loop simulation request (see [`simulate`]).
@@ -67,7 +72,7 @@ pub struct SimRequest {
     /// Control step [s]; default (`None`) the controller's h.
     #[serde(default)]
     pub dt: Option<f64>,
-    /// RK4 steps per control step (1 … 1000), default 10.
+    /// RK4 steps per control step (1 … 1000), default 4 (see `default_substeps`).
     #[serde(default = "default_substeps")]
     pub substeps: usize,
     /// Standard deviation σ [m/s] of white Gaussian speed-measurement noise, default 0.
@@ -82,7 +87,7 @@ pub struct SimRequest {
 }
 
 impl SimRequest {
-    /// A request with the defaults: route none, dt = h, 10 substeps, no noise, seed 0,
+    /// A request with the defaults: route none, dt = h, 4 substeps, no noise, seed 0,
     /// no disturbance.
     pub fn new(
         plant: TruthPlant,

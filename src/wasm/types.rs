@@ -267,7 +267,7 @@ export interface SimulateArgs {
   plant: TruthPlant; model: Model; controller: Controller;
   plan?: Plan; reference?: Reference; route?: Route;
   /** Control step [s], default the controller's h. */ dt?: number;
-  /** RK4 steps per control step, default 10. */ substeps?: number;
+  /** RK4 steps per control step (1 … 1000), default 4 (25 ms at h = 0.1 s; raise it for plants with time constants below ~0.2 s). */ substeps?: number;
   /** σ of the speed measurement [m/s], default 0. */ noiseSpeed?: number;
   seed?: number; disturbance?: Disturbance;
   /** Smoothing window [s] applied to a `plan`'s reference (default 2; 0 = none). */ smoothing?: number;
