@@ -126,6 +126,11 @@ pub fn validate_route(route: &Route) -> Result<()> {
 }
 
 impl Grid {
+    /// Mean segment length Σ Δx_k / N [m].
+    pub fn mean_spacing(&self) -> f64 {
+        self.dx.iter().sum::<f64>() / self.dx.len().max(1) as f64
+    }
+
     /// Discretises `route` at `spacing` [m] (see the type documentation).
     pub fn new(route: &Route, spacing: f64) -> Result<Grid> {
         if !(spacing.is_finite() && spacing > 0.0) {

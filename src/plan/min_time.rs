@@ -115,6 +115,7 @@ pub(crate) fn solve(
         final_time: None,
         tolerance,
         max_iterations,
+        mean_dx: grid.mean_spacing(),
     };
     let (_, worst) = prob.objective_and_violation(&v0);
     if worst > 1e-9 {

@@ -312,6 +312,7 @@ pub(crate) fn plan_on_grid(
         final_time: Some(tf),
         tolerance: opts.tolerance,
         max_iterations: opts.max_iterations,
+        mean_dx: grid.mean_spacing(),
     };
     // The convex reference (force/torque models): for the gap, and as the warm start — its
     // segment mean speeds (w_k + w_{k+1})/2, rescaled so that Σ Δx/v = T_f, are near the

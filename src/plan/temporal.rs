@@ -60,6 +60,20 @@ use super::grid::Grid;
 use super::limits::Limits;
 use crate::model::{Model, POWER_INPUT_MIN_SPEED};
 
+/// Interior-point duals of inactive rows are tiny but never zero; below this (the rows and the
+/// objective are scaled to order one) a multiplier counts as zero, so that the row can be
+/// screened out of the next QP and adds nothing to its Hessian.
+const MULTIPLIER_ZERO: f64 = 1e-7;
+
+/// `z`, or zero when |z| < [`MULTIPLIER_ZERO`].
+fn active_multiplier(z: f64) -> f64 {
+    if z.abs() < MULTIPLIER_ZERO {
+        0.0
+    } else {
+        z
+    }
+}
+
 /// What is minimised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Goal {
@@ -105,6 +119,9 @@ pub(crate) struct Problem<'a> {
     pub final_time: Option<f64>,
     pub tolerance: f64,
     pub max_iterations: usize,
+    /// Mean segment length Σ Δx_k / N [m] ([`Grid::mean_spacing`]), the "typical segment" of
+    /// η's argument scale (kept here: every objective evaluation needs it).
+    pub mean_dx: f64,
 }
 
 /// Clarabel gap/feasibility tolerance of the SQP's QPs: the step only needs the accuracy of
@@ -243,8 +260,7 @@ impl Problem<'_> {
     fn work_to_input(&self, v: f64) -> f64 {
         let per_unit = self.model.mech_power(1.0, v).abs().max(1e-12);
         // W = P h; over a typical segment h = Δx/v
-        let dxm = self.grid.dx.iter().sum::<f64>() / self.grid.dx.len() as f64;
-        v / (per_unit * dxm)
+        v / (per_unit * self.mean_dx)
     }
 
     fn values(&self, kind: Transition, p: f64, q: f64, b: &[Bounds; KINDS]) -> [f64; 1 + KINDS] {
@@ -563,7 +579,7 @@ impl Problem<'_> {
             for &(j, c, hi, lo) in &rows {
                 let zh = hi.map_or(0.0, |r| sol.z[r].max(0.0));
                 let zl = lo.map_or(0.0, |r| sol.z[r].max(0.0));
-                new_lambda[j * KINDS + c] = zh - zl;
+                new_lambda[j * KINDS + c] = active_multiplier(zh - zl);
             }
             let mut new_lambda_t = t_row.map_or(0.0, |r| sol.z[r].max(0.0));
             // penalty update: the QP could not remove most of the violation
@@ -627,7 +643,7 @@ impl Problem<'_> {
                         for &(j, c, hi, lo) in &rows2 {
                             let zh = hi.map_or(0.0, |r| sol2.z[r].max(0.0));
                             let zl = lo.map_or(0.0, |r| sol2.z[r].max(0.0));
-                            new_lambda[j * KINDS + c] = zh - zl;
+                            new_lambda[j * KINDS + c] = active_multiplier(zh - zl);
                         }
                         new_lambda_t = t_row2.map_or(0.0, |r| sol2.z[r].max(0.0));
                     }
