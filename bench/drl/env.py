@@ -175,14 +175,16 @@ def battery_power(u: float) -> float:
 
 
 def _accel(x: float, v: float, u: float) -> float:
-    # TruthPlant::raw_accel for Car, slope(x) = 0, then the standstill rule of `derivative`.
+    # Motion::raw_accel (src/sim/plant.rs) for the Car, slope(x) = 0, then the standstill rule
+    # of `derivative`: the same operations in the same order (constants folded by 1/m).
     alpha = 0.0
-    m = MASS
+    gain = 1.0 / MASS
+    drag = 0.5 * AIR_DENSITY * DRAG_COEFFICIENT * FRONTAL_AREA / MASS
     a = (
-        u / max(v, POWER_INPUT_MIN_SPEED)
-        - 0.5 * AIR_DENSITY * DRAG_COEFFICIENT * FRONTAL_AREA * v * v
-        - m * GRAVITY * (math.sin(alpha) + ROLLING_RESISTANCE * math.cos(alpha))
-    ) / m
+        u * gain / max(v, POWER_INPUT_MIN_SPEED)
+        - drag * v * v
+        - GRAVITY * (math.sin(alpha) + ROLLING_RESISTANCE * math.cos(alpha))
+    )
     if v <= 0.0 and a < 0.0:
         a = 0.0
     return a

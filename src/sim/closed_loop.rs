@@ -271,6 +271,23 @@ pub(crate) fn validate_route(r: &Route) -> Result<()> {
 struct RouteCursor<'a> {
     r: &'a Route,
     seg: Cell<usize>,
+    /// dα/dx of each segment (α_{i+1} − α_i)/(x_{i+1} − x_i), so a lookup multiplies.
+    gradient: Vec<f64>,
+}
+
+impl<'a> RouteCursor<'a> {
+    fn new(r: &'a Route) -> RouteCursor<'a> {
+        let gradient =
+            r.x.windows(2)
+                .zip(r.slope.windows(2))
+                .map(|(x, a)| (a[1] - a[0]) / (x[1] - x[0]))
+                .collect();
+        RouteCursor {
+            r,
+            seg: Cell::new(0),
+            gradient,
+        }
+    }
 }
 
 impl RouteCursor<'_> {
@@ -295,8 +312,7 @@ impl RouteCursor<'_> {
         if i + 1 >= r.x.len() || p <= r.x[0] {
             return r.slope[i];
         }
-        let w = (p - r.x[i]) / (r.x[i + 1] - r.x[i]);
-        r.slope[i] + w * (r.slope[i + 1] - r.slope[i])
+        r.slope[i] + self.gradient[i] * (p - r.x[i])
     }
 
     #[inline]
@@ -393,10 +409,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
         }
         eta.exact(p) * p
     };
-    let cursor = req.route.as_ref().map(|r| RouteCursor {
-        r,
-        seg: Cell::new(0),
-    });
+    let cursor = req.route.as_ref().map(RouteCursor::new);
     let slope = |p: f64| cursor.as_ref().map_or(0.0, |c| c.slope(p));
     let ctl = &req.controller;
     let (u_min, u_max) = ctl.limits();

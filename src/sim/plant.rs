@@ -190,25 +190,40 @@ impl TruthPlant {
         }
     }
 
-    /// Acceleration [m/s²] with delivered input u_m at speed v on slope α, before the
-    /// standstill rule.
-    #[inline]
-    fn raw_accel(&self, um: f64, v: f64, alpha: f64) -> f64 {
-        match self {
-            TruthPlant::Truck(p) => {
-                let m = p.mass;
-                (um / p.radius
-                    - 0.5 * p.air_density * p.drag_coefficient * p.frontal_area * v * v
-                    - m * p.gravity * (libm::sin(alpha) + p.rolling_resistance * libm::cos(alpha)))
-                    / m
-            }
-            TruthPlant::Car(p) => {
-                let m = p.mass;
-                (um / v.max(POWER_INPUT_MIN_SPEED)
-                    - 0.5 * p.air_density * p.drag_coefficient * p.frontal_area * v * v
-                    - m * p.gravity * (libm::sin(alpha) + p.rolling_resistance * libm::cos(alpha)))
-                    / m
-            }
+    /// The equation of motion with its constant factors folded ([`Motion`]).
+    fn motion(&self) -> Motion {
+        let (m, air, cd, area, g, cr, lag, gain, power) = match self {
+            TruthPlant::Truck(p) => (
+                p.mass,
+                p.air_density,
+                p.drag_coefficient,
+                p.frontal_area,
+                p.gravity,
+                p.rolling_resistance,
+                p.motor_lag,
+                1.0 / (p.radius * p.mass),
+                false,
+            ),
+            TruthPlant::Car(p) => (
+                p.mass,
+                p.air_density,
+                p.drag_coefficient,
+                p.frontal_area,
+                p.gravity,
+                p.rolling_resistance,
+                p.motor_lag,
+                1.0 / p.mass,
+                true,
+            ),
+        };
+        Motion {
+            gain,
+            power,
+            drag: 0.5 * air * cd * area / m,
+            gravity: g,
+            rolling: cr,
+            lag,
+            inv_lag: if lag > 0.0 { 1.0 / lag } else { 0.0 },
         }
     }
 
@@ -216,19 +231,8 @@ impl TruthPlant {
     ///
     /// At standstill (v ≤ 0) the vehicle does not roll backwards: a negative net acceleration
     /// is held at zero (brakes / static friction), so v stays ≥ 0.
-    #[inline]
     pub fn derivative(&self, s: &PlantState, u: f64, slope: &dyn Fn(f64) -> f64) -> PlantState {
-        let lag = self.motor_lag();
-        let um = if lag > 0.0 { s.um } else { u };
-        let mut a = self.raw_accel(um, s.v, slope(s.x));
-        if s.v <= 0.0 && a < 0.0 {
-            a = 0.0;
-        }
-        PlantState {
-            x: s.v.max(0.0),
-            v: a,
-            um: if lag > 0.0 { (u - s.um) / lag } else { 0.0 },
-        }
+        self.motion().derivative(s, u, slope)
     }
 
     /// One classic RK4 step of length dt [s] with u held constant (zero-order hold).
@@ -240,6 +244,86 @@ impl TruthPlant {
         dt: f64,
         slope: &dyn Fn(f64) -> f64,
     ) -> PlantState {
+        self.motion().rk4_step(s, u, dt, slope)
+    }
+
+    /// Integrates over `h` [s] with u held, in `substeps` RK4 steps.
+    pub fn advance(
+        &self,
+        s: &PlantState,
+        u: f64,
+        h: f64,
+        substeps: usize,
+        slope: &dyn Fn(f64) -> f64,
+    ) -> PlantState {
+        let motion = self.motion();
+        let n = substeps.max(1);
+        let dt = h / n as f64;
+        let mut st = *s;
+        for _ in 0..n {
+            st = motion.rk4_step(&st, u, dt, slope);
+        }
+        st
+    }
+}
+
+/// The plant's equation of motion with the constant factors folded, so that no division
+/// waits on the state (the closed loop evaluates it 16 times per control step):
+///
+/// ```text
+/// v̇ = k_u u_m (/ max(v, v_min) for the car's power input) − k_d v² − g (sin α + c_r cos α)
+/// k_u = 1/(R m) (truck) or 1/m (car),   k_d = ½ ρ_a c_d A_f / m,   u̇_m = (u − u_m)/T_m
+/// ```
+///
+/// the equations of [`TruckParams`] and [`CarParams`] divided through by m.
+#[derive(Debug, Clone, Copy)]
+struct Motion {
+    gain: f64,
+    power: bool,
+    drag: f64,
+    gravity: f64,
+    rolling: f64,
+    lag: f64,
+    inv_lag: f64,
+}
+
+impl Motion {
+    /// Acceleration [m/s²] with delivered input u_m at speed v on slope α, before the
+    /// standstill rule.
+    #[inline]
+    fn raw_accel(&self, um: f64, v: f64, alpha: f64) -> f64 {
+        let drive = if self.power {
+            um * self.gain / v.max(POWER_INPUT_MIN_SPEED)
+        } else {
+            um * self.gain
+        };
+        drive
+            - self.drag * v * v
+            - self.gravity * (libm::sin(alpha) + self.rolling * libm::cos(alpha))
+    }
+
+    /// See [`TruthPlant::derivative`].
+    #[inline]
+    fn derivative(&self, s: &PlantState, u: f64, slope: &dyn Fn(f64) -> f64) -> PlantState {
+        let lagged = self.lag > 0.0;
+        let um = if lagged { s.um } else { u };
+        let mut a = self.raw_accel(um, s.v, slope(s.x));
+        if s.v <= 0.0 && a < 0.0 {
+            a = 0.0;
+        }
+        PlantState {
+            x: s.v.max(0.0),
+            v: a,
+            um: if lagged {
+                (u - s.um) * self.inv_lag
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// See [`TruthPlant::rk4_step`].
+    fn rk4_step(&self, s: &PlantState, u: f64, dt: f64, slope: &dyn Fn(f64) -> f64) -> PlantState {
         let add = |a: &PlantState, k: &PlantState, h: f64| PlantState {
             x: a.x + h * k.x,
             v: a.v + h * k.v,
@@ -255,28 +339,10 @@ impl TruthPlant {
             um: s.um + dt / 6.0 * (k1.um + 2.0 * k2.um + 2.0 * k3.um + k4.um),
         };
         n.v = n.v.max(0.0);
-        if self.motor_lag() <= 0.0 {
+        if self.lag <= 0.0 {
             n.um = u;
         }
         n
-    }
-
-    /// Integrates over `h` [s] with u held, in `substeps` RK4 steps.
-    pub fn advance(
-        &self,
-        s: &PlantState,
-        u: f64,
-        h: f64,
-        substeps: usize,
-        slope: &dyn Fn(f64) -> f64,
-    ) -> PlantState {
-        let n = substeps.max(1);
-        let dt = h / n as f64;
-        let mut st = *s;
-        for _ in 0..n {
-            st = self.rk4_step(&st, u, dt, slope);
-        }
-        st
     }
 }
 
