@@ -576,3 +576,35 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     tr.status = if overflow { "diverged" } else { status }.into();
     Ok(tr)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn route_cursor_agrees_with_the_route_lookups_moving_forward_and_back() {
+        let route = crate::cases::case_a_route();
+        let c = RouteCursor::new(&route);
+        let length = route.length();
+        // Forward in small steps (the simulation's pattern), then jumps back and beyond.
+        let mut positions: Vec<f64> = (0..40_000).map(|i| i as f64 * 0.537).collect();
+        positions.extend([
+            -5.0,
+            0.0,
+            1000.0,
+            999.999,
+            15_000.2,
+            3.0,
+            length,
+            length + 10.0,
+        ]);
+        for p in positions {
+            let (want, got) = (route.slope_at(p), c.slope(p));
+            assert!(
+                (got - want).abs() <= 1e-15 * want.abs().max(1e-3),
+                "slope at {p}: {got} vs {want}"
+            );
+            assert_eq!(c.limit(p), route.limit_at(p), "limit at {p}");
+        }
+    }
+}

@@ -351,6 +351,35 @@ mod tests {
     use super::*;
 
     #[test]
+    fn folded_motion_equals_the_documented_equations() {
+        let t = TruckParams::default();
+        let c = CarParams::default();
+        let states: [(f64, f64, f64); 3] =
+            [(3000.0, 15.0, 0.02), (-800.0, 3.0, -0.03), (50.0, 0.2, 0.0)];
+        for &(um, v, alpha) in &states {
+            let truck = (um / t.radius
+                - 0.5 * t.air_density * t.drag_coefficient * t.frontal_area * v * v
+                - t.mass * t.gravity * (alpha.sin() + t.rolling_resistance * alpha.cos()))
+                / t.mass;
+            let p = 40.0 * um;
+            let car = (p / v.max(POWER_INPUT_MIN_SPEED)
+                - 0.5 * c.air_density * c.drag_coefficient * c.frontal_area * v * v
+                - c.mass * c.gravity * (alpha.sin() + c.rolling_resistance * alpha.cos()))
+                / c.mass;
+            let got_t = TruthPlant::Truck(t).motion().raw_accel(um, v, alpha);
+            let got_c = TruthPlant::Car(c).motion().raw_accel(p, v, alpha);
+            assert!(
+                (got_t - truck).abs() <= 1e-12 * truck.abs().max(1.0),
+                "{got_t} vs {truck}"
+            );
+            assert!(
+                (got_c - car).abs() <= 1e-12 * car.abs().max(1.0),
+                "{got_c} vs {car}"
+            );
+        }
+    }
+
+    #[test]
     fn truck_without_lag_matches_its_model_on_flat_road() {
         let p = TruthPlant::Truck(TruckParams {
             motor_lag: 0.0,
