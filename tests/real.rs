@@ -417,3 +417,58 @@ fn a_plan_on_the_real_car_case_uses_the_same_power_model() {
     assert_eq!(route.length(), 2000.0);
     assert_eq!(case.power_limits, Some((-50_000.0, 150_000.0)));
 }
+
+/// The plan at `spacing` and +2.56 % on the carReal route with its power limits.
+fn ev_plan(model: &ecodrive::model::Model, spacing: f64) -> ecodrive::plan::Plan {
+    let c = cases::all()
+        .into_iter()
+        .find(|c| c.id == "carReal")
+        .unwrap();
+    let (lo, hi) = c.input_limits;
+    let limits = ecodrive::plan::Limits {
+        accel_max: c.accel_max,
+        input_min: Some(lo),
+        input_max: Some(hi),
+        power_min: Some(lo),
+        power_max: Some(hi),
+    };
+    let tmin = ecodrive::plan::minimum_time(&c.route, model, &limits, spacing)
+        .unwrap()
+        .time;
+    ecodrive::plan::plan_speed(
+        &c.route,
+        model,
+        &ecodrive::plan::PlanOptions {
+            final_time: Some(1.0256 * tmin),
+            limits,
+            spacing,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_plan_with_the_fitted_ev_model_converges_on_the_pages_grid() {
+    // The page's real-BEV example: EV preset fitted on expressway 027, carReal route, 50 m.
+    // With the split inverse's kink at R = 0 unsmoothed the SQP ended at its iteration limit
+    // (100) with 1.1 % more energy; smoothed over 0.01 m/s² (plan::discretise) it converges.
+    let log = car_log("bev_motives_road_027_expressway_2hz.csv", false);
+    let fit = fit_ev(&log, &cases::car_real_preset()).unwrap();
+    let p = ev_plan(&fit.model, 50.0);
+    assert_eq!(
+        p.status,
+        ecodrive::plan::PlanStatus::Optimal,
+        "after {} iterations",
+        p.iterations
+    );
+    assert!(p.constraint_violation <= 1e-6, "{}", p.constraint_violation);
+    let fine = ev_plan(&fit.model, 20.0);
+    // The finer grid's plan is within 1 % of the coarse one (the grids differ slightly).
+    assert!(
+        (fine.energy - p.energy).abs() <= 0.01 * p.energy,
+        "{} vs {}",
+        fine.energy,
+        p.energy
+    );
+}

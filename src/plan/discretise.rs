@@ -54,11 +54,42 @@ pub(crate) struct Local {
 #[inline]
 pub(crate) fn local(model: &Model, prev: f64, next: f64, speed: f64, dx: f64, alpha: f64) -> Local {
     let vdot = (next - prev) * speed / dx;
-    let u = model.inverse(speed, vdot, alpha);
+    let u = planning_inverse(model, speed, vdot, alpha);
     Local {
         vdot,
         u,
         power: model.mech_power(u, speed),
         h: dx / speed,
     }
+}
+
+/// δ [m/s²] of [`planning_inverse`]. Measured on the `carReal` route with the EV preset fitted
+/// on expressway 027 (+2.56 … +10 %, 100 SQP iterations): the exact kink ends every plan at the
+/// iteration limit; δ = 0.01 m/s² converges on 50 m and most 20 m grids, and its plans use
+/// 1.1–1.7 % less energy (exact inverse) than the unsmoothed ones after 100 iterations; 0.02
+/// converges more often but its u shifts reach 1e-6 of the power limit.
+pub(crate) const SPLIT_KINK_WIDTH: f64 = 0.01;
+
+/// u = π(v, v̇, α) as the optimiser sees it: the model's inverse, except that the kink of the
+/// split power input (EV preset) at R = v̇ − resistance = 0 is smoothed over |R| ≲ δ,
+///
+/// ```text
+/// u = v_e (c̄ R + Δc √(R² + δ²)),   c̄ = (1/θ⁺ + 1/θ⁻)/2,   Δc = (1/θ⁺ − 1/θ⁻)/2
+/// ```
+///
+/// which is the exact u = v_e R/θ± for |R| ≫ δ (error v_e Δc δ²/(2|R|)) and v_e Δc δ instead
+/// of 0 at R = 0 (about 20 W for the fitted BEV at 15 m/s). Without it the finite-difference Hessian of every transition that coasts
+/// (R ≈ 0, common in an energy-optimal plan) straddles the kink and is huge, and the SQP
+/// creeps. The plan's reported u and energy use the exact inverse.
+#[inline]
+pub(crate) fn planning_inverse(model: &Model, v: f64, vdot: f64, alpha: f64) -> f64 {
+    if !model.is_split_power() {
+        return model.inverse(v, vdot, alpha);
+    }
+    let r = vdot - model.resistance_accel(v, alpha);
+    let (p, n) = model.split_coefficients();
+    let ve = model.effective_speed(v);
+    let (cp, cn) = (1.0 / p, 1.0 / n);
+    let d = SPLIT_KINK_WIDTH;
+    ve * (0.5 * (cp + cn) * r + 0.5 * (cp - cn) * (r * r + d * d).sqrt())
 }

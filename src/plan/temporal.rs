@@ -55,7 +55,7 @@
 //! profile is feasible, see [`super::min_time`]).
 
 use super::conic::{Conic, ConicStatus};
-use super::discretise::{local, Local, Transition};
+use super::discretise::{local, planning_inverse, Local, Transition};
 use super::grid::Grid;
 use super::limits::Limits;
 use crate::model::{Model, POWER_INPUT_MIN_SPEED};
@@ -686,14 +686,14 @@ impl Problem<'_> {
 /// For a force model this is m v̇ (v_prev + v_next)/2 · h = ½ m (v_next² − v_prev²): kinetic
 /// energy telescopes exactly along the route.
 pub(crate) fn inertial_work(model: &Model, l: &Local, speed: f64, mean: f64, alpha: f64) -> f64 {
-    let u0 = model.inverse(speed, 0.0, alpha);
+    let u0 = planning_inverse(model, speed, 0.0, alpha);
     model.mech_power(l.u - u0, speed) * (mean / speed) * l.h
 }
 
 /// Work [J] of segment k: resistance work at the segment speed plus the inertial work of the
 /// transition to the next segment at the mean of the two speeds (see [`inertial_work`]).
 pub(crate) fn segment_work(model: &Model, l: &Local, speed: f64, mean: f64, alpha: f64) -> f64 {
-    let u0 = model.inverse(speed, 0.0, alpha);
+    let u0 = planning_inverse(model, speed, 0.0, alpha);
     model.mech_power(u0, speed) * l.h + inertial_work(model, l, speed, mean, alpha)
 }
 

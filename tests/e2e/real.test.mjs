@@ -46,7 +46,8 @@ test("the real BEV example shows plausible physics, validation and a plan on car
   // Planned on the carReal route (2 km, 50/80/50 km/h): limits and a plan in the car's range.
   assert.equal(await h.page.inputValue('input[data-i="1"][data-k="kmh"]'), "80");
   assert.equal(await h.page.inputValue("#input-max"), "150000");
-  assert.match(await text("plan-status"), /optimal|iterationLimit/);
+  // The split inverse's kink is smoothed for the optimiser (plan::discretise): the plan converges.
+  assert.match(await text("plan-status"), /optimal/);
   const energy = num(await text("kpi-energy"));
   assert.ok(energy > 0.05 && energy < 0.5, `planned energy ${energy} kWh`);
   const tmin = num(await text("tmin"));
