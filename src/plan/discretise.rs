@@ -66,7 +66,7 @@ pub(crate) fn local(model: &Model, prev: f64, next: f64, speed: f64, dx: f64, al
 /// δ [m/s²] of [`planning_inverse`]. Measured on the `carReal` route with the EV preset fitted
 /// on expressway 027 (+2.56 … +10 %, 100 SQP iterations): the exact kink ends every plan at the
 /// iteration limit; δ = 0.01 m/s² converges on 50 m and most 20 m grids, and its plans use
-/// 1.1–1.7 % less energy (exact inverse) than the unsmoothed ones after 100 iterations; 0.02
+/// 1.0–3.5 % less energy (exact inverse) than the unsmoothed ones after 100 iterations; 0.02
 /// converges more often but its u shifts reach 1e-6 of the power limit.
 pub(crate) const SPLIT_KINK_WIDTH: f64 = 0.01;
 
