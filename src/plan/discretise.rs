@@ -23,7 +23,9 @@
 //! the resistance work P_mech(π(v_k, 0, α_k), v_k) h_k at the segment speed and the inertial work
 //! of the transition at its mean speed v̄_k = (v_k + v_{k+1})/2 (and likewise the start
 //! transition, which carries only inertial work): kinetic energy then telescopes exactly.
-//! η is applied to each segment's total work. Constraints use the paper's u_k and P_k.
+//! η is applied to each segment's total work. Constraints use the paper's u_k and P_k. For the
+//! split power input of the EV preset, u_k is [`planning_inverse`] (its kink at zero
+//! acceleration budget smoothed); the plan's reported u and energy use the exact inverse.
 
 use crate::model::Model;
 

@@ -33,11 +33,11 @@
 //! at 1 m/s). The QP is solved by Clarabel (sparse LDLᵀ: the KKT matrix is banded) to a gap
 //! and feasibility tolerance of 10⁻⁶ (the step needs only the local model's accuracy). Rows
 //! are screened: a constraint whose value cannot come within 1 % + twice its linear reach
-//! Σ|∂g/∂v_i| ρ v_lim,i of a bound, and had no multiplier, is left out of the QP (the merit and
-//! the stop still check every constraint exactly); only rows violated at d = 0 get an
-//! elastic slack, the others (and the time row when it holds) are hard, so d = 0 is always
-//! feasible and the QP shrinks to the speeds plus the near-active rows once the iterate is
-//! feasible. The merit is the exact ℓ1 penalty
+//! Σ|∂g/∂v_i| ρ v_lim,i of a bound, and had no multiplier (|λ| < 10⁻⁷, `MULTIPLIER_ZERO`), is
+//! left out of the QP (the merit and the stop still check every constraint exactly); only rows
+//! violated at d = 0 get an elastic slack, the others (and the time row when it holds) are
+//! hard, so d = 0 is always feasible and the QP shrinks to the speeds plus the near-active rows
+//! once the iterate is feasible. The merit is the exact ℓ1 penalty
 //! φ = f + μ Σ violations; a step is accepted when the actual merit reduction is ≥ 1 % of the
 //! QP's predicted reduction; otherwise a **second-order correction** is tried once (the QP
 //! re-solved with the constraint offsets g(v + d) − ∇g·d, against the Maratos effect of the
