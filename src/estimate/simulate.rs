@@ -108,8 +108,6 @@ struct Rhs<'a> {
     power: bool,
     vmin: f64,
     lag_col: Option<usize>,
-    #[allow(dead_code)]
-    ns: usize,
     losses: Option<PowerLosses>,
 }
 
@@ -188,7 +186,7 @@ pub(crate) fn invert_power(
 
 impl Rhs<'_> {
     /// f at speed v with sensitivities s, driving input ue, ∂ue/∂T due, slope α; ds/dt is
-    /// written to `ds` (its first `ns` entries).
+    /// written to `ds` (all [`MS`] entries: those past the carried sensitivities are zero).
     #[inline]
     fn eval(
         &self,
@@ -306,7 +304,6 @@ fn rk4_stage(st: &mut [f64; MS], s: &[f64; MS], c: f64, l: &[f64; MS]) {
 }
 
 /// Simulates the model with parameters `p` (see [`Layout`]) over every segment of `data`.
-#[inline(never)]
 pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> Eval {
     let (theta, lag, v0s) = lay.unpack(p);
     let nf = lay.free.len();
@@ -321,7 +318,6 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
         power,
         vmin: data.vmin,
         lag_col: lay.lag_free.then_some(nf),
-        ns,
         losses: lay.losses.filter(|l| {
             (l.regen_fade_speed > 0.0 || l.ohmic > 0.0)
                 && lay.terms.contains(&Term::UPosOverV)

@@ -116,7 +116,7 @@ impl Term {
     }
 
     /// φ(u, v, α). For `u/v` the caller must keep v away from zero (no clamping is done here).
-    #[inline(always)]
+    #[inline]
     pub fn eval(self, u: f64, v: f64, alpha: f64) -> f64 {
         match self {
             Term::U => u,
@@ -133,7 +133,7 @@ impl Term {
     }
 
     /// ∂φ/∂v at (u, v, α).
-    #[inline(always)]
+    #[inline]
     pub fn d_dv(self, u: f64, v: f64, _alpha: f64) -> f64 {
         match self {
             Term::U | Term::One | Term::Alpha | Term::Alpha2 => 0.0,
