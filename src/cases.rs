@@ -109,6 +109,17 @@ pub fn case_b_limits() -> crate::plan::Limits {
     }
 }
 
+/// Case B plan options at `final_time` [s]: [`case_b_limits`], the default grid, no convex
+/// reference (the power-input model has none). The case-b study and its test plan with these.
+pub fn case_b_plan_options(final_time: f64) -> crate::plan::PlanOptions {
+    crate::plan::PlanOptions {
+        final_time: Some(final_time),
+        limits: case_b_limits(),
+        reference: false,
+        ..Default::default()
+    }
+}
+
 /// A generated case B fitting log of `samples` samples at 10 Hz (seeded noise, flat): the UDDS
 /// trace from 1 s before it first moves, since its first 20 s are standstill, which a short
 /// log would be entirely (the data-efficiency study of section 7.2).

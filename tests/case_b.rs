@@ -21,12 +21,7 @@ fn fit(samples: usize, seed: u64) -> Model {
 /// Plan at `tf`, track on the truth plant: the closed-loop metrics.
 fn closed_loop(model: &Model, tf: f64) -> sim::Metrics {
     let route = cases::case_b_route();
-    let opts = plan::PlanOptions {
-        final_time: Some(tf),
-        limits: cases::case_b_limits(),
-        reference: false,
-        ..Default::default()
-    };
+    let opts = cases::case_b_plan_options(tf);
     let p = plan::plan_speed(&route, model, &opts).unwrap();
     assert_eq!(p.status, plan::PlanStatus::Optimal, "T_f = {tf}");
     let copts = control::ControllerOptions {

@@ -18,12 +18,7 @@ fn fit(samples: usize, seed: u64) -> Result<estimate::FitReport, String> {
 /// Plans at `tf` and tracks in the closed loop: (planned kWh, realised kWh, realised time, max excess km/h).
 fn ours(model: &ecodrive::model::Model, tf: f64) -> Result<(f64, f64, f64, f64, String), String> {
     let route = cases::case_b_route();
-    let opts = plan::PlanOptions {
-        final_time: Some(tf),
-        limits: cases::case_b_limits(),
-        reference: false,
-        ..Default::default()
-    };
+    let opts = cases::case_b_plan_options(tf);
     let p = plan::plan_speed(&route, model, &opts).map_err(|e| format!("plan: {e}"))?;
     if p.status == plan::PlanStatus::Infeasible {
         return Err(format!(
