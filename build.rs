@@ -4,7 +4,9 @@
 //! the change of speed since the previous sample, in mm/s. Speeds are thus rounded to 1 mm/s
 //! (the traces are given to 0.1 mph or 0.1 km/h, 28–45 mm/s), and the five cycles take 11 KB
 //! instead of 87 KB of CSV in the wasm binary. A cycle that is not 1 Hz from 0, or whose speed
-//! or step does not fit in an i16, fails the build.
+//! or step does not fit in an i16, fails the build. It also writes `$OUT_DIR/cycles.rs`, which
+//! `sim::loggen` includes: `CYCLE_NAMES` and the (name, bytes) table, so [`CYCLES`] here is
+//! the one list of embedded cycles.
 use std::{env, fs, path::Path};
 
 const CYCLES: [&str; 5] = ["udds", "hwfet", "nedc", "us06", "wltc_class3b"];
@@ -35,5 +37,20 @@ fn main() {
         }
         fs::write(Path::new(&out).join(format!("{name}.bin")), bytes).unwrap();
     }
+    let n = CYCLES.len();
+    let names: Vec<String> = CYCLES.iter().map(|c| format!("{c:?}")).collect();
+    let table: Vec<String> = CYCLES
+        .iter()
+        .map(|c| format!("({c:?}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{c}.bin\")))"))
+        .collect();
+    let code = format!(
+        "/// Names of the embedded drive cycles.\n\
+         pub const CYCLE_NAMES: [&str; {n}] = [{}];\n\
+         /// The packed cycles of `build.rs` by name: i16 LE, the first speed then its steps, in mm/s, at 1 Hz.\n\
+         const EMBEDDED: [(&str, &[u8]); {n}] = [{}];\n",
+        names.join(", "),
+        table.join(", ")
+    );
+    fs::write(Path::new(&out).join("cycles.rs"), code).unwrap();
     println!("cargo:rerun-if-changed=build.rs");
 }
