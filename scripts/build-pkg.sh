@@ -8,11 +8,14 @@ rm -rf pkg
 wasm-bindgen --target web --remove-name-section --remove-producers-section --out-dir pkg --out-name ecodrive "$WASM"
 # wasm-opt from the pinned npm package binaryen (package.json): Debian's binaryen 108 renumbers the
 # tables and breaks wasm-bindgen's externref table, so a system wasm-opt is not used.
+# -O1 rather than -Oz: measured with `gzip -9`, -Oz makes the binary smaller (1.01 MB) but its
+# gzip larger (427 KB against 408 KB before the size work of issue 6; -Os 424, -O2 429), for
+# the same fit and plan times in Node.
 WASM_OPT=node_modules/.bin/wasm-opt
-WASM_OPT_LEVEL=${WASM_OPT_LEVEL:--Oz}
+WASM_OPT_LEVEL=${WASM_OPT_LEVEL:--O1}
 if [ -x "$WASM_OPT" ]; then
   "$WASM_OPT" "$WASM_OPT_LEVEL" --enable-bulk-memory --enable-nontrapping-float-to-int --enable-reference-types \
-    --enable-multivalue --enable-sign-ext --enable-mutable-globals \
+    --enable-multivalue --enable-sign-ext --enable-mutable-globals --enable-simd \
     -o pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm && mv pkg/ecodrive_bg.wasm.opt pkg/ecodrive_bg.wasm
 else
   echo "warning: $WASM_OPT missing (run scripts/setup.sh): pkg/ is not size-optimised" >&2

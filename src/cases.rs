@@ -218,8 +218,8 @@ pub struct CaseInfo {
     pub power_limits: Option<(f64, f64)>,
     /// Slowdowns of the paper's sweep.
     pub slowdowns: Vec<f64>,
-    /// What the paper reports for this case (free-form numbers for display).
-    pub paper: serde_json::Value,
+    /// What the paper reports for this case (for display beside ours).
+    pub paper: PaperFigures,
     /// EV-preset options for fitting this case's vehicle from its real logs
     /// ([`car_real_preset`]; `carReal` only).
     #[serde(default)]
@@ -227,6 +227,30 @@ pub struct CaseInfo {
     /// Reader options of the case's shipped real logs ([`RealLog::options`]; `carReal` only).
     #[serde(default)]
     pub log_options: Option<RealLogOptions>,
+}
+
+/// The paper's reported figures for a case (absent fields: the paper gives none).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct PaperFigures {
+    /// Final times T_f [s] of the paper's energy table (case A).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_times: Option<Vec<f64>>,
+    /// Energy at each of `final_times` relative to the first (case A).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_energy: Option<Vec<f64>>,
+    /// Upper bound of the θ estimation error [%] the paper reports (case A).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_error_percent_below: Option<f64>,
+    /// Energy of the temporal-optimisation plan [kWh] (case B).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_kwh: Option<f64>,
+    /// Final time [s] (case B).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_time: Option<f64>,
+    /// Energy of the TD3 agent [kWh] (case B).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub td3_energy_kwh: Option<f64>,
 }
 
 /// Reader options of the shipped real BEV logs, by kind (the `logOptions` of `carReal`).
@@ -289,11 +313,12 @@ pub fn all() -> Vec<CaseInfo> {
             input_limits: (-CASE_A_INPUT_MAX, CASE_A_INPUT_MAX),
             power_limits: None,
             slowdowns: CASE_A_SLOWDOWNS.to_vec(),
-            paper: serde_json::json!({
-                "finalTimes": [975.0, 1000.0, 1050.0, 1100.0],
-                "relativeEnergy": CASE_A_PAPER_ENERGY,
-                "thetaErrorPercentBelow": 0.5
-            }),
+            paper: PaperFigures {
+                final_times: Some(vec![975.0, 1000.0, 1050.0, 1100.0]),
+                relative_energy: Some(CASE_A_PAPER_ENERGY.to_vec()),
+                theta_error_percent_below: Some(0.5),
+                ..Default::default()
+            },
             ev_preset: None,
             log_options: None,
         },
@@ -307,9 +332,12 @@ pub fn all() -> Vec<CaseInfo> {
             input_limits: CASE_B_POWER,
             power_limits: Some(CASE_B_POWER),
             slowdowns: vec![0.0, 0.05, 0.1, 0.2],
-            paper: serde_json::json!({
-                "energyKwh": 0.181, "finalTime": 75.2, "td3EnergyKwh": 0.197
-            }),
+            paper: PaperFigures {
+                energy_kwh: Some(0.181),
+                final_time: Some(75.2),
+                td3_energy_kwh: Some(0.197),
+                ..Default::default()
+            },
             ev_preset: None,
             log_options: None,
         },
@@ -323,7 +351,7 @@ pub fn all() -> Vec<CaseInfo> {
             input_limits: CASE_REAL_POWER,
             power_limits: Some(CASE_REAL_POWER),
             slowdowns: vec![0.0, 0.05, 0.1, 0.2],
-            paper: serde_json::json!({}),
+            paper: PaperFigures::default(),
             ev_preset: Some(car_real_preset()),
             log_options: Some(RealLogOptions {
                 road: RealLog::Road.options(),

@@ -26,6 +26,7 @@ pub mod energy;
 pub mod ev_power_fit;
 pub mod ev_preset;
 mod fit;
+mod lanes;
 mod lm;
 mod lsq;
 pub mod pem;

@@ -241,6 +241,7 @@ impl Data {
     }
 
     pub(crate) fn vmax(&self) -> f64 {
-        self.v.iter().cloned().fold(0.0, f64::max)
+        // A comparison, not f64::max (a call in wasm); the speeds are finite.
+        self.v.iter().fold(0.0, |m, &x| if x > m { x } else { m })
     }
 }

@@ -39,6 +39,7 @@
 //! Failure mode: a trial θ whose simulation diverges is clipped at v̂ = 3·max(v) + 20 m/s
 //! (sensitivities zero there), which gives a large but finite cost that LM rejects.
 
+use super::lanes;
 use super::prepare::Data;
 use crate::model::{PowerLosses, Term};
 use nalgebra::{DMatrix, DVector};
@@ -187,7 +188,7 @@ pub(crate) fn invert_power(
 impl Rhs<'_> {
     /// f at speed v with sensitivities s, driving input ue, ∂ue/∂T due, slope α; ds/dt is
     /// written to `ds` (all [`MS`] entries: those past the carried sensitivities are zero).
-    #[inline]
+    #[inline(always)]
     fn eval(
         &self,
         v: f64,
@@ -197,7 +198,13 @@ impl Rhs<'_> {
         alpha: f64,
         ds: &mut [f64; MS],
     ) -> f64 {
-        let veff = if self.power { v.max(self.vmin) } else { v };
+        // Comparisons rather than f64::max/min, which wasm lowers to calls (their NaN rule differs
+        // from the f64.max instruction's); the results are the same.
+        let veff = if !self.power || v > self.vmin {
+            v
+        } else {
+            self.vmin
+        };
         if let Some(l) = self.losses.as_ref() {
             *ds = [0.0; MS];
             return self.eval_losses(v, veff, ue, alpha, l);
@@ -218,10 +225,10 @@ impl Rhs<'_> {
                     (ue / veff, d)
                 }
                 Term::UPosOverV | Term::UNegOverV => {
-                    let side = if t == Term::UPosOverV {
-                        ue.max(0.0)
-                    } else {
-                        ue.min(0.0)
+                    let side = match t {
+                        Term::UPosOverV if ue > 0.0 => ue,
+                        Term::UNegOverV if ue < 0.0 => ue,
+                        _ => 0.0,
                     };
                     if side != 0.0 {
                         fue = th / veff;
@@ -243,9 +250,7 @@ impl Rhs<'_> {
             *ds = [0.0; MS];
             return 0.0;
         }
-        for (d, &sj) in ds.iter_mut().zip(s) {
-            *d = fv * sj;
-        }
+        lanes::scaled(ds, fv, s);
         for (j, &i) in self.free.iter().enumerate() {
             ds[j] += phi[i];
         }
@@ -291,15 +296,6 @@ fn lagged_input(lag: Option<f64>, uk: f64, um0: f64, dum0: f64, tau: f64) -> (f6
             )
         }
         None => (uk, 0.0),
-    }
-}
-
-/// `st = s + c·l` over all [`MS`] entries (those past the carried ones stay zero; fixed bounds
-/// unroll): the sensitivities of an RK4 stage.
-#[inline(always)]
-fn rk4_stage(st: &mut [f64; MS], s: &[f64; MS], c: f64, l: &[f64; MS]) {
-    for ((o, &sj), &lj) in st.iter_mut().zip(s).zip(l) {
-        *o = sj + c * lj;
     }
 }
 
@@ -366,16 +362,17 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
                         continue;
                     }
                     gv[j] += sj * r;
-                    for (gl, &sl) in gram[j][..=j].iter_mut().zip(&s) {
-                        *gl += sj * sl;
-                    }
+                    lanes::row_axpy(&mut gram[j], sj, &s, j);
                 }
             }
             if k + 1 >= s1 {
                 break;
             }
             let dt = data.t[k + 1] - data.t[k];
-            let hmax = lag_t.map_or(MAX_SUBSTEP, |t| MAX_SUBSTEP.min(t));
+            let hmax = match lag_t {
+                Some(t) if t < MAX_SUBSTEP => t,
+                _ => MAX_SUBSTEP,
+            };
             let nsub = ((dt / hmax).ceil() as usize).clamp(1, 10_000);
             let h = dt / nsub as f64;
             let (uk, a0, a1) = (data.u[k], data.alpha[k], data.alpha[k + 1]);
@@ -388,16 +385,14 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
                 let (u2, d2) = input(tau + 0.5 * h);
                 let (u4, d4) = input(tau + h);
                 let k1 = rhs.eval(v, &s, u1, d1, al(tau), &mut l1);
-                rk4_stage(&mut st, &s, 0.5 * h, &l1);
+                lanes::stage(&mut st, &s, 0.5 * h, &l1);
                 let k2 = rhs.eval(v + 0.5 * h * k1, &st, u2, d2, al(tau + 0.5 * h), &mut l2);
-                rk4_stage(&mut st, &s, 0.5 * h, &l2);
+                lanes::stage(&mut st, &s, 0.5 * h, &l2);
                 let k3 = rhs.eval(v + 0.5 * h * k2, &st, u2, d2, al(tau + 0.5 * h), &mut l3);
-                rk4_stage(&mut st, &s, h, &l3);
+                lanes::stage(&mut st, &s, h, &l3);
                 let k4 = rhs.eval(v + h * k3, &st, u4, d4, al(tau + h), &mut l4);
                 v += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-                for j in 0..MS {
-                    s[j] += h / 6.0 * (l1[j] + 2.0 * l2[j] + 2.0 * l3[j] + l4[j]);
-                }
+                lanes::rk4_update(&mut s, h / 6.0, [&l1, &l2, &l3, &l4]);
                 if v.is_nan() || v <= 0.0 || v > vcap {
                     v = if v > vcap { vcap } else { 0.0 };
                     s = [0.0; MS];

@@ -20,18 +20,56 @@ use crate::{Error, Result};
 use nalgebra::DMatrix;
 
 /// Exact zero-order-hold discretisation (A, B) of ẋ = A_c x + B_c u over one step h,
-/// through the matrix exponential of the augmented matrix [[A_c, B_c], [0, 0]]·h.
+/// through the matrix exponential of the augmented matrix [[A_c, B_c], [0, 0]]·h ([`expm`]).
 pub fn zoh(ac: &DMatrix<f64>, bc: &DMatrix<f64>, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = ac.nrows();
     let m = bc.ncols();
     let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
     aug.view_mut((0, 0), (n, n)).copy_from(ac);
     aug.view_mut((0, n), (n, m)).copy_from(bc);
-    let e = (aug * h).exp();
+    let e = expm(&(aug * h));
     (
         e.view((0, 0), (n, n)).into_owned(),
         e.view((0, n), (n, m)).into_owned(),
     )
+}
+
+/// e^M for a small square matrix, by scaling and squaring of the Taylor series: with
+/// s the least integer such that ‖M‖₁ / 2^s ≤ 1/2, the series of e^{M/2^s} is summed until a
+/// term is below machine precision relative to the sum (at most 40 terms; the truncation
+/// error is then below 2^{-k}/k! ≈ 1e-16 relative), and squared s times.
+///
+/// The servo's augmented matrices have ‖M‖₁ ≤ 2h/τ (at most 20 for the paper's τ ≥ 0.01 at
+/// h = 0.1), so s ≤ 6 squarings, which keep the result within a few ulps of nalgebra's Padé
+/// expm (a unit test checks 1e-13). It is written here rather than taken from nalgebra
+/// (`Matrix::exp`, Padé degree 3–13 with its norm estimates) because that code is ~15 KB of the
+/// wasm binary (`make bench` size target of the npm package, issue 6) for a 4×4 matrix.
+/// Failure mode: a non-finite entry gives a non-finite result (callers check their inputs).
+pub fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = m.nrows();
+    let norm = m
+        .column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, |a: f64, b| if b > a { b } else { a });
+    let (mut scale, mut squarings) = (1.0, 0);
+    while norm * scale > 0.5 && squarings < 1000 {
+        scale *= 0.5;
+        squarings += 1;
+    }
+    let a = m * scale;
+    let mut sum = DMatrix::<f64>::identity(n, n);
+    let mut term = DMatrix::<f64>::identity(n, n);
+    for k in 1..=40 {
+        term = &term * &a / k as f64;
+        sum += &term;
+        if term.amax() <= f64::EPSILON * sum.amax() {
+            break;
+        }
+    }
+    for _ in 0..squarings {
+        sum = &sum * &sum;
+    }
+    sum
 }
 
 /// The sampled servo plant G(s) = 1/(s(1+s)(1+τs)) (module docs give the realisation).
@@ -123,6 +161,23 @@ impl ServoPlant {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn expm_agrees_with_nalgebras_pade_on_the_servo_matrices() {
+        for &tau in &[0.2, 0.1, 0.05, 0.02, 0.01, 0.001, 1.0] {
+            let (ac, bc) = ServoPlant::continuous(tau);
+            let mut aug = DMatrix::<f64>::zeros(4, 4);
+            aug.view_mut((0, 0), (3, 3)).copy_from(&ac);
+            aug.view_mut((0, 3), (3, 1)).copy_from(&bc);
+            for &h in &[0.01, 0.1, 1.0] {
+                let m = &aug * h;
+                let (ours, pade) = (expm(&m), m.clone().exp());
+                let err = (&ours - &pade).amax() / pade.amax();
+                assert!(err < 1e-13, "τ = {tau}, h = {h}: relative error {err:e}");
+            }
+        }
+        assert_eq!(expm(&DMatrix::zeros(3, 3)), DMatrix::identity(3, 3));
+    }
 
     #[test]
     fn tau_zero_matches_closed_form() {

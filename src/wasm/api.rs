@@ -1,6 +1,6 @@
 //! The exported functions of the npm package `ecodrive` (see DESIGN.md, "JS API").
 
-use super::convert::{from_js, from_js_required, js_error, strict, to_js};
+use super::convert::{from_js, js_error, strict, to_js};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
@@ -48,7 +48,7 @@ pub fn generate_log(
     #[wasm_bindgen(unchecked_param_type = "TruthPlant")] plant: JsValue,
     #[wasm_bindgen(unchecked_param_type = "LogGenOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let plant: crate::sim::TruthPlant = from_js_required(plant, "plant")?;
+    let plant: crate::sim::TruthPlant = strict(plant, "plant")?;
     let opts: crate::sim::LogGenOptions = from_js(options, "options", true)?;
     to_js(&crate::sim::generate_log(&plant, &opts).map_err(js_error)?)
 }
@@ -59,7 +59,7 @@ pub fn fit_model(
     #[wasm_bindgen(unchecked_param_type = "Log")] log: JsValue,
     #[wasm_bindgen(unchecked_param_type = "FitSpec | undefined")] spec: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let log: crate::data::Log = from_js_required(log, "log")?;
+    let log: crate::data::Log = strict(log, "log")?;
     let spec: crate::estimate::FitSpec = from_js(spec, "spec", true)?;
     to_js(&crate::estimate::fit(&log, &spec).map_err(js_error)?)
 }
@@ -72,7 +72,7 @@ pub fn fit_ev(
     #[wasm_bindgen(unchecked_param_type = "Log")] log: JsValue,
     #[wasm_bindgen(unchecked_param_type = "EvPresetOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let log: crate::data::Log = from_js_required(log, "log")?;
+    let log: crate::data::Log = strict(log, "log")?;
     let opts: crate::estimate::EvPresetOptions = from_js(options, "options", true)?;
     to_js(&crate::estimate::fit_ev(&log, &opts).map_err(js_error)?)
 }
@@ -85,8 +85,8 @@ pub fn validate_model(
     #[wasm_bindgen(unchecked_param_type = "Log")] log: JsValue,
     #[wasm_bindgen(unchecked_param_type = "ValidationOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let model: crate::model::Model = from_js_required(model, "model")?;
-    let log: crate::data::Log = from_js_required(log, "log")?;
+    let model: crate::model::Model = strict(model, "model")?;
+    let log: crate::data::Log = strict(log, "log")?;
     let opts: crate::estimate::ValidationOptions = from_js(options, "options", true)?;
     to_js(&crate::estimate::validate(&model, &log, &opts).map_err(js_error)?)
 }
@@ -100,7 +100,7 @@ pub fn cross_validate(
     #[wasm_bindgen(unchecked_param_type = "ValidationOptions | undefined")]
     validation_options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let logs: Vec<crate::estimate::NamedLog> = from_js_required(logs, "logs")?;
+    let logs: Vec<crate::estimate::NamedLog> = strict(logs, "logs")?;
     let preset: crate::estimate::EvPresetOptions = from_js(preset_options, "presetOptions", true)?;
     let opts: crate::estimate::ValidationOptions =
         from_js(validation_options, "validationOptions", true)?;
@@ -132,7 +132,7 @@ pub fn design_controller(
     #[wasm_bindgen(unchecked_param_type = "Model")] model: JsValue,
     #[wasm_bindgen(unchecked_param_type = "ControllerOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let model: crate::model::Model = from_js_required(model, "model")?;
+    let model: crate::model::Model = strict(model, "model")?;
     let opts: crate::control::ControllerOptions = from_js(options, "options", true)?;
     to_js(&crate::control::design_controller(&model, &opts).map_err(js_error)?)
 }
@@ -145,8 +145,8 @@ pub fn minimum_time(
     #[wasm_bindgen(unchecked_param_type = "Limits")] limits: JsValue,
     spacing: Option<f64>,
 ) -> Result<JsValue, JsValue> {
-    let route: crate::data::Route = from_js_required(route, "route")?;
-    let model: crate::model::Model = from_js_required(model, "model")?;
+    let route: crate::data::Route = strict(route, "route")?;
+    let model: crate::model::Model = strict(model, "model")?;
     let limits: crate::plan::Limits = strict(limits, "limits")?;
     let spacing = spacing.unwrap_or(crate::plan::PlanOptions::default().spacing);
     to_js(&crate::plan::minimum_time(&route, &model, &limits, spacing).map_err(js_error)?)
@@ -160,8 +160,8 @@ pub fn plan_speed(
     #[wasm_bindgen(unchecked_param_type = "Model")] model: JsValue,
     #[wasm_bindgen(unchecked_param_type = "PlanOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let route: crate::data::Route = from_js_required(route, "route")?;
-    let model: crate::model::Model = from_js_required(model, "model")?;
+    let route: crate::data::Route = strict(route, "route")?;
+    let model: crate::model::Model = strict(model, "model")?;
     let opts: crate::plan::PlanOptions = strict(options, "options")?;
     to_js(&crate::plan::plan_speed(&route, &model, &opts).map_err(js_error)?)
 }
@@ -176,8 +176,8 @@ pub fn sweep_final_time(
     #[wasm_bindgen(unchecked_param_type = "((done: number, total: number) => void) | undefined")]
     on_progress: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let route: crate::data::Route = from_js_required(route, "route")?;
-    let model: crate::model::Model = from_js_required(model, "model")?;
+    let route: crate::data::Route = strict(route, "route")?;
+    let model: crate::model::Model = strict(model, "model")?;
     let opts: crate::plan::SweepOptions = strict(options, "options")?;
     let callback = on_progress.dyn_into::<js_sys::Function>().ok();
     let mut progress = |done: usize, total: usize| {
@@ -225,7 +225,7 @@ struct SimulateArgs {
 pub fn simulate(
     #[wasm_bindgen(unchecked_param_type = "SimulateArgs")] args: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let a: SimulateArgs = from_js_required(args, "args")?;
+    let a: SimulateArgs = strict(args, "args")?;
     let reference = match (a.plan, a.reference) {
         (Some(plan), None) => {
             let route = a.route.as_ref().ok_or_else(|| {

@@ -33,7 +33,9 @@ pub(crate) fn from_js<T: DeserializeOwned + Default>(
     strict(v, what)
 }
 
-/// A required options object, with unknown fields rejected (see [`from_js`]).
+/// A required value (options, logs, models, routes, plans alike), with unknown fields rejected
+/// at every level (see [`from_js`]). Numbers must be finite: JSON has no NaN, so a NaN reaches
+/// the core as `null` and is a type error naming the field.
 pub(crate) fn strict<T: DeserializeOwned>(v: JsValue, what: &str) -> Result<T, JsValue> {
     if v.is_undefined() || v.is_null() {
         return Err(shape_error(what, "is required"));
@@ -66,14 +68,6 @@ fn plain_arrays(v: JsValue) -> JsValue {
         return out.into();
     }
     v
-}
-
-/// Reads a required JS value into `T` (no default).
-pub(crate) fn from_js_required<T: DeserializeOwned>(v: JsValue, what: &str) -> Result<T, JsValue> {
-    if v.is_undefined() || v.is_null() {
-        return Err(shape_error(what, "is required"));
-    }
-    serde_wasm_bindgen::from_value(v).map_err(|e| shape_error(what, e))
 }
 
 /// Writes `T` as a plain JS object (maps as objects, NaN kept as NaN) and turns long numeric

@@ -103,12 +103,28 @@ export interface CarParams {
 /** A truth plant. */
 export type TruthPlant = ({ kind: "truck" } & TruckParams) | ({ kind: "car" } & CarParams);
 
+/** What the paper reports for a case (absent: the paper gives none). */
+export interface PaperFigures {
+  /** Final times T_f [s] of the energy table (case A). */
+  finalTimes?: number[];
+  /** Energy at each final time relative to the first (case A). */
+  relativeEnergy?: number[];
+  /** Upper bound of the θ error [%] (case A). */
+  thetaErrorPercentBelow?: number;
+  /** Plan energy [kWh] (case B). */
+  energyKwh?: number;
+  /** Final time [s] (case B). */
+  finalTime?: number;
+  /** TD3 energy [kWh] (case B). */
+  td3EnergyKwh?: number;
+}
+
 /** A built-in case (`cases()`). */
 export interface Case {
   id: string; title: string; section: string;
   plant: TruthPlant; route: Route; accelMax: number;
   inputLimits: [number, number]; powerLimits: [number, number] | null;
-  slowdowns: number[]; paper: Record<string, unknown>;
+  slowdowns: number[]; paper: PaperFigures;
   /** EV-preset options for the case's real logs (`carReal` only: m_eq within ±20 % of 1.9 t, η ≥ 0.7). */
   evPreset?: EvPresetOptions | null;
   /** Reader options of the case's shipped real logs (`carReal` only), as `realLogOptions` gives them. */

@@ -34,6 +34,13 @@ test("fit, model and route errors", () => {
   throwsCode(assert, () => eco.planSpeed(route, model, { finalTime: 100, limits: { accelMax: 0 } }), "INVALID_OPTION", /accelMax/);
   throwsCode(assert, () => eco.parseRoute(JSON.stringify({ segments: [{ from: 0, to: 10, limitKmh: -5 }] }), { format: "json" }), "INVALID_ROUTE");
   throwsCode(assert, () => eco.simulate({ plant: eco.cases()[0].plant }), "INVALID_OPTION", /args/);
+  // Unknown fields are rejected at every level of data objects too, not only in options.
+  throwsCode(assert, () => eco.minimumTime(route, { ...model, thetta: [1] }, { accelMax: 1 }), "INVALID_OPTION", /model.*thetta/);
+  throwsCode(assert, () => eco.minimumTime({ ...route, speedLimits: [] }, model, { accelMax: 1 }), "INVALID_OPTION", /route.*speedLimits/);
+  // JSON has no NaN: a NaN in a Float64Array is a type error naming the argument, not a NaN fit.
+  const nanLog = eco.parseLog(csv(good), torque);
+  nanLog.v = Float64Array.from(nanLog.v, (x, i) => (i === 7 ? NaN : x));
+  throwsCode(assert, () => eco.fitModel(nanLog, {}), "INVALID_OPTION", /log.*null/);
 });
 
 test("1000 repeated calls do not grow wasm memory beyond 4 MiB", () => {
