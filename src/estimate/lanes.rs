@@ -10,19 +10,26 @@
 //! bit for bit.
 
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-use core::arch::wasm32::{f64x2, f64x2_add, f64x2_extract_lane, f64x2_mul, f64x2_splat, v128};
+use core::arch::wasm32::{f64x2_add, f64x2_mul, f64x2_splat, v128, v128_load, v128_store};
 
+/// Lanes `i`, `i + 1` of `a` as one `f64x2` (one unaligned 128-bit load). Panics unless
+/// `i + 1 < N` (every caller steps an even `i` below an even `N`).
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 #[inline(always)]
-fn load(a: &[f64], i: usize) -> v128 {
-    f64x2(a[i], a[i + 1])
+fn load<const N: usize>(a: &[f64; N], i: usize) -> v128 {
+    assert!(i + 1 < N);
+    // SAFETY: a[i] and a[i + 1] are in bounds (asserted) and contiguous; `v128_load` needs no
+    // alignment.
+    unsafe { v128_load(a.as_ptr().add(i).cast::<v128>()) }
 }
 
+/// Writes `x` to lanes `i`, `i + 1` of `a` (see [`load`]).
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 #[inline(always)]
-fn store(a: &mut [f64], i: usize, x: v128) {
-    a[i] = f64x2_extract_lane::<0>(x);
-    a[i + 1] = f64x2_extract_lane::<1>(x);
+fn store<const N: usize>(a: &mut [f64; N], i: usize, x: v128) {
+    assert!(i + 1 < N);
+    // SAFETY: as in `load`, for a unique borrow.
+    unsafe { v128_store(a.as_mut_ptr().add(i).cast::<v128>(), x) }
 }
 
 /// `out = s + c·l` (the argument of an RK4 stage).
@@ -32,8 +39,10 @@ pub(crate) fn stage<const N: usize>(out: &mut [f64; N], s: &[f64; N], c: f64, l:
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     {
         let cv = f64x2_splat(c);
-        for i in (0..N).step_by(2) {
+        let mut i = 0;
+        while i < N {
             store(out, i, f64x2_add(load(s, i), f64x2_mul(cv, load(l, i))));
+            i += 2;
         }
     }
     #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -50,11 +59,13 @@ pub(crate) fn rk4_update<const N: usize>(s: &mut [f64; N], h6: f64, l: [&[f64; N
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     {
         let (hv, two) = (f64x2_splat(h6), f64x2_splat(2.0));
-        for i in (0..N).step_by(2) {
+        let mut i = 0;
+        while i < N {
             let a = f64x2_add(load(l1, i), f64x2_mul(two, load(l2, i)));
             let b = f64x2_add(f64x2_add(a, f64x2_mul(two, load(l3, i))), load(l4, i));
             let x = f64x2_add(load(s, i), f64x2_mul(hv, b));
             store(s, i, x);
+            i += 2;
         }
     }
     #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -70,8 +81,10 @@ pub(crate) fn scaled<const N: usize>(out: &mut [f64; N], c: f64, s: &[f64; N]) {
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     {
         let cv = f64x2_splat(c);
-        for i in (0..N).step_by(2) {
+        let mut i = 0;
+        while i < N {
             store(out, i, f64x2_mul(cv, load(s, i)));
+            i += 2;
         }
     }
     #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -88,9 +101,11 @@ pub(crate) fn row_axpy<const N: usize>(row: &mut [f64; N], c: f64, s: &[f64; N],
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     {
         let cv = f64x2_splat(c);
-        for i in (0..=j.min(N - 1)).step_by(2) {
+        let mut i = 0;
+        while i <= j && i < N {
             let x = f64x2_add(load(row, i), f64x2_mul(cv, load(s, i)));
             store(row, i, x);
+            i += 2;
         }
     }
     #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
