@@ -102,14 +102,53 @@ pub(crate) struct Eval {
     pub ue: Vec<f64>,
 }
 
+/// Number of [`Term`] kinds: the length of the by-kind tables of [`Rhs`] (index `Term as usize`).
+const NK: usize = 10;
+
 struct Rhs<'a> {
     terms: &'a [Term],
     theta: &'a [f64],
-    free: &'a [usize],
     power: bool,
     vmin: f64,
     lag_col: Option<usize>,
     losses: Option<PowerLosses>,
+    /// θ by term kind, zero for the kinds the model does not have: f = Σ_kinds θ φ needs no
+    /// per-term dispatch.
+    th: [f64; NK],
+    /// Term kind of each free θ, in parameter order (the first `nf` entries).
+    free_kind: [usize; MT],
+    nf: usize,
+    /// Whether the model has a term singular at standstill (`u/v`, `u+/v`, `u-/v`, `1/v`).
+    singular: bool,
+}
+
+impl<'a> Rhs<'a> {
+    fn new(lay: &'a Layout, theta: &'a [f64], power: bool, vmin: f64) -> Self {
+        let mut th = [0.0; NK];
+        for (&t, &x) in lay.terms.iter().zip(theta) {
+            th[t as usize] = x;
+        }
+        let mut free_kind = [0; MT];
+        for (j, &i) in lay.free.iter().enumerate() {
+            free_kind[j] = lay.terms[i] as usize;
+        }
+        Rhs {
+            terms: &lay.terms,
+            theta,
+            power,
+            vmin,
+            lag_col: lay.lag_free.then_some(lay.free.len()),
+            losses: lay.losses.filter(|l| {
+                (l.regen_fade_speed > 0.0 || l.ohmic > 0.0)
+                    && lay.terms.contains(&Term::UPosOverV)
+                    && lay.terms.contains(&Term::UNegOverV)
+            }),
+            th,
+            free_kind,
+            nf: lay.free.len(),
+            singular: lay.terms.iter().any(|t| t.needs_min_speed()),
+        }
+    }
 }
 
 /// The acceleration budget R̂ [m/s²] at which the loss model's battery power P̂(R) equals `u`
@@ -209,50 +248,58 @@ impl Rhs<'_> {
             *ds = [0.0; MS];
             return self.eval_losses(v, veff, ue, alpha, l);
         }
-        let mut f = 0.0;
-        let mut fv = 0.0;
-        let mut fue = 0.0;
-        let mut phi = [0.0; MT];
-        for (i, (&t, &th)) in self.terms.iter().zip(self.theta).enumerate() {
-            let (p, dp) = match t {
-                Term::U => {
-                    fue = th;
-                    (ue, 0.0)
-                }
-                Term::UOverV => {
-                    fue = th / veff;
-                    let d = if v >= self.vmin { -ue / (v * v) } else { 0.0 };
-                    (ue / veff, d)
-                }
-                Term::UPosOverV | Term::UNegOverV => {
-                    let side = match t {
-                        Term::UPosOverV if ue > 0.0 => ue,
-                        Term::UNegOverV if ue < 0.0 => ue,
-                        _ => 0.0,
-                    };
-                    if side != 0.0 {
-                        fue = th / veff;
-                    }
-                    let d = if v >= self.vmin { -side / (v * v) } else { 0.0 };
-                    (side / veff, d)
-                }
-                Term::InvV => {
-                    let d = if v >= self.vmin { -1.0 / (v * v) } else { 0.0 };
-                    (1.0 / veff, d)
-                }
-                _ => (t.eval(0.0, v, alpha), t.d_dv(0.0, v, alpha)),
-            };
-            phi[i] = p;
-            f += th * p;
-            fv += th * dp;
+        // φ of every kind (those the model lacks are multiplied by θ = 0), ∂φ/∂v summed into
+        // fv, ∂f/∂u_e into fue. u/v-type terms use v_e = max(v, v_min) and have ∂/∂v = 0 below
+        // v_min (the clamp).
+        let th = &self.th;
+        let mut phi = [0.0; NK];
+        phi[Term::U as usize] = ue;
+        phi[Term::One as usize] = 1.0;
+        phi[Term::V as usize] = v;
+        phi[Term::V2 as usize] = v * v;
+        phi[Term::Alpha as usize] = alpha;
+        phi[Term::Alpha2 as usize] = alpha * alpha;
+        let mut fv = th[Term::V as usize] + th[Term::V2 as usize] * (2.0 * v);
+        let mut fue = th[Term::U as usize];
+        if self.singular {
+            let pos = if ue > 0.0 { ue } else { 0.0 };
+            let neg = if ue < 0.0 { ue } else { 0.0 };
+            phi[Term::UOverV as usize] = ue / veff;
+            phi[Term::UPosOverV as usize] = pos / veff;
+            phi[Term::UNegOverV as usize] = neg / veff;
+            phi[Term::InvV as usize] = 1.0 / veff;
+            if v >= self.vmin {
+                let v2 = v * v;
+                fv += th[Term::UOverV as usize] * (-ue / v2)
+                    + th[Term::UPosOverV as usize] * (-pos / v2)
+                    + th[Term::UNegOverV as usize] * (-neg / v2)
+                    + th[Term::InvV as usize] * (-1.0 / v2);
+            }
+            fue += th[Term::UOverV as usize] / veff;
+            if pos != 0.0 {
+                fue += th[Term::UPosOverV as usize] / veff;
+            } else if neg != 0.0 {
+                fue += th[Term::UNegOverV as usize] / veff;
+            }
         }
+        // Written out (no loop over the kinds): the size-optimised wasm build does not unroll.
+        let f = th[0] * phi[0]
+            + th[1] * phi[1]
+            + th[2] * phi[2]
+            + th[3] * phi[3]
+            + th[4] * phi[4]
+            + th[5] * phi[5]
+            + th[6] * phi[6]
+            + th[7] * phi[7]
+            + th[8] * phi[8]
+            + th[9] * phi[9];
         if v <= 0.0 && f < 0.0 {
             *ds = [0.0; MS];
             return 0.0;
         }
         lanes::scaled(ds, fv, s);
-        for (j, &i) in self.free.iter().enumerate() {
-            ds[j] += phi[i];
+        for (d, &k) in ds.iter_mut().zip(&self.free_kind[..self.nf]) {
+            *d += phi[k];
         }
         if let Some(c) = self.lag_col {
             ds[c] += fue * due;
@@ -302,24 +349,11 @@ fn lagged_input(lag: Option<f64>, uk: f64, um0: f64, dum0: f64, tau: f64) -> (f6
 /// Simulates the model with parameters `p` (see [`Layout`]) over every segment of `data`.
 pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> Eval {
     let (theta, lag, v0s) = lay.unpack(p);
-    let nf = lay.free.len();
     let q = lay.q();
     let np = q + data.segments.len();
     let ns = q + 1;
     let power = lay.terms.iter().any(|t| t.needs_min_speed());
-    let rhs = Rhs {
-        terms: &lay.terms,
-        theta: &theta,
-        free: &lay.free,
-        power,
-        vmin: data.vmin,
-        lag_col: lay.lag_free.then_some(nf),
-        losses: lay.losses.filter(|l| {
-            (l.regen_fade_speed > 0.0 || l.ohmic > 0.0)
-                && lay.terms.contains(&Term::UPosOverV)
-                && lay.terms.contains(&Term::UNegOverV)
-        }),
-    };
+    let rhs = Rhs::new(lay, &theta, power, data.vmin);
     debug_assert!(
         !(jacobian && rhs.losses.is_some()),
         "no sensitivities with drive-train losses"
