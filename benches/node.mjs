@@ -8,6 +8,8 @@ const eco = await import(new URL("../pkg/ecodrive.js", import.meta.url));
 const bytes = readFileSync(new URL("../pkg/ecodrive_bg.wasm", import.meta.url));
 eco.initSync({ module: bytes });
 const native = JSON.parse(readFileSync(process.argv[2], "utf8"));
+// As many timed calls as examples/bench_pair.rs (RUNS), after one warm-up call.
+const RUNS = 9;
 const median = (v) => v.sort((a, b) => a - b)[v.length >> 1];
 
 const truck = eco.cases().find((c) => c.id === "truckA");
@@ -15,11 +17,11 @@ const log = eco.generateLog(truck.plant, { cycle: "wltc_class3b", duration: 1000
 const fitMs = [];
 let model;
 // One untimed call first: V8 compiles wasm lazily and tiers hot functions up in the background.
-for (let i = -1; i < 5; i++) { const t0 = performance.now(); model = eco.fitModel(log, {}).model; if (i >= 0) fitMs.push(performance.now() - t0); }
+for (let i = -1; i < RUNS; i++) { const t0 = performance.now(); model = eco.fitModel(log, {}).model; if (i >= 0) fitMs.push(performance.now() - t0); }
 const limits = { accelMax: truck.accelMax, inputMin: -4000, inputMax: 4000 };
 const tmin = eco.minimumTime(truck.route, model, limits, 100).time;
 const planMs = [];
-for (let i = -1; i < 5; i++) {
+for (let i = -1; i < RUNS; i++) {
   const t0 = performance.now();
   eco.planSpeed(truck.route, model, { finalTime: 1.05 * tmin, limits, spacing: 100 });
   if (i >= 0) planMs.push(performance.now() - t0);

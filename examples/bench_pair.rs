@@ -5,6 +5,10 @@
 use ecodrive::{cases, estimate, plan, sim};
 use std::time::Instant;
 
+/// Calls per benchmark (the median is reported; `benches/node.mjs` makes as many, after one
+/// untimed warm-up call).
+const RUNS: usize = 9;
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -22,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let mut fit_ms = vec![];
     let mut model = None;
-    for _ in 0..5 {
+    for _ in 0..RUNS {
         let t0 = Instant::now();
         let f = estimate::fit(&log, &estimate::FitSpec::default())?;
         fit_ms.push(t0.elapsed().as_secs_f64() * 1e3);
@@ -33,7 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let limits = plan::Limits::symmetric(cases::CASE_A_ACCEL_MAX, cases::CASE_A_INPUT_MAX);
     let tmin = plan::minimum_time(&route, &model, &limits, 100.0)?.time;
     let mut plan_ms = vec![];
-    for _ in 0..5 {
+    for _ in 0..RUNS {
         let t0 = Instant::now();
         plan::plan_speed(
             &route,
