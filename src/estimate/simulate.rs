@@ -108,6 +108,8 @@ const NK: usize = 10;
 struct Rhs<'a> {
     terms: &'a [Term],
     theta: &'a [f64],
+    /// Whether the model has a term singular at standstill (`u/v`, `u+/v`, `u-/v`, `1/v`),
+    /// evaluated at v_e = max(v, v_min).
     power: bool,
     vmin: f64,
     lag_col: Option<usize>,
@@ -118,12 +120,10 @@ struct Rhs<'a> {
     /// Term kind of each free θ, in parameter order (the first `nf` entries).
     free_kind: [usize; MT],
     nf: usize,
-    /// Whether the model has a term singular at standstill (`u/v`, `u+/v`, `u-/v`, `1/v`).
-    singular: bool,
 }
 
 impl<'a> Rhs<'a> {
-    fn new(lay: &'a Layout, theta: &'a [f64], power: bool, vmin: f64) -> Self {
+    fn new(lay: &'a Layout, theta: &'a [f64], vmin: f64) -> Self {
         let mut th = [0.0; NK];
         for (&t, &x) in lay.terms.iter().zip(theta) {
             th[t as usize] = x;
@@ -135,7 +135,7 @@ impl<'a> Rhs<'a> {
         Rhs {
             terms: &lay.terms,
             theta,
-            power,
+            power: lay.terms.iter().any(|t| t.needs_min_speed()),
             vmin,
             lag_col: lay.lag_free.then_some(lay.free.len()),
             losses: lay.losses.filter(|l| {
@@ -146,7 +146,6 @@ impl<'a> Rhs<'a> {
             th,
             free_kind,
             nf: lay.free.len(),
-            singular: lay.terms.iter().any(|t| t.needs_min_speed()),
         }
     }
 }
@@ -261,7 +260,7 @@ impl Rhs<'_> {
         phi[Term::Alpha2 as usize] = alpha * alpha;
         let mut fv = th[Term::V as usize] + th[Term::V2 as usize] * (2.0 * v);
         let mut fue = th[Term::U as usize];
-        if self.singular {
+        if self.power {
             let pos = if ue > 0.0 { ue } else { 0.0 };
             let neg = if ue < 0.0 { ue } else { 0.0 };
             phi[Term::UOverV as usize] = ue / veff;
@@ -352,8 +351,7 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
     let q = lay.q();
     let np = q + data.segments.len();
     let ns = q + 1;
-    let power = lay.terms.iter().any(|t| t.needs_min_speed());
-    let rhs = Rhs::new(lay, &theta, power, data.vmin);
+    let rhs = Rhs::new(lay, &theta, data.vmin);
     debug_assert!(
         !(jacobian && rhs.losses.is_some()),
         "no sensitivities with drive-train losses"
