@@ -1,5 +1,10 @@
 //! Plan time and iterations for N = 200, 1 000 and 5 000 segments (case A truck on a route
 //! scaled to N × 10 m with the case A slope and signs repeated), at T_f = 1.05 T_min.
+//!
+//! The default plan (`planMs`) is the minimum time, the two reference SOCPs (the SQP's warm
+//! start and the gap) and the SQP. `referenceMs` times `method: "reference"` (the minimum time
+//! and the same two SOCPs) through the public API, so `sqpMs` = `planMs` − `referenceMs` is
+//! the SQP's share.
 
 use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_SIGNS};
 use ecodrive::plan::{self, Limits, PlanOptions};
@@ -26,30 +31,36 @@ pub fn run() -> Value {
             rows.push(json!({ "segments": n, "error": "minimum time failed" }));
             continue;
         };
-        {
+        let base = PlanOptions {
+            final_time: Some(1.05 * mt.time),
+            limits,
+            ..PlanOptions::default()
+        };
+        let timed = |opts: &PlanOptions| {
             let t1 = Instant::now();
-            let p = plan::plan_speed(
-                &route,
-                &model,
-                &PlanOptions {
-                    final_time: Some(1.05 * mt.time),
-                    limits,
-                    ..PlanOptions::default()
-                },
-            );
-            let ms = t1.elapsed().as_secs_f64() * 1e3;
-            rows.push(match p {
-                Ok(p) => json!({
-                    "segments": p.v.len(),
-                    "minTimeMs": min_ms,
-                    "planMs": ms,
-                    "iterations": p.iterations,
-                    "status": p.status,
-                    "gap": p.reference.map(|r| r.gap),
-                }),
-                Err(e) => json!({ "segments": n, "error": e.to_string() }),
-            });
-        }
+            let p = plan::plan_speed(&route, &model, opts);
+            (p, t1.elapsed().as_secs_f64() * 1e3)
+        };
+        let (p, ms) = timed(&base);
+        let (r, ref_ms) = timed(&PlanOptions {
+            method: plan::Method::Reference,
+            ..base.clone()
+        });
+        rows.push(match (p, r) {
+            (Ok(p), Ok(_)) => json!({
+                "segments": p.v.len(),
+                "minTimeMs": min_ms,
+                "planMs": ms,
+                "iterations": p.iterations,
+                "status": p.status,
+                "gap": p.reference.map(|r| r.gap),
+                "referenceMs": ref_ms,
+                "sqpMs": ms - ref_ms,
+            }),
+            (Err(e), _) | (_, Err(e)) => {
+                json!({ "segments": n, "error": e.to_string() })
+            }
+        });
     }
     json!(rows)
 }
