@@ -52,6 +52,8 @@ pub struct PlanOptions {
     /// SQP iteration limit (≥ 1). Default 100.
     pub max_iterations: usize,
     /// Also solve the global reference and report the gap (force/torque models). Default true.
+    /// With the energy objective the reference is solved either way (its speeds are the SQP's
+    /// warm start), so `false` leaves out the gap, not the time.
     pub reference: bool,
 }
 

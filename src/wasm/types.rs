@@ -243,7 +243,7 @@ export interface PlanOptions {
   /** T_f [s]; omitted = the minimum time. */ finalTime?: number;
   limits: Limits; objective?: "energy" | "pseudoPower"; method?: "temporal" | "reference";
   spacing?: number; gamma?: number | null; tolerance?: number; maxIterations?: number;
-  /** Also solve the convex space-domain reference and report the gap (default true). */ reference?: boolean;
+  /** Also solve the convex space-domain reference and report the gap (default true). With the energy objective it is solved either way, as the warm start: false leaves out the gap, not the time. */ reference?: boolean;
 }
 
 /** Solver outcome of a plan: never an exception. */
