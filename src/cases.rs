@@ -40,6 +40,7 @@ pub fn route_from_signs(
         x: xs,
         start_speed: 0.0,
         end_speed: 0.0,
+        stops: Vec::new(),
     }
 }
 

@@ -272,6 +272,7 @@ fn every_bad_input_is_a_typed_error() {
         slope: vec![],
         start_speed: 0.0,
         end_speed: 0.0,
+        stops: Vec::new(),
     });
     let mut r = good.clone();
     r.x[5] = r.x[4];
@@ -295,6 +296,7 @@ fn every_bad_input_is_a_typed_error() {
         slope: vec![0.0, 0.0],
         start_speed: 0.0,
         end_speed: 0.0,
+        stops: Vec::new(),
     };
     assert!(matches!(
         plan::plan_speed(

@@ -473,6 +473,7 @@ fn bad_input_is_a_typed_error() {
         slope: vec![],
         start_speed: 0.0,
         end_speed: 0.0,
+        stops: Vec::new(),
     });
     assert!(matches!(simulate(&r), Err(Error::Empty { .. })));
     let mut r = good.clone();
@@ -482,6 +483,7 @@ fn bad_input_is_a_typed_error() {
         slope: vec![0.0, 0.0],
         start_speed: 0.0,
         end_speed: 0.0,
+        stops: Vec::new(),
     });
     assert!(matches!(
         simulate(&r),

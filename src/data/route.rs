@@ -22,6 +22,11 @@ pub struct Route {
     /// Speed at the end [m/s] (default 0: stop at the end).
     #[serde(default)]
     pub end_speed: f64,
+    /// Positions [m] strictly inside the route where the vehicle must come to rest (bus stops,
+    /// stop signs), increasing; each becomes a grid node with speed 0 (default none). Dwell
+    /// time there is not part of the plan: subtract it from the final time.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stops: Vec<f64>,
 }
 
 impl Route {
@@ -75,6 +80,7 @@ mod tests {
             slope: vec![0.0, 0.02, 0.0],
             start_speed: 0.0,
             end_speed: 0.0,
+            stops: Vec::new(),
         };
         assert_eq!(r.limit_at(99.9), 10.0);
         assert_eq!(r.limit_at(100.0), 5.0);

@@ -237,6 +237,7 @@ fn from_table(table: &Table, o: &RouteOptions) -> Result<Route> {
         slope,
         start_speed: number("startSpeed", o.start_speed)?,
         end_speed: number("endSpeed", o.end_speed)?,
+        stops: Vec::new(),
     };
     route.validate()?;
     Ok(route)

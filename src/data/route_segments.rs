@@ -83,6 +83,7 @@ impl Route {
             x: xs,
             start_speed: 0.0,
             end_speed: 0.0,
+            stops: Vec::new(),
         };
         route.validate()?;
         Ok(route)

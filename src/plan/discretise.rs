@@ -32,8 +32,8 @@ use crate::model::Model;
 /// What one transition is: the start (v_start → v_0) or segment k (v_k → v_{k+1}).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Transition {
-    /// From the start speed to v_0 (constraint only).
-    Start,
+    /// From a fixed speed (the start speed, or rest after a stop) to v_k (constraint only).
+    Start(usize),
     /// Segment k.
     Segment(usize),
 }

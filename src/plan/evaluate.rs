@@ -10,12 +10,16 @@
 //! u⁰_k = π(v_k, 0, α_k) the coasting input and v̄_k = (v_k + v_{k+1})/2, and the start
 //! work W_s = P_mech(u_s − u⁰_0, v_0) ((v_start + v_0)/2 / v_0) h_0: resistance work at the
 //! segment speed, inertial work at the transition's mean speed, so kinetic energy telescopes
-//! exactly (½ m Σ (v_{k+1}² − v_k²) for a force model). The segment speed
+//! exactly (½ m Σ (v_{k+1}² − v_k²) for a force model). At a route stop x_s (a node) the
+//! speed is 0: v_{s} := 0 in the segment before it, and the segment after it has a start
+//! transition from rest like the first, with its own start work. The segment speed
 //! limit is the least route limit on [x_k, x_{k+1}]. Violations are relative to each limit:
 //! (v_k − v_lim)/v_lim, (|v̇| − v̇_lim)/v̇_lim, (u − u_max)/max(|u_min|, |u_max|), likewise for
 //! power, and (Σh − T_f)/T_f. Failure modes: x and t of different lengths or fewer than 3
-//! nodes ([`Error::TooFewRows`]), t not strictly increasing ([`Error::NonIncreasingTime`]).
+//! nodes ([`Error::TooFewRows`]), t not strictly increasing ([`Error::NonIncreasingTime`]),
+//! a route stop that is not a node of x ([`Error::InvalidRoute`]).
 
+use super::grid::stop_nodes;
 use super::Limits;
 use crate::data::Route;
 use crate::model::Model;
@@ -96,15 +100,33 @@ pub fn evaluate(
         }
         h.push(hk);
     }
+    let rest = stop_nodes(route, x)?;
     let v: Vec<f64> = (0..n).map(|k| (x[k + 1] - x[k]) / h[k]).collect();
-    let next = |k: usize| if k + 1 < n { v[k + 1] } else { route.end_speed };
+    let next = |k: usize| {
+        if k + 1 == n {
+            route.end_speed
+        } else if rest[k + 1] {
+            0.0
+        } else {
+            v[k + 1]
+        }
+    };
     let vdot: Vec<f64> = (0..n).map(|k| (next(k) - v[k]) / h[k]).collect();
-    let start_accel = (v[0] - route.start_speed) / h[0];
     let mid = |k: usize| 0.5 * (x[k] + x[k + 1]);
     let u: Vec<f64> = (0..n)
         .map(|k| model.inverse(v[k], vdot[k], route.slope_at(mid(k))))
         .collect();
-    let u_start = model.inverse(v[0], start_accel, route.slope_at(mid(0)));
+    // start transitions (segment, fixed speed before it, acceleration, input): the route
+    // start and the segment after each stop
+    let starts: Vec<(usize, f64, f64, f64)> = (0..n)
+        .filter(|&k| k == 0 || rest[k])
+        .map(|k| {
+            let vs = if k == 0 { route.start_speed } else { 0.0 };
+            let a = (v[k] - vs) / h[k];
+            (k, vs, a, model.inverse(v[k], a, route.slope_at(mid(k))))
+        })
+        .collect();
+    let start_accel = starts[0].2;
     let power: Vec<f64> = (0..n).map(|k| model.mech_power(u[k], v[k])).collect();
     let battery_power: Vec<f64> = power
         .iter()
@@ -135,23 +157,17 @@ pub fn evaluate(
         );
         energy += model.efficiency.exact(w) * w;
     }
-    let ws = work(
-        u_start,
-        v[0],
-        route.start_speed,
-        start_accel,
-        route.slope_at(mid(0)),
-        h[0],
-        false,
-    );
-    energy += model.efficiency.exact(ws) * ws;
+    for &(k, vs, a, us) in &starts {
+        let ws = work(us, v[k], vs, a, route.slope_at(mid(k)), h[k], false);
+        energy += model.efficiency.exact(ws) * ws;
+    }
     let peak_power = battery_power
         .iter()
         .copied()
         .fold(f64::NEG_INFINITY, f64::max);
     let mut vi = Violations {
         speed: f64::NEG_INFINITY,
-        accel: (start_accel.abs() / limits.accel_max) - 1.0,
+        accel: f64::NEG_INFINITY,
         input: f64::NEG_INFINITY,
         power: f64::NEG_INFINITY,
         time: final_time.map_or(f64::NEG_INFINITY, |tf| (t[n] - t[0]) / tf - 1.0),
@@ -163,9 +179,16 @@ pub fn evaluate(
         let b = lo.map_or(f64::NEG_INFINITY, |l| (l - val) / s);
         a.max(b)
     };
-    let p_start = model.mech_power(u_start, v[0]);
-    vi.input = side(u_start, limits.input_min, limits.input_max, us);
-    vi.power = side(p_start, limits.power_min, limits.power_max, ps);
+    for &(k, _, a, u_s) in &starts {
+        let p_s = model.mech_power(u_s, v[k]);
+        vi.accel = vi.accel.max(a.abs() / limits.accel_max - 1.0);
+        vi.input = vi
+            .input
+            .max(side(u_s, limits.input_min, limits.input_max, us));
+        vi.power = vi
+            .power
+            .max(side(p_s, limits.power_min, limits.power_max, ps));
+    }
     for k in 0..n {
         let lim = route.min_limit_on(x[k], x[k + 1]);
         vi.speed = vi.speed.max(v[k] / lim - 1.0);

@@ -23,11 +23,15 @@ const MERGE: f64 = 1e-6;
 ///   (the paper writes α(x_k); the midpoint is the second-order accurate choice for a
 ///   segment-average force and equals α(x_k) to O(Δx)).
 /// * Boundary speeds `start_speed`, `end_speed` [m/s] come from the route (default 0: at rest).
+/// * Every route stop is a node (`stops`, node indices) where the speed is 0: the segment
+///   before it decelerates to rest like the last segment, the segment after it starts from
+///   rest like the first.
 ///
 /// Failure modes ([`Error::InvalidRoute`] naming the route point, [`Error::InvalidOption`]
 /// naming the field): fewer than 2 route points, arrays of different lengths, x not starting
 /// at 0 or not strictly increasing, non-finite values, a limit ≤ 0, a start (end) speed below 0
-/// or above the first (last) limit, spacing ≤ 0 (`spacing`), or a grid of a single segment.
+/// or above the first (last) limit, a stop not strictly inside the route, not increasing or
+/// closer than 1 mm to another, spacing ≤ 0 (`spacing`), or a grid of a single segment.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct Grid {
@@ -43,7 +47,12 @@ pub struct Grid {
     pub start_speed: f64,
     /// Speed at x_N [m/s].
     pub end_speed: f64,
+    /// Interior nodes where the speed is 0 (the route's stops), increasing.
+    pub stops: Vec<usize>,
 }
+
+/// Closest distance [m] between two stops, and between a stop and either route end.
+const STOP_GAP: f64 = 1e-3;
 
 /// Checks a route for the rules listed on [`Grid`].
 pub fn validate_route(route: &Route) -> Result<()> {
@@ -122,7 +131,40 @@ pub fn validate_route(route: &Route) -> Result<()> {
             message: format!("end speed {ve} m/s must be in [0, {last}] (the last speed limit)"),
         });
     }
+    let length = route.x[n - 1];
+    for (i, &p) in route.stops.iter().enumerate() {
+        let at = route.x.partition_point(|&xi| xi <= p).saturating_sub(1);
+        let prev = if i > 0 { route.stops[i - 1] } else { 0.0 };
+        if !(p.is_finite() && p >= prev + STOP_GAP && p <= length - STOP_GAP) {
+            return Err(Error::InvalidRoute {
+                index: at.min(n - 1),
+                message: format!(
+                    "stop {i} at x = {p} m must be a finite position inside the route \
+                     ({STOP_GAP} m < x < {length} m − {STOP_GAP} m) and at least {STOP_GAP} m \
+                     after the previous stop ({prev} m)"
+                ),
+            });
+        }
+    }
     Ok(())
+}
+
+/// Node flags of `x` (N + 1 positions of a plan or grid): true at the nodes of `route.stops`.
+/// Errors: a stop that is not a node of `x` (within 10⁻⁹ of the route length).
+pub(crate) fn stop_nodes(route: &Route, x: &[f64]) -> Result<Vec<bool>> {
+    let mut rest = vec![false; x.len()];
+    let tol = 1e-9 * route.length().max(1.0);
+    for (i, &p) in route.stops.iter().enumerate() {
+        let k = x.partition_point(|&xk| xk < p - tol);
+        if k == 0 || k + 1 >= x.len() || (x[k] - p).abs() > tol {
+            return Err(Error::InvalidRoute {
+                index: route.x.partition_point(|&xi| xi <= p).saturating_sub(1),
+                message: format!("stop {i} at x = {p} m is not an interior node of the plan"),
+            });
+        }
+        rest[k] = true;
+    }
+    Ok(rest)
 }
 
 impl Grid {
@@ -163,18 +205,25 @@ impl Grid {
         xs.push(length);
         xs.sort_by(f64::total_cmp);
         let tol = MERGE * spacing;
-        let mut x: Vec<f64> = Vec::with_capacity(xs.len());
-        for p in xs {
+        let is_stop = |p: f64| route.stops.contains(&p);
+        let mut x: Vec<f64> = Vec::with_capacity(xs.len() + route.stops.len());
+        let merge = |x: &mut Vec<f64>, p: f64| {
             let len = x.len();
             match x.last_mut() {
                 Some(l) if p - *l < tol => {
-                    // keep the later (sign / end) position, but never move x_0 = 0
-                    if len > 1 {
+                    // keep the later (sign / end) position, but never move x_0 = 0 or a stop
+                    if len > 1 && (!is_stop(*l) || is_stop(p)) {
                         *l = p;
                     }
                 }
                 _ => x.push(p),
             }
+        };
+        let mut all: Vec<f64> = xs;
+        all.extend(route.stops.iter().copied());
+        all.sort_by(f64::total_cmp);
+        for p in all {
+            merge(&mut x, p);
         }
         if let Some(l) = x.last_mut() {
             *l = length;
@@ -208,6 +257,8 @@ impl Grid {
             .windows(2)
             .map(|w| route.slope_at(0.5 * (w[0] + w[1])))
             .collect();
+        let rest = stop_nodes(route, &x)?;
+        let stops = (0..x.len()).filter(|&k| rest[k]).collect();
         Ok(Grid {
             x,
             dx,
@@ -215,7 +266,26 @@ impl Grid {
             slope,
             start_speed: route.start_speed,
             end_speed: route.end_speed,
+            stops,
         })
+    }
+
+    /// The fixed speed before segment k, if any: the start speed for k = 0, 0 after a stop.
+    pub(crate) fn prev_fixed(&self, k: usize) -> Option<f64> {
+        if k == 0 {
+            Some(self.start_speed)
+        } else {
+            self.stops.binary_search(&k).ok().map(|_| 0.0)
+        }
+    }
+
+    /// The fixed speed after segment k, if any: the end speed for the last, 0 before a stop.
+    pub(crate) fn next_fixed(&self, k: usize) -> Option<f64> {
+        if k + 1 == self.segments() {
+            Some(self.end_speed)
+        } else {
+            self.stops.binary_search(&(k + 1)).ok().map(|_| 0.0)
+        }
     }
 
     /// Number of segments N.
@@ -235,6 +305,7 @@ mod tests {
             slope: vec![0.0, 0.02, 0.0],
             start_speed: 0.0,
             end_speed: 0.0,
+            stops: Vec::new(),
         }
     }
 
@@ -293,6 +364,7 @@ mod tests {
             slope: vec![],
             start_speed: 0.0,
             end_speed: 0.0,
+            stops: Vec::new(),
         };
         assert!(matches!(Grid::new(&empty, 10.0), Err(Error::Empty { .. })));
     }

@@ -4,7 +4,8 @@
 //! 1. **Forward/backward pass** over the segment speeds (start at the segment limits): the
 //!    backward pass lowers v_k until segment k can decelerate to v_{k+1} within the lower
 //!    limits (v̇ ≥ −v̇_lim, u ≥ u_min, P ≥ P_min); the forward pass lowers v_{k+1} until
-//!    segment k (and the start transition) accelerates within the upper limits; each lowering
+//!    segment k (and each start transition, from the start speed or from rest after a stop)
+//!    accelerates within the upper limits; a segment before a stop decelerates to 0; each lowering
 //!    is a bisection on the exact local relations (the upper-side constraints are monotone in
 //!    v_{k+1}). Passes repeat until nothing changes. The result is feasible but not exactly
 //!    time-optimal: v̇_k = (v_{k+1} − v_k)v_k/Δx_k is not monotone in v_k below √(v̇_lim Δx_k).
@@ -72,23 +73,25 @@ pub(crate) fn pass(grid: &Grid, model: &Model, limits: &Limits) -> Vec<f64> {
     for _ in 0..100 {
         let before = v.clone();
         for k in (0..n).rev() {
-            let next = if k + 1 < n { v[k + 1] } else { grid.end_speed };
+            let next = grid.next_fixed(k).unwrap_or_else(|| v[k + 1]);
             let (dx, a) = (grid.dx[k], grid.slope[k]);
             v[k] = bisect(floor(k), v[k], |p| {
                 side_ok(model, limits, p, next, p, dx, a, false)
             });
         }
-        let (dx0, a0) = (grid.dx[0], grid.slope[0]);
-        let vs = grid.start_speed;
-        v[0] = bisect(floor(0), v[0], |q| {
-            side_ok(model, limits, vs, q, q, dx0, a0, true)
-        });
-        for k in 0..n.saturating_sub(1) {
-            let p = v[k];
+        for k in 0..n {
             let (dx, a) = (grid.dx[k], grid.slope[k]);
-            v[k + 1] = bisect(floor(k + 1), v[k + 1], |q| {
-                side_ok(model, limits, p, q, p, dx, a, true)
-            });
+            if let Some(vs) = grid.prev_fixed(k) {
+                v[k] = bisect(floor(k), v[k], |q| {
+                    side_ok(model, limits, vs, q, q, dx, a, true)
+                });
+            }
+            if k + 1 < n && grid.next_fixed(k).is_none() {
+                let p = v[k];
+                v[k + 1] = bisect(floor(k + 1), v[k + 1], |q| {
+                    side_ok(model, limits, p, q, p, dx, a, true)
+                });
+            }
         }
         if v == before {
             break;
@@ -146,8 +149,13 @@ pub(crate) fn solve(
 fn first_violation(grid: &Grid, model: &Model, limits: &Limits, v: &[f64]) -> usize {
     let n = grid.segments();
     for k in 0..n {
-        let next = if k + 1 < n { v[k + 1] } else { grid.end_speed };
+        let next = grid.next_fixed(k).unwrap_or_else(|| v[k + 1]);
         let (dx, a) = (grid.dx[k], grid.slope[k]);
+        if let Some(vs) = grid.prev_fixed(k) {
+            if !side_ok(model, limits, vs, v[k], v[k], dx, a, true) {
+                return k;
+            }
+        }
         if !(side_ok(model, limits, v[k], next, v[k], dx, a, true)
             && side_ok(model, limits, v[k], next, v[k], dx, a, false))
         {

@@ -14,7 +14,7 @@
 //! (the exact efficiency step, no smoothing): e_k ≥ θ7 W_k, e_k ≥ θ8 W_k. Time is
 //! τ_k (w_k + w_{k+1}) ≥ 2Δx_k (a rotated second-order cone), Σ τ_k ≤ T, and w_j² ≤ 2E_j (a
 //! rotated cone, tight at the optimum because higher w only shortens time). Speed limits:
-//! w_j ≤ min of the adjacent segment limits; |a_k| ≤ v̇_lim; u_min ≤ u_k ≤ u_max.
+//! w_j ≤ min of the adjacent segment limits, E_j = w_j = 0 at a stop; |a_k| ≤ v̇_lim; u_min ≤ u_k ≤ u_max.
 //!
 //! This is a relaxation of the same physical problem in another discretisation (node speeds,
 //! constant acceleration per segment), solved to global optimality: a reference for the
@@ -74,6 +74,10 @@ pub(crate) fn solve(
     c.eq(&[(ie + n, 1.0)], 0.5 * ve * ve);
     c.eq(&[(iw, 1.0)], vs);
     c.eq(&[(iw + n, 1.0)], ve);
+    for &j in &grid.stops {
+        c.eq(&[(ie + j, 1.0)], 0.0);
+        c.eq(&[(iw + j, 1.0)], 0.0);
+    }
     for j in 1..n {
         let lim = grid.limit[j - 1].min(grid.limit[j]);
         c.le(&[(iw + j, 1.0)], lim);

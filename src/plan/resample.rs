@@ -2,7 +2,8 @@
 //! for export.
 //!
 //! **Interpretation.** The plan's segment speed v_k = Δx_k/h_k is taken as the speed at the
-//! segment midpoint m_k = x_k + Δx_k/2; the boundary speeds sit at x_0 (start) and x_N (end).
+//! segment midpoint m_k = x_k + Δx_k/2; the boundary speeds sit at x_0 (start) and x_N (end),
+//! and a knot of speed 0 at each route stop.
 //! Between consecutive knots (s_i, w_i) the acceleration is constant, i.e. w² is linear in x
 //! (the kinetic-energy form of the global reference, [`super::reference`]):
 //!
@@ -69,7 +70,8 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
             "has no trajectory to resample (infeasible or malformed)",
         ));
     }
-    let (s, w) = knots(plan, route.start_speed, route.end_speed);
+    let rest = super::grid::stop_nodes(route, &plan.x)?;
+    let (s, w) = knots(plan, route.start_speed, route.end_speed, &rest);
     // Piece durations and accelerations.
     let mut dur = Vec::with_capacity(s.len() - 1);
     let mut acc = Vec::with_capacity(s.len() - 1);
@@ -125,24 +127,33 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
     Ok(out)
 }
 
-/// The knots (s_i, w_i): start, segment midpoints, end; speeds lowered by the forward and
-/// backward passes until every piece's constant acceleration is within the plan's largest
-/// |v̇_k| (see the module doc).
-fn knots(plan: &Plan, start_speed: f64, end_speed: f64) -> (Vec<f64>, Vec<f64>) {
+/// The knots (s_i, w_i): start, segment midpoints, each stop (speed 0), end; speeds lowered by
+/// the forward and backward passes until every piece's constant acceleration is within the
+/// plan's largest |v̇_k| (see the module doc).
+fn knots(plan: &Plan, start_speed: f64, end_speed: f64, rest: &[bool]) -> (Vec<f64>, Vec<f64>) {
     let n = plan.v.len();
     let mut s = Vec::with_capacity(n + 2);
     let mut w = Vec::with_capacity(n + 2);
     s.push(plan.x[0]);
     w.push(start_speed);
-    for k in 0..n {
-        s.push(0.5 * (plan.x[k] + plan.x[k + 1]));
-        w.push(plan.v[k]);
+    // the plan's largest acceleration, including the starts v_start → v_0 and 0 → v_k after
+    // a stop (the decelerations into a stop are in `vdot`)
+    let mut a = plan.vdot.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
+    for (k, &at_rest) in rest.iter().enumerate().take(n) {
+        let (vk, dx) = (plan.v[k], plan.x[k + 1] - plan.x[k]);
+        if k == 0 || at_rest {
+            let vs = if k == 0 { start_speed } else { 0.0 };
+            a = a.max(((vk - vs) * vk / dx).abs());
+        }
+        if k > 0 && at_rest {
+            s.push(plan.x[k]);
+            w.push(0.0);
+        }
+        s.push(plan.x[k] + 0.5 * dx);
+        w.push(vk);
     }
     s.push(plan.x[n]);
     w.push(end_speed);
-    // The plan's largest acceleration, including the start transition v_start → v_0.
-    let start = (plan.v[0] - start_speed) * plan.v[0] / (plan.x[1] - plan.x[0]);
-    let a = plan.vdot.iter().fold(start.abs(), |m, d| m.max(d.abs()));
     if a > 0.0 && a.is_finite() {
         let reach = |w: f64, ds: f64| (w * w + 2.0 * a * ds).sqrt();
         for i in 0..w.len() - 1 {

@@ -204,19 +204,24 @@ impl Problem<'_> {
         ]
     }
 
-    /// Transition j: 0 is the start, j = k + 1 is segment k. Returns (kind, var of prev,
-    /// var of next) with `None` for a fixed boundary speed.
+    /// Number of transitions: one per segment plus one per start from a fixed speed (the
+    /// route start and each stop).
+    fn transitions(&self) -> usize {
+        self.n() + 1 + self.grid.stops.len()
+    }
+
+    /// Transition j: j < S are the starts (segment 0, then the segment after each stop),
+    /// j = S + k is segment k. Returns (kind, var of prev, var of next) with `None` for a
+    /// fixed speed (start, end or stop).
     fn transition(&self, j: usize) -> (Transition, Option<usize>, Option<usize>) {
-        let n = self.n();
-        if j == 0 {
-            (Transition::Start, None, Some(0))
+        let starts = 1 + self.grid.stops.len();
+        if j < starts {
+            let k = if j == 0 { 0 } else { self.grid.stops[j - 1] };
+            (Transition::Start(k), None, Some(k))
         } else {
-            let k = j - 1;
-            (
-                Transition::Segment(k),
-                Some(k),
-                (k + 1 < n).then_some(k + 1),
-            )
+            let k = j - starts;
+            let next = self.grid.next_fixed(k).is_none().then_some(k + 1);
+            (Transition::Segment(k), Some(k), next)
         }
     }
 
@@ -224,11 +229,11 @@ impl Problem<'_> {
         let g = self.grid;
         let e = &self.model.efficiency;
         match kind {
-            Transition::Start => {
-                let l = local(self.model, p, q, q, g.dx[0], g.slope[0]);
+            Transition::Start(k) => {
+                let l = local(self.model, p, q, q, g.dx[k], g.slope[k]);
                 let obj = match self.goal {
                     Goal::Energy => {
-                        let w = inertial_work(self.model, &l, q, 0.5 * (p + q), g.slope[0]);
+                        let w = inertial_work(self.model, &l, q, 0.5 * (p + q), g.slope[k]);
                         e.smooth(w, self.gamma * self.work_to_input(q)) * w
                     }
                     Goal::PseudoPower => {
@@ -274,10 +279,19 @@ impl Problem<'_> {
     }
 
     fn speeds(&self, j: usize, v: &[f64]) -> (Transition, f64, f64) {
-        let (kind, ip, iq) = self.transition(j);
-        let p = ip.map_or(self.grid.start_speed, |i| v[i]);
-        let q = iq.map_or(self.grid.end_speed, |i| v[i]);
-        (kind, p, q)
+        let (kind, _, iq) = self.transition(j);
+        let fixed = |k: usize, before: bool| {
+            let f = if before {
+                self.grid.prev_fixed(k)
+            } else {
+                self.grid.next_fixed(k)
+            };
+            f.unwrap_or(0.0)
+        };
+        match kind {
+            Transition::Start(k) => (kind, fixed(k, true), v[k]),
+            Transition::Segment(k) => (kind, v[k], iq.map_or_else(|| fixed(k, false), |i| v[i])),
+        }
     }
 
     fn jet(&self, j: usize, v: &[f64], b: &[Bounds; KINDS]) -> Jet {
@@ -308,7 +322,7 @@ impl Problem<'_> {
         let b = self.bounds();
         let mut f = 0.0;
         let mut worst: f64 = 0.0;
-        for j in 0..=self.n() {
+        for j in 0..self.transitions() {
             let (kind, p, q) = self.speeds(j, v);
             let vals = self.values(kind, p, q, &b);
             f += vals[0];
@@ -328,7 +342,7 @@ impl Problem<'_> {
     /// Normalised constraint values g[j·KINDS + c] of every transition j at v.
     fn row_values(&self, v: &[f64], b: &[Bounds; KINDS]) -> Vec<f64> {
         let mut out = Vec::with_capacity((self.n() + 1) * KINDS);
-        for j in 0..=self.n() {
+        for j in 0..self.transitions() {
             let (kind, p, q) = self.speeds(j, v);
             let vals = self.values(kind, p, q, b);
             out.extend_from_slice(&vals[1..]);
@@ -345,7 +359,7 @@ impl Problem<'_> {
         let b = self.bounds();
         let mut f = 0.0;
         let mut sum = 0.0;
-        for j in 0..=self.n() {
+        for j in 0..self.transitions() {
             let (kind, p, q) = self.speeds(j, v);
             let vals = self.values(kind, p, q, &b);
             f += vals[0];
@@ -381,7 +395,7 @@ impl Problem<'_> {
         };
         let mut mu = 10.0;
         let mut rho = 0.2;
-        let mut lambda: Vec<f64> = vec![0.0; (n + 1) * KINDS];
+        let mut lambda: Vec<f64> = vec![0.0; self.transitions() * KINDS];
         let mut lambda_t = 0.0;
         let mut fails = 0;
         let mut iterations = 0;
@@ -391,7 +405,9 @@ impl Problem<'_> {
         while iterations < self.max_iterations {
             iterations += 1;
             // --- linearise ---
-            let jets: Vec<Jet> = (0..=n).map(|j| self.jet(j, &v, &b)).collect();
+            let jets: Vec<Jet> = (0..self.transitions())
+                .map(|j| self.jet(j, &v, &b))
+                .collect();
             let mut grad = vec![0.0; n];
             let mut hd = vec![0.0; n]; // B diagonal
             let mut ho = vec![0.0; n]; // B(k, k+1)
@@ -449,7 +465,7 @@ impl Problem<'_> {
                 // always feasible and the QP stays small once the iterate is feasible
                 let mut slack_of: Vec<(usize, usize, Option<usize>)> = Vec::new();
                 let mut nv = n;
-                for j in 0..=n {
+                for j in 0..self.transitions() {
                     let (_, ip, iq) = self.transition(j);
                     let reach_of = |c: usize| {
                         let gr = &jets[j].grad[1 + c];
@@ -575,7 +591,7 @@ impl Problem<'_> {
             let pred = mu * vsum - m;
             let step = (0..n).map(|k| d[k].abs() / vmax[k]).fold(0.0, f64::max);
             // multipliers for the next Hessian
-            let mut new_lambda = vec![0.0; (n + 1) * KINDS];
+            let mut new_lambda = vec![0.0; self.transitions() * KINDS];
             for &(j, c, hi, lo) in &rows {
                 let zh = hi.map_or(0.0, |r| sol.z[r].max(0.0));
                 let zl = lo.map_or(0.0, |r| sol.z[r].max(0.0));
@@ -610,7 +626,7 @@ impl Problem<'_> {
                 // trial point; judged against the original predicted reduction
                 let gt = self.row_values(&trial, &b);
                 let mut gsoc = gv0.clone();
-                for j in 0..=n {
+                for j in 0..self.transitions() {
                     let (_, ip, iq) = self.transition(j);
                     for c in 0..KINDS {
                         let gr = &jets[j].grad[1 + c];
@@ -639,7 +655,7 @@ impl Problem<'_> {
                         vsum_t = vsum2;
                         ared = ared2;
                         ratio = ared2 / pred;
-                        new_lambda = vec![0.0; (n + 1) * KINDS];
+                        new_lambda = vec![0.0; self.transitions() * KINDS];
                         for &(j, c, hi, lo) in &rows2 {
                             let zh = hi.map_or(0.0, |r| sol2.z[r].max(0.0));
                             let zl = lo.map_or(0.0, |r| sol2.z[r].max(0.0));
