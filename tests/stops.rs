@@ -2,10 +2,11 @@
 //! signs). Checked from the returned (x, t) table by this file's own recomputation.
 
 use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
+use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::Route;
 use ecodrive::model::Model;
 use ecodrive::plan::{self, Limits, PlanOptions, PlanStatus};
-use ecodrive::sim::TruckParams;
+use ecodrive::sim::{simulate, SimRequest, TruckParams, TruthPlant};
 use ecodrive::Error;
 
 const STOP: f64 = 2000.0;
@@ -187,4 +188,56 @@ fn stops_outside_the_route_or_out_of_order_are_typed_errors() {
     let p = plan::plan_speed(&route(vec![]), &model, &opts).unwrap();
     let err = plan::evaluate(&route(vec![2005.0]), &model, &limits(), None, &p.x, &p.t);
     assert!(matches!(err, Err(Error::InvalidRoute { .. })), "{err:?}");
+}
+
+#[test]
+fn the_closed_loop_stops_at_the_stop_and_arrives() {
+    let model = truck();
+    let l = limits();
+    let r = route(vec![STOP]);
+    let mt = plan::minimum_time(&r, &model, &l, 20.0).unwrap();
+    let p = plan::plan_speed(
+        &r,
+        &model,
+        &PlanOptions {
+            final_time: Some(1.05 * mt.time),
+            limits: l,
+            spacing: 20.0,
+            reference: false,
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(p.status, PlanStatus::Optimal);
+    // unsmoothed: a moving average would lift the reference's 0 at the stop
+    let reference = Reference::from(plan::resample(&p, &r, &model, 0.1).unwrap());
+    let controller = design_controller(
+        &model,
+        &ControllerOptions {
+            input_min: Some(-CASE_A_INPUT_MAX),
+            input_max: Some(CASE_A_INPUT_MAX),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut req = SimRequest::new(
+        TruthPlant::Truck(TruckParams::default()),
+        model,
+        controller,
+        reference,
+    );
+    req.route = Some(r);
+    let tr = simulate(&req).unwrap();
+    let m = &tr.metrics;
+    assert!((m.distance - 4000.0).abs() < 5.0, "distance {}", m.distance);
+    assert!(m.rms_error < 0.3 && m.max_error < 1.0, "{m:?}");
+    // the truck comes (nearly) to rest within 5 m of the stop
+    let slowest =
+        tr.x.iter()
+            .zip(&tr.v)
+            .filter(|(x, _)| (**x - STOP).abs() < 5.0)
+            .map(|(_, v)| *v)
+            .fold(f64::INFINITY, f64::min);
+    eprintln!("closed loop through the stop: {m:?}, slowest {slowest} m/s");
+    assert!(slowest < 0.2, "slowest near the stop {slowest} m/s");
 }
