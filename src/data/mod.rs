@@ -36,4 +36,4 @@ pub use options::{
 };
 pub use resample::MAX_RESAMPLED_ROWS;
 pub use route::Route;
-pub use route_validate::MAX_SLOPE;
+pub use route_validate::{MAX_SLOPE, STOP_GAP};

@@ -243,7 +243,7 @@ pub struct RouteColumns {
 /// Defaults: `columns` all `None`; `speedUnit`: detected from the suffix (`_kmh`, `_mph`), else
 /// m/s; `slopeUnit`: detected (`_pct`/`_percent` percent, `_deg` degrees, a column named
 /// exactly `grade` a rise/run fraction), else rad; `startSpeed` = `endSpeed` = 0 m/s (at rest);
-/// `constantSpeedLimit`: none (a limit column is required); `format`: auto.
+/// `constantSpeedLimit`: none (a limit column is required); `format`: auto; `stops`: none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct RouteOptions {
@@ -262,6 +262,9 @@ pub struct RouteOptions {
     pub constant_speed_limit: Option<f64>,
     /// Reader: `auto`, `csv` or `json`.
     pub format: Format,
+    /// Positions [m] where the vehicle must come to rest (see [`crate::data::Route::stops`]);
+    /// a JSON document's own `stops` take precedence. Default none.
+    pub stops: Vec<f64>,
 }
 
 impl Default for RouteOptions {
@@ -274,6 +277,7 @@ impl Default for RouteOptions {
             end_speed: 0.0,
             constant_speed_limit: None,
             format: Format::Auto,
+            stops: Vec::new(),
         }
     }
 }

@@ -60,6 +60,7 @@ struct SegmentsDoc {
     slope: Option<SlopeJs>,
     start_speed: Option<f64>,
     end_speed: Option<f64>,
+    stops: Option<Vec<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -169,6 +170,7 @@ fn from_segments_doc(doc: SegmentsDoc, o: &RouteOptions) -> Result<Route> {
     let mut r = Route::from_segments(&segs, table.as_deref())?;
     r.start_speed = doc.start_speed.unwrap_or(o.start_speed);
     r.end_speed = doc.end_speed.unwrap_or(o.end_speed);
+    r.stops = doc.stops.unwrap_or_else(|| o.stops.clone());
     r.validate()?;
     Ok(r)
 }
@@ -237,7 +239,7 @@ fn from_table(table: &Table, o: &RouteOptions) -> Result<Route> {
         slope,
         start_speed: number("startSpeed", o.start_speed)?,
         end_speed: number("endSpeed", o.end_speed)?,
-        stops: Vec::new(),
+        stops: o.stops.clone(),
     };
     route.validate()?;
     Ok(route)

@@ -6,10 +6,14 @@ use crate::{Error, Result};
 /// Largest |slope| [rad] accepted (≈ 27 °, 55 % grade): anything steeper is a unit mistake.
 pub const MAX_SLOPE: f64 = 0.5;
 
+/// Closest distance [m] between two stops, and between a stop and either route end.
+pub const STOP_GAP: f64 = 1e-3;
+
 impl Route {
     /// Checks the route: at least 2 points; `x`, `speedLimit`, `slope` of equal length; x
     /// finite, starting at 0 and strictly increasing; limits finite and > 0; |slope| < 0.5 rad;
-    /// 0 ≤ startSpeed ≤ first limit and 0 ≤ endSpeed ≤ last limit (all speeds in m/s).
+    /// 0 ≤ startSpeed ≤ first limit and 0 ≤ endSpeed ≤ last limit (all speeds in m/s); stops
+    /// increasing, inside the route ([`Route::check_stops`]).
     ///
     /// Errors: no points → `Empty`; a bad point or length mismatch → `InvalidRoute{index}`
     /// (0-based point); a slope beyond ±0.5 rad → `OutOfRange` (row = index + 1, column
@@ -88,6 +92,28 @@ impl Route {
                     max: limit,
                     unit: "m/s".into(),
                     hint: format!("`{field}` must lie between 0 and the speed limit there"),
+                });
+            }
+        }
+        self.check_stops()
+    }
+
+    /// Checks `stops`: each finite, at least [`STOP_GAP`] inside the route and after the
+    /// previous stop. Error: `InvalidRoute` at the route point before the stop, naming it.
+    pub(crate) fn check_stops(&self) -> Result<()> {
+        let n = self.x.len();
+        let length = self.length();
+        for (i, &p) in self.stops.iter().enumerate() {
+            let at = self.x.partition_point(|&xi| xi <= p).saturating_sub(1);
+            let prev = if i > 0 { self.stops[i - 1] } else { 0.0 };
+            if !(p.is_finite() && p >= prev + STOP_GAP && p <= length - STOP_GAP) {
+                return Err(Error::InvalidRoute {
+                    index: at.min(n.saturating_sub(1)),
+                    message: format!(
+                        "stop {i} at x = {p} m must be a finite position inside the route \
+                         ({STOP_GAP} m < x < {length} m − {STOP_GAP} m) and at least \
+                         {STOP_GAP} m after the previous stop ({prev} m)"
+                    ),
                 });
             }
         }

@@ -51,9 +51,6 @@ pub struct Grid {
     pub stops: Vec<usize>,
 }
 
-/// Closest distance [m] between two stops, and between a stop and either route end.
-const STOP_GAP: f64 = 1e-3;
-
 /// Checks a route for the rules listed on [`Grid`].
 pub fn validate_route(route: &Route) -> Result<()> {
     let n = route.x.len();
@@ -131,22 +128,7 @@ pub fn validate_route(route: &Route) -> Result<()> {
             message: format!("end speed {ve} m/s must be in [0, {last}] (the last speed limit)"),
         });
     }
-    let length = route.x[n - 1];
-    for (i, &p) in route.stops.iter().enumerate() {
-        let at = route.x.partition_point(|&xi| xi <= p).saturating_sub(1);
-        let prev = if i > 0 { route.stops[i - 1] } else { 0.0 };
-        if !(p.is_finite() && p >= prev + STOP_GAP && p <= length - STOP_GAP) {
-            return Err(Error::InvalidRoute {
-                index: at.min(n - 1),
-                message: format!(
-                    "stop {i} at x = {p} m must be a finite position inside the route \
-                     ({STOP_GAP} m < x < {length} m − {STOP_GAP} m) and at least {STOP_GAP} m \
-                     after the previous stop ({prev} m)"
-                ),
-            });
-        }
-    }
-    Ok(())
+    route.check_stops()
 }
 
 /// Node flags of `x` (N + 1 positions of a plan or grid): true at the nodes of `route.stops`.

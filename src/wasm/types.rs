@@ -80,6 +80,7 @@ export interface Route {
   x: Series; speedLimit: Series; slope: Series;
   /** Speed at the start [m/s], default 0. */ startSpeed?: number;
   /** Speed at the end [m/s], default 0. */ endSpeed?: number;
+  /** Positions [m] strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing; default none. Dwell time is not planned: subtract it from finalTime. */ stops?: number[];
 }
 
 /** Options of `parseRoute`. JSON may also be `{segments: [{from, to?, limitKmh? | limit?}], length?, slope?}`. */
@@ -88,6 +89,7 @@ export interface RouteOptions {
   speedUnit?: "m/s" | "km/h" | "mph"; slopeUnit?: "rad" | "percent" | "deg" | "fraction";
   /** default 0 */ startSpeed?: number; /** default 0 */ endSpeed?: number;
   constantSpeedLimit?: number; format?: "auto" | "csv" | "json";
+  /** Stops [m] for the parsed route (a JSON document's own `stops` win); default none. */ stops?: number[];
 }
 
 /** Truck of case A. */

@@ -33,6 +33,8 @@ test("fit, model and route errors", () => {
   throwsCode(assert, () => eco.planSpeed({ ...route, x: [0, 10, 5] , speedLimit: [1, 1, 1], slope: [0, 0, 0] }, model, { finalTime: 100, limits: { accelMax: 1 } }), "INVALID_ROUTE");
   throwsCode(assert, () => eco.planSpeed(route, model, { finalTime: 100, limits: { accelMax: 0 } }), "INVALID_OPTION", /accelMax/);
   throwsCode(assert, () => eco.parseRoute(JSON.stringify({ segments: [{ from: 0, to: 10, limitKmh: -5 }] }), { format: "json" }), "INVALID_ROUTE");
+  throwsCode(assert, () => eco.planSpeed({ ...route, stops: [1e9] }, model, { finalTime: 100, limits: { accelMax: 1 } }), "INVALID_ROUTE", /stop 0/);
+  throwsCode(assert, () => eco.parseRoute(JSON.stringify({ segments: [{ from: 0, to: 100, limitKmh: 50 }], stops: [60, 40] }), { format: "json" }), "INVALID_ROUTE", /stop 1/);
   throwsCode(assert, () => eco.simulate({ plant: eco.cases()[0].plant }), "INVALID_OPTION", /args/);
   // Unknown fields are rejected at every level of data objects too, not only in options.
   throwsCode(assert, () => eco.minimumTime(route, { ...model, thetta: [1] }, { accelMax: 1 }), "INVALID_OPTION", /model.*thetta/);

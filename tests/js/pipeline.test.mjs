@@ -65,3 +65,25 @@ test("sweepFinalTime reports progress and falling energy", () => {
   assert.ok(sweep.rows[1].energy < sweep.rows[0].energy && sweep.rows[2].energy < sweep.rows[1].energy);
   assert.equal(sweep.rows[0].relativeEnergy, 1);
 });
+
+test("a stop on the route: the plan comes to rest there, through parseRoute and a plain object", () => {
+  const model = eco.fitModel(eco.generateLog(truck.plant, { cycle: "us06", duration: 120, seed: 7 }), { inputLag: true }).model;
+  const stopping = eco.parseRoute(JSON.stringify({
+    segments: [{ from: 0, to: 1000, limitKmh: 50 }, { from: 1000, to: 2200, limitKmh: 80 }, { from: 2200, to: 3000, limitKmh: 60 }],
+    slope,
+  }), { format: "json", stops: [1500] });
+  assert.deepEqual([...stopping.stops], [1500]);
+  const free = eco.minimumTime(route, model, limits, 20).time;
+  const tmin = eco.minimumTime(stopping, model, limits, 20).time;
+  assert.ok(tmin > free + 10, `T_min ${tmin} with the stop, ${free} without`);
+  const plan = eco.planSpeed(stopping, model, { finalTime: 1.05 * tmin, limits, spacing: 20 });
+  assert.equal(plan.status, "optimal");
+  const k = Array.from(plan.x).indexOf(1500);
+  assert.ok(k > 0, "the stop is a node");
+  const reach = Math.sqrt(limits.accelMax * (plan.x[k] - plan.x[k - 1])) * (1 + 1e-6);
+  assert.ok(plan.v[k - 1] <= reach && plan.v[k] <= reach, `${plan.v[k - 1]} ${plan.v[k]} > ${reach}`);
+  assert.ok(plan.constraintViolation <= 1e-6);
+  // the same stop given on a plain route object plans the same
+  const again = eco.planSpeed({ ...route, stops: [1500] }, model, { finalTime: 1.05 * tmin, limits, spacing: 20 });
+  assert.ok(Math.abs(again.energy / plan.energy - 1) < 1e-9);
+});
