@@ -209,8 +209,10 @@ fn the_closed_loop_stops_at_the_stop_and_arrives() {
     )
     .unwrap();
     assert_eq!(p.status, PlanStatus::Optimal);
-    // unsmoothed: a moving average would lift the reference's 0 at the stop
-    let reference = Reference::from(plan::resample(&p, &r, &model, 0.1).unwrap());
+    // smoothed as the page and the JS simulate do: the window stops at the stop
+    let reference = Reference::from(plan::resample(&p, &r, &model, 0.1).unwrap())
+        .smoothed(2.0, Some(&r))
+        .unwrap();
     let controller = design_controller(
         &model,
         &ControllerOptions {

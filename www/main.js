@@ -333,6 +333,8 @@ function useCase(c) {
   st.segments = segmentsFromRoute(c.route);
   st.limits = { accelMax: c.accelMax, inputMin: c.inputLimits[0], inputMax: c.inputLimits[1] };
   st.tf = null;
+  st.stops = "";
+  $("stops").value = "";
   st.slopeSource = "file";
   $("slope-source").value = "file";
   $("accel-max").value = st.limits.accelMax; $("input-min").value = st.limits.inputMin; $("input-max").value = st.limits.inputMax;
@@ -379,10 +381,30 @@ function slopePoints() {
   return Array.from(r.x, (x, i) => [x, r.slope[i]]);
 }
 
+/** The stops field as positions [m]; throws naming the entry that is not a number. */
+function parseStops(text) {
+  const out = [];
+  for (const tok of text.split(/[,;\s]+/).filter((t) => t !== "")) {
+    const x = Number(tok);
+    if (!Number.isFinite(x)) throw new Error(`stops: "${tok}" is not a position in m (give numbers separated by commas)`);
+    out.push(x);
+  }
+  return out;
+}
+
 async function buildRoute() {
   const doc = { segments: st.segments.map((s) => ({ from: s.from, to: s.to, limitKmh: s.kmh })) };
   const slope = slopePoints();
   if (slope) doc.slope = slope;
+  st.stops = $("stops").value;
+  saveState(st);
+  try {
+    const stops = parseStops(st.stops);
+    if (stops.length) doc.stops = stops;
+  } catch (e) {
+    showError("route-error", e);
+    return false;
+  }
   try {
     live.route = await run("parseRoute", [JSON.stringify(doc), { format: "json" }]);
   } catch (e) {
@@ -480,13 +502,17 @@ function renderPlan() {
     kpi("max limit excess", `${fixed(m.maxLimitExcess * KMH, 2)} km/h`, "kpi-excess"),
     kpi("feedback share", `${fixed(100 * m.feedbackShare, 1)} %`, "kpi-feedback"),
   );
-  // Speed against position on the plan's nodes (segment speeds drawn at segment midpoints).
+  // Speed against position on the plan's nodes (segment speeds drawn at segment midpoints,
+  // and 0 at each stop).
   const xs = Array.from(p.x);
-  const mid = xs.slice(0, -1).map((x, i) => 0.5 * (x + xs[i + 1]));
   const route = live.route;
+  const pts = xs.slice(0, -1).map((x, i) => [0.5 * (x + xs[i + 1]), p.v[i] * KMH])
+    .concat(Array.from(route.stops ?? [], (x) => [x, 0]))
+    .sort((a, b) => a[0] - b[0]);
+  const mid = pts.map((q) => q[0]);
   const lim = mid.map((x) => interp(route.x, route.speedLimit, x) * KMH);
   const slope = mid.map((x) => interp(route.x, route.slope, x) * 100);
-  const vref = Array.from(p.v, (v) => v * KMH);
+  const vref = pts.map((q) => q[1]);
   const vreal = mid.map((x) => interp(tr.x, tr.v, x) * KMH);
   lineChart($("chart-speed"), "Speed against position", "x [m]",
     [mid, lim, vref, vreal, slope],
@@ -621,6 +647,8 @@ function wire() {
       const r = await run("parseRoute", [await f.text(), {}]);
       live.baseRoute = r;
       st.segments = segmentsFromRoute(r);
+      st.stops = r.stops ? Array.from(r.stops).join(", ") : "";
+      $("stops").value = st.stops;
       st.slopeSource = "file";
       $("slope-source").value = "file";
       renderSegments(); saveState(st);
@@ -650,6 +678,7 @@ async function main() {
   if (st.structure === "manual") document.querySelector("input[name=structure][value=manual]").checked = true;
   $("fit-lag").checked = st.inputLag ?? true;
   if (st.spacing) $("spacing").value = st.spacing;
+  $("stops").value = st.stops ?? "";
   renderSegments();
   const ok = st.example === "real" ? await loadRealExample()
     : st.logText ? await readLog(st.logText, st.logName ?? "stored log") : await loadExampleLog();

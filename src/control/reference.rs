@@ -320,7 +320,8 @@ impl From<crate::plan::TimePlan> for Reference {
 
 impl Reference {
     /// A smoothed copy for tracking: the speed averaged over a centred window of `window`
-    /// seconds (a zero-phase moving average, shrinking at the ends), capped at the limit in
+    /// seconds (a zero-phase moving average, shrinking at the ends and at the sample nearest
+    /// each of the route's stops, so the stops stay at rest), capped at the limit in
     /// force at the sample's position, and x, v̇, α rebuilt by [`Reference::from_speed`] from
     /// the first position. The cap leaves a step only where the average passes a sign above
     /// the lower limit: the planner keeps both segments next to a sign at the lower limit
@@ -349,10 +350,34 @@ impl Reference {
         for k in 0..n {
             prefix[k + 1] = prefix[k] + self.v[k];
         }
+        // Barriers the window never crosses: the ends and, at each route stop, the sample
+        // nearest to it (where the reference is at rest), so the stops keep their speed 0.
+        let mut barriers: Vec<usize> = vec![0];
+        if let Some(r) = route {
+            for &stop in &r.stops {
+                let i = self.x.partition_point(|&x| x < stop).min(n - 1);
+                let j = if i > 0 && (self.x[i - 1] - stop).abs() <= (self.x[i] - stop).abs() {
+                    i - 1
+                } else {
+                    i
+                };
+                barriers.push(j);
+            }
+        }
+        barriers.push(n - 1);
+        barriers.sort_unstable();
         let mut v = Vec::with_capacity(n);
+        let mut b = 0;
         for k in 0..n {
-            // Shrink the window symmetrically at the ends so the ends keep their speeds.
-            let h = half.min(k).min(n - 1 - k);
+            while b + 1 < barriers.len() && barriers[b + 1] <= k {
+                b += 1;
+            }
+            let (lo, hi) = (
+                barriers[b],
+                barriers[(b + 1).min(barriers.len() - 1)].max(k),
+            );
+            // Shrink the window symmetrically at the barriers so they keep their speeds.
+            let h = half.min(k - lo).min(hi - k);
             let (a, b) = (k - h, k + h + 1);
             let mut s = (prefix[b] - prefix[a]) / (b - a) as f64;
             if let Some(r) = route {
@@ -400,5 +425,27 @@ mod smoothing_tests {
         assert!(dx < 10.0, "end position moved {dx} m");
         assert_eq!(r.smoothed(0.0, None).unwrap(), r);
         assert!(r.smoothed(f64::NAN, None).is_err());
+    }
+
+    #[test]
+    fn smoothing_keeps_a_stop_at_rest() {
+        // v = |t − 10| for t in [0, 20]: 0 at t = 10 s, x = 50 m; the route stops there.
+        let mut route = crate::cases::route_from_signs(200.0, &[(0.0, 72.0)], |_| 0.0, 10.0);
+        let t: Vec<f64> = (0..=200).map(|k| k as f64 * 0.1).collect();
+        let v: Vec<f64> = t.iter().map(|&t| (t - 10.0).abs()).collect();
+        let r = Reference::from_speed(t, v, 0.0, Some(&route)).unwrap();
+        let near_stop = |s: &Reference| {
+            s.x.iter()
+                .zip(&s.v)
+                .filter(|(x, _)| (**x - 50.0).abs() < 1.0)
+                .map(|(_, v)| *v)
+                .fold(f64::INFINITY, f64::min)
+        };
+        // without the stop the 2 s average lifts the minimum to about 0.5 m/s ...
+        assert!(near_stop(&r.smoothed(2.0, Some(&route)).unwrap()) > 0.3);
+        // ... with it the window ends at the stop, which stays at rest
+        route.stops = vec![50.0];
+        let s = r.smoothed(2.0, Some(&route)).unwrap();
+        assert!(near_stop(&s) < 1e-9, "{}", near_stop(&s));
     }
 }

@@ -123,10 +123,38 @@ test("the sweep completes with its progress bar and table while the page stays r
   await h.shot("06-sweep");
 });
 
+test("a stop on the route costs time; a bad stop is named and the plan kept", async () => {
+  await idle();
+  const tmin1 = num(await h.page.textContent("#tmin"));
+  await h.page.fill("#stops", "5000");
+  await h.page.click("#apply-route");
+  // braking to rest at 5 km (80 km/h) and starting again costs about v/a = 28 s
+  await h.page.waitForFunction((t) => Number(document.getElementById("tmin").textContent) > t + 10, tmin1, { timeout: 60_000 });
+  await idle();
+  await h.page.$eval("#tf-slider", (el) => { el.value = "2.56"; el.dispatchEvent(new Event("input")); el.dispatchEvent(new Event("change")); });
+  await h.page.waitForFunction(() => ["optimal", "iterationLimit"].includes(document.getElementById("plan-status").dataset.status), null, { timeout: 60_000 });
+  await idle();
+  const planned = await h.page.textContent("#kpi-energy");
+  await h.shot("06b-stop");
+  await h.page.fill("#stops", "5000, 99999");
+  await h.page.click("#apply-route");
+  await h.page.waitForSelector("#route-error:not([hidden])");
+  assert.match(await h.page.textContent("#route-error"), /stop 1/);
+  await h.page.fill("#stops", "5000, x");
+  await h.page.click("#apply-route");
+  await h.page.waitForFunction(() => document.getElementById("route-error").textContent.includes('"x"'), null, { timeout: 10_000 });
+  assert.equal(await h.page.textContent("#kpi-energy"), planned, "previous plan kept");
+  await h.page.fill("#stops", "5000");
+  await h.page.click("#apply-route");
+  await h.page.waitForSelector("#route-error", { state: "hidden" });
+  await idle();
+});
+
 test("state survives a reload; narrow screens work", async () => {
   await h.page.reload();
   await ready();
   assert.equal(await h.page.inputValue('input[data-i="1"][data-k="kmh"]'), "60");
+  assert.equal(await h.page.inputValue("#stops"), "5000");
   await h.page.setViewportSize({ width: 375, height: 800 });
   await h.page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
   const overflow = await h.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
