@@ -364,8 +364,7 @@ impl Reference {
                 barriers.push(j);
             }
         }
-        barriers.push(n - 1);
-        barriers.sort_unstable();
+        barriers.push(n - 1); // increasing: the stops are, and x is monotone
         let mut v = Vec::with_capacity(n);
         let mut b = 0;
         for k in 0..n {

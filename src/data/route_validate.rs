@@ -110,9 +110,8 @@ impl Route {
                 return Err(Error::InvalidRoute {
                     index: at.min(n.saturating_sub(1)),
                     message: format!(
-                        "stop {i} at x = {p} m must be a finite position inside the route \
-                         ({STOP_GAP} m < x < {length} m − {STOP_GAP} m) and at least \
-                         {STOP_GAP} m after the previous stop ({prev} m)"
+                        "stop {i} at x = {p} m must lie inside (0, {length}) m and after the \
+                         previous stop, by 1 mm at least"
                     ),
                 });
             }

@@ -185,6 +185,7 @@ impl Grid {
             }
         }
         xs.push(length);
+        xs.extend(route.stops.iter().copied());
         xs.sort_by(f64::total_cmp);
         let tol = MERGE * spacing;
         let is_stop = |p: f64| route.stops.contains(&p);
@@ -201,10 +202,7 @@ impl Grid {
                 _ => x.push(p),
             }
         };
-        let mut all: Vec<f64> = xs;
-        all.extend(route.stops.iter().copied());
-        all.sort_by(f64::total_cmp);
-        for p in all {
+        for p in xs {
             merge(&mut x, p);
         }
         if let Some(l) = x.last_mut() {
