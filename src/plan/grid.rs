@@ -189,8 +189,8 @@ impl Grid {
         xs.sort_by(f64::total_cmp);
         let tol = MERGE * spacing;
         let is_stop = |p: f64| route.stops.contains(&p);
-        let mut x: Vec<f64> = Vec::with_capacity(xs.len() + route.stops.len());
-        let merge = |x: &mut Vec<f64>, p: f64| {
+        let mut x: Vec<f64> = Vec::with_capacity(xs.len());
+        for p in xs {
             let len = x.len();
             match x.last_mut() {
                 Some(l) if p - *l < tol => {
@@ -201,9 +201,6 @@ impl Grid {
                 }
                 _ => x.push(p),
             }
-        };
-        for p in xs {
-            merge(&mut x, p);
         }
         if let Some(l) = x.last_mut() {
             *l = length;

@@ -280,17 +280,12 @@ impl Problem<'_> {
 
     fn speeds(&self, j: usize, v: &[f64]) -> (Transition, f64, f64) {
         let (kind, _, iq) = self.transition(j);
-        let fixed = |k: usize, before: bool| {
-            let f = if before {
-                self.grid.prev_fixed(k)
-            } else {
-                self.grid.next_fixed(k)
-            };
-            f.unwrap_or(0.0)
-        };
         match kind {
-            Transition::Start(k) => (kind, fixed(k, true), v[k]),
-            Transition::Segment(k) => (kind, v[k], iq.map_or_else(|| fixed(k, false), |i| v[i])),
+            Transition::Start(k) => (kind, self.grid.prev_fixed(k).unwrap_or(0.0), v[k]),
+            Transition::Segment(k) => {
+                let q = iq.map_or_else(|| self.grid.next_fixed(k).unwrap_or(0.0), |i| v[i]);
+                (kind, v[k], q)
+            }
         }
     }
 
