@@ -178,6 +178,34 @@ fn the_urban_outliers_come_from_its_elevation() {
 }
 
 #[test]
+fn the_grade_check_tells_an_elevation_the_motion_shows_from_one_it_does_not() {
+    // fitGrade: θ_α fitted in [−g, 0]. Measured: urban 001 1.0 (at the bound: its speed data
+    // support the whole 33 m descent), expressway 027 0.774; the urban slope played backwards
+    // in time (same values, no longer where the car climbs or descends) 0, the lower bound.
+    let opts = EvPresetOptions {
+        fit_grade: true,
+        ..cases::car_real_preset()
+    };
+    let share = |log: &Log| fit_ev(log, &opts).unwrap().physics.grade_share.unwrap();
+    let urban = car_log("bev_motives_road_001_urban_2hz.csv", false);
+    let express = car_log("bev_motives_road_027_expressway_2hz.csv", false);
+    let (su, se) = (share(&urban), share(&express));
+    assert!(su > 0.95 && su <= 1.0 + 1e-9, "urban {su}");
+    assert!((se - 0.774).abs() < 0.08, "expressway {se}");
+    let mut scrambled = urban.clone();
+    if let Some(a) = scrambled.alpha.as_mut() {
+        a.reverse();
+    }
+    let ss = share(&scrambled);
+    assert!(ss < 0.2, "scrambled {ss}");
+    // fixed by default, and nothing to check on a flat log
+    let fixed = fit_ev(&urban, &cases::car_real_preset()).unwrap();
+    assert!(fixed.physics.grade_share.is_none());
+    let dyno = fit_ev(&car_log("bev_motives_dyno_udds_2hz.csv", true), &opts).unwrap();
+    assert!(dyno.physics.grade_share.is_none());
+}
+
+#[test]
 fn implied_physics_is_plausible_for_a_1_9_t_car_and_stable() {
     let cv = table();
     let phys: Vec<_> = cv.fits.iter().map(|f| f.physics.clone().unwrap()).collect();

@@ -264,7 +264,9 @@ async function loadRealExample() {
 async function doFitEv() {
   let fit, val;
   try {
-    fit = await run("fitEv", [live.log, live.case.evPreset]);
+    // The grade check (EvPresetOptions.fitGrade) reports physics.gradeShare.
+    const preset = $("fit-grade").checked ? { ...live.case.evPreset, fitGrade: true } : live.case.evPreset;
+    fit = await run("fitEv", [live.log, preset]);
     // Differentiate the test log's speed as the model was fitted (EvFit.derivativeWindow).
     val = await run("validateModel", [fit.model, live.testLog, { derivativeWindow: fit.derivativeWindow }]);
   } catch (e) {
@@ -302,6 +304,9 @@ function renderEv() {
     kpi("regen blend-out speed", `${fixed(p.regenFadeSpeed, 2)} m/s`, "ev-fade"),
     kpi("rolling coefficient c_r", fixed(p.rollingCoefficient, 4), "ev-cr"),
   );
+  if (p.gradeShare !== null && p.gradeShare !== undefined) {
+    dl.append(kpi("grade share the motion supports", fixed(p.gradeShare, 2), "ev-grade-share"));
+  }
   const a = v.residualAutocorrelation, c = v.inputCrossCorrelation;
   $("ev-validation-summary").textContent = `The model fitted on ${REAL_TRAIN.name}, simulated on ${REAL_TEST.name} ` +
     `(${v.samplesUsed} samples in ${v.segments} runs): residual autocorrelation ${a.outside} of ${a.lags.length} lags outside ±${fixed(a.band, 3)}, ` +
@@ -628,6 +633,7 @@ function wire() {
   $("use-real").addEventListener("click", async () => { if (await loadRealExample()) await pipeline(); });
   $("apply-mapping").addEventListener("click", async () => { leaveReal(); if (st.logText && (await readLog(st.logText, st.logName))) await pipeline(); });
   $("fit-run").addEventListener("click", pipeline);
+  $("fit-grade").addEventListener("change", () => { st.fitGrade = $("fit-grade").checked; saveState(st); pipeline(); });
   $("add-segment").addEventListener("click", () => {
     const last = st.segments[st.segments.length - 1];
     st.segments.push({ from: last ? last.to : 0, to: (last ? last.to : 0) + 1000, kmh: 50 });
@@ -677,6 +683,7 @@ async function main() {
   if (st.slowdowns) $("slowdowns").value = st.slowdowns;
   if (st.structure === "manual") document.querySelector("input[name=structure][value=manual]").checked = true;
   $("fit-lag").checked = st.inputLag ?? true;
+  $("fit-grade").checked = st.fitGrade ?? false;
   if (st.spacing) $("spacing").value = st.spacing;
   $("stops").value = st.stops ?? "";
   renderSegments();

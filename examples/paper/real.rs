@@ -6,7 +6,7 @@
 use ecodrive::cases;
 use ecodrive::data::Log;
 use ecodrive::estimate::{
-    cross_validate, fit, EvPresetOptions, FitSpec, NamedLog, ValidationOptions,
+    cross_validate, fit, fit_ev, EvPresetOptions, FitSpec, NamedLog, ValidationOptions,
 };
 use serde_json::{json, Value};
 
@@ -67,6 +67,32 @@ fn truck() -> Value {
     }
 }
 
+/// The grade check (`fitGrade`) on each road log: θ_α fitted within [−g, 0] instead of
+/// fixed, the share of the elevation's grade force the speed data support, and the rolling
+/// resistance A with θ_α fitted and fixed.
+fn grade_check(logs: &[NamedLog]) -> Value {
+    let rows: Vec<Value> = logs
+        .iter()
+        .filter(|l| l.log.alpha.is_some())
+        .map(|l| {
+            let free = EvPresetOptions {
+                fit_grade: true,
+                ..preset()
+            };
+            match (fit_ev(&l.log, &free), fit_ev(&l.log, &preset())) {
+                (Ok(f), Ok(x)) => json!({
+                    "log": l.name,
+                    "gradeShare": f.physics.grade_share,
+                    "roadLoadA": f.physics.road_load_a,
+                    "roadLoadAFixedGrade": x.physics.road_load_a,
+                }),
+                (Err(e), _) | (_, Err(e)) => json!({"log": l.name, "error": e.to_string()}),
+            }
+        })
+        .collect();
+    json!(rows)
+}
+
 /// The preset as a user of this car would set it ([`cases::car_real_preset`]: the equivalent
 /// mass within ±20 % of 1.9 t and efficiencies of at least 0.7, the other bounds at their
 /// defaults).
@@ -110,6 +136,7 @@ pub fn run() -> Value {
         },
         "derivativeWindows": cv.fits.iter().map(|f| f.derivative_window).collect::<Vec<_>>(),
         "seconds": secs,
+        "gradeCheck": grade_check(&logs),
         "truck": truck(),
     })
 }

@@ -38,6 +38,13 @@
 //! (−g: coarse elevation cannot identify it, and a dyno log has no slope); it is appended to
 //! a model fitted on a flat log so that the model predicts the grade power of a hilly trip.
 //!
+//! **Grade check** (`fitGrade`). On a log with a slope, θ_α can instead be fitted within
+//! [gradeCoefficient, 0]; `physics.gradeShare` = θ_α/gradeCoefficient then says how much of
+//! the elevation column's grade force the speed data support: about m/m_eq ≈ 0.95–1 when the
+//! elevation is right, near 0 when it is noise or drift that the car's motion does not show
+//! (the upper bound 1 means "at least the whole grade"). It checks the elevation; a model to
+//! predict with keeps the physical value (the default).
+//!
 //! **Auxiliary power.** Speed data identify P_aux poorly (its 1/v effect trades off against
 //! rolling resistance), but at standstill the battery feeds only the auxiliaries, so by
 //! default P_aux is the median measured battery power at standstill
@@ -103,7 +110,7 @@ pub enum EvObjective {
 /// (c_r; any road tyre is above 0.005), `linearMax` 50 N/(m/s), `dragMin` 0.2 and `dragMax`
 /// 1.5 N/(m/s)² (½ρ c_d A_f; 0.2 is c_d A_f = 0.33 m² at ρ = 1.2, below any passenger car,
 /// so a low-speed log that cannot see aerodynamic drag still extrapolates to a motorway), `linearTerm` true, `gradeCoefficient`
-/// −9.81 m/s², `mass` none (symmetric-efficiency assumption for the report), `maxIterations`
+/// −9.81 m/s², `fitGrade` false, `mass` none (symmetric-efficiency assumption for the report), `maxIterations`
 /// 100, `auxPower` none (estimated at standstill), `standstillSpeed` 0.1 m/s,
 /// `minStandstillSamples` 5, `objective` power, `regenFadeMax` 10 m/s, `ohmicMax`
 /// 5000 W/(m/s²)², `derivativeWindow` none (chosen from the log, see [`fit_ev`]).
@@ -134,6 +141,9 @@ pub struct EvPresetOptions {
     pub linear_term: bool,
     /// Fixed θ_α = −g m/m_eq [m/s²] (< 0).
     pub grade_coefficient: f64,
+    /// Fit θ_α within [gradeCoefficient, 0] on a log with a slope (the grade check of the
+    /// module docs, reported as `physics.gradeShare`) instead of fixing it.
+    pub fit_grade: bool,
     /// Known equivalent mass [kg] for the implied efficiencies; `None`: assume η_d = η_r.
     pub mass: Option<f64>,
     /// Levenberg–Marquardt iteration limit.
@@ -173,6 +183,7 @@ impl Default for EvPresetOptions {
             drag_max: 1.5,
             linear_term: true,
             grade_coefficient: -G,
+            fit_grade: false,
             mass: None,
             max_iterations: 100,
             aux_power: None,
@@ -333,13 +344,16 @@ pub fn ev_fit_spec(log: &Log, opts: &EvPresetOptions) -> Result<FitSpec> {
     if opts.linear_term {
         bounds.push(b(Term::V, -opts.linear_max / m0, 0.0));
     }
-    let fixed = if log.alpha.is_some() {
-        vec![FixedParam {
+    let fixed = match (log.alpha.is_some(), opts.fit_grade) {
+        (true, false) => vec![FixedParam {
             term: Term::Alpha,
             value: opts.grade_coefficient,
-        }]
-    } else {
-        vec![]
+        }],
+        (true, true) => {
+            bounds.push(b(Term::Alpha, opts.grade_coefficient, 0.0));
+            vec![]
+        }
+        (false, _) => vec![],
     };
     Ok(FitSpec {
         terms: Some(ev_terms(log, opts)),
@@ -387,6 +401,9 @@ pub struct EvPhysics {
     pub ohmic_coefficient: f64,
     /// How m_eq and the efficiencies were separated.
     pub assumption: String,
+    /// θ_α/gradeCoefficient when θ_α was fitted (`fitGrade` on a log with a slope): the share
+    /// of the elevation's grade force the speed data support; `None` when θ_α was fixed.
+    pub grade_share: Option<f64>,
 }
 
 impl EvPhysics {
@@ -430,6 +447,7 @@ impl EvPhysics {
             ohmic_loss: losses.ohmic,
             ohmic_coefficient: losses.ohmic / (m_eq * m_eq),
             assumption,
+            grade_share: None,
         })
     }
 }
@@ -569,7 +587,12 @@ pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
         model.theta.push(opts.grade_coefficient);
     }
     model.validate()?;
-    let physics = EvPhysics::from_model(&model, opts.mass)?;
+    let mut physics = EvPhysics::from_model(&model, opts.mass)?;
+    if opts.fit_grade && log.alpha.is_some() {
+        physics.grade_share = model
+            .coefficient(Term::Alpha)
+            .map(|a| a / opts.grade_coefficient);
+    }
     Ok(EvFit {
         report,
         model,

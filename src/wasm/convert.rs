@@ -70,10 +70,12 @@ fn plain_arrays(v: JsValue) -> JsValue {
     v
 }
 
-/// Writes `T` as a plain JS object (maps as objects, NaN kept as NaN) and turns long numeric
-/// arrays into `Float64Array`s.
+/// Writes `T` as a plain JS object (maps as objects, `None` as `null` as the `.d.ts` types
+/// say, NaN kept as NaN) and turns long numeric arrays into `Float64Array`s.
 pub(crate) fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
-    let ser = serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true);
+    let ser = serde_wasm_bindgen::Serializer::new()
+        .serialize_maps_as_objects(true)
+        .serialize_missing_as_null(true);
     let js = v
         .serialize(&ser)
         .map_err(|e| js_error(Error::option("result", e.to_string())))?;

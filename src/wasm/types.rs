@@ -296,7 +296,7 @@ export interface SimulateArgs {
  * auxiliaries, road load A + B v + C v²). Defaults: massMin 800 kg, massMax 4000 kg,
  * driveEfficiencyMin 0.5, regenEfficiencyMin 0.3, auxPowerMax 5000 W, rollingMin 0.005,
  * rollingMax 0.03, linearMax 50 N/(m/s), dragMin 0.2, dragMax 1.5 N/(m/s)², linearTerm true,
- * gradeCoefficient −9.81 m/s², mass none (η_d = η_r assumed), maxIterations 100, auxPower none
+ * gradeCoefficient −9.81 m/s², fitGrade false, mass none (η_d = η_r assumed), maxIterations 100, auxPower none
  * (median battery power at standstill), standstillSpeed 0.1 m/s, minStandstillSamples 5,
  * objective "power", regenFadeMax 10 m/s, ohmicMax 5000 W/(m/s²)², derivativeWindow none
  * (chosen from the log).
@@ -310,6 +310,7 @@ export interface EvPresetOptions {
   /** Bounds of C = ½ρ c_d A_f [N/(m/s)²]. */ dragMin?: number; dragMax?: number;
   /** Include B v. */ linearTerm?: boolean;
   /** Fixed θ_α = −g m/m_eq [m/s²] (< 0). */ gradeCoefficient?: number;
+  /** Fit θ_α in [gradeCoefficient, 0] on a log with a slope: a check of the elevation (physics.gradeShare). */ fitGrade?: boolean;
   /** Known equivalent mass [kg] for the implied efficiencies. */ mass?: number | null;
   maxIterations?: number;
   /** Known auxiliary power [W]. */ auxPower?: number | null;
@@ -331,6 +332,7 @@ export interface EvPhysics {
   /** v_r [m/s] */ regenFadeSpeed: number; /** κ [W/(m/s²)²] */ ohmicLoss: number;
   /** κ/m_eq² [W/N²] */ ohmicCoefficient: number;
   /** How m_eq and the efficiencies were separated. */ assumption: string;
+  /** θ_α/gradeCoefficient when fitGrade fitted it (share of the elevation's grade force the speed data support), else null. */ gradeShare: number | null;
 }
 
 /** Summary of the power-domain refinement of `fitEv`. */

@@ -53,6 +53,21 @@ test("the real BEV example shows plausible physics, validation and a plan on car
   const tmin = num(await text("tmin"));
   assert.ok(tmin > 2000 / (80 / 3.6) && tmin < 300, `T_min ${tmin} s`);
   await h.shot("10-real-bev");
+  assert.equal(await h.page.$("#ev-grade-share"), null, "no grade share while θ_α is fixed");
+});
+
+test("the elevation check fits the grade term and reports the share the motion supports", async () => {
+  await h.page.check("#fit-grade");
+  await h.page.waitForSelector("#ev-grade-share", { timeout: 120_000 });
+  await idle();
+  // express027 in `cargo run --release --example paper -- real` (gradeCheck): 0.774, A 184.7 N.
+  const share = num(await text("ev-grade-share"));
+  assert.ok(Math.abs(share - 0.774) < 0.05, `grade share ${share}`);
+  const a = num(await text("ev-road-a"));
+  assert.ok(Math.abs(a - 184.7) < 10, `A ${a} N`);
+  await h.page.uncheck("#fit-grade");
+  await h.page.waitForFunction(() => !document.getElementById("ev-grade-share"), null, { timeout: 120_000 });
+  await idle();
 });
 
 test("the real example survives a reload, and the truck example comes back unchanged", async () => {

@@ -52,6 +52,8 @@ test("a final time below T_min is a status with T_min, not an exception", () => 
   assert.equal(plan.status, "infeasible");
   assert.ok(Math.abs(plan.minTime - tmin) < 1e-6 * tmin);
   assert.equal(plan.v.length, 0);
+  // Absent values are null, as the .d.ts types say (Plan.reference: ... | null).
+  assert.strictEqual(plan.reference, null);
 });
 
 test("sweepFinalTime reports progress and falling energy", () => {

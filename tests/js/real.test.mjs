@@ -45,6 +45,18 @@ test("fitEv on the expressway log gives plausible physics", () => {
   assert.ok(fit.report.simulated instanceof Float64Array);
 });
 
+test("fitEv's grade check (fitGrade) reports the share of the elevation's grade the motion supports", () => {
+  assert.equal(fit.physics.gradeShare, null, "θ_α fixed by default");
+  // express027 in `cargo run --release --example paper -- real` (gradeCheck): 0.774.
+  const checked = eco.fitEv(road, { ...carReal.evPreset, fitGrade: true });
+  const s = checked.physics.gradeShare;
+  assert.ok(Math.abs(s - 0.774) < 0.05, `grade share ${s}`);
+  const alpha = checked.model.theta[checked.model.terms.indexOf("alpha")];
+  assert.ok(Math.abs(alpha - -9.81 * s) < 1e-9, `θ_α ${alpha}`);
+  assert.equal(eco.fitEv(udds, { ...carReal.evPreset, fitGrade: true }).physics.gradeShare, null, "flat dyno log");
+  throwsCode(assert, () => eco.fitEv(road, { fitGrade: "yes" }), "INVALID_OPTION", /fitGrade|boolean/);
+});
+
 test("validateModel on the UDDS dyno log matches the paper study's cell", () => {
   const v = eco.validateModel(fit.model, udds, { derivativeWindow: fit.derivativeWindow });
   assert.ok(Math.abs(v.energy.errorPercent - PAPER_ENERGY_ERROR) <= 2, `energy error ${v.energy.errorPercent} %`);
