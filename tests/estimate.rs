@@ -433,3 +433,52 @@ mod no_panic {
         }
     }
 }
+
+#[test]
+fn the_log_generator_names_a_bad_plant_parameter_instead_of_panicking() {
+    let opts = us06(1);
+    let field = |plant: TruthPlant| match generate_log(&plant, &opts) {
+        Err(Error::InvalidOption { field, .. }) => field,
+        other => panic!("{plant:?}: {:?}", other.map(|l| l.v.len())),
+    };
+    let t = TruckParams::default();
+    let c = CarParams::default();
+    assert_eq!(
+        field(TruthPlant::Truck(TruckParams { mass: 0.0, ..t })),
+        "plant.mass"
+    );
+    assert_eq!(
+        field(TruthPlant::Truck(TruckParams {
+            mass: f64::NAN,
+            ..t
+        })),
+        "plant.mass"
+    );
+    assert_eq!(
+        field(TruthPlant::Truck(TruckParams { radius: -0.1, ..t })),
+        "plant.radius"
+    );
+    assert_eq!(
+        field(TruthPlant::Car(CarParams {
+            frontal_area: -1.0,
+            ..c
+        })),
+        "plant.frontalArea"
+    );
+    // finite parameters whose model has an infinite coefficient (panicked before)
+    assert_eq!(
+        field(TruthPlant::Truck(TruckParams {
+            air_density: 1e308,
+            ..t
+        })),
+        "plant"
+    );
+    assert_eq!(
+        field(TruthPlant::Truck(TruckParams {
+            rolling_resistance: 1e308,
+            ..t
+        })),
+        "plant"
+    );
+    assert!(generate_log(&TruthPlant::Truck(t), &opts).is_ok());
+}

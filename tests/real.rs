@@ -500,3 +500,15 @@ fn a_plan_with_the_fitted_ev_model_converges_on_the_pages_grid() {
         p.energy
     );
 }
+
+#[test]
+fn a_log_whose_columns_disagree_is_an_error_for_the_ev_preset() {
+    // The standstill auxiliary-power estimate read v before any check and panicked (index out
+    // of bounds) on a log whose v column is shorter than t.
+    let mut log = car_log("bev_motives_road_001_urban_2hz.csv", false);
+    log.v.truncate(2);
+    assert!(matches!(
+        fit_ev(&log, &EvPresetOptions::default()),
+        Err(Error::InvalidOption { ref field, .. }) if field == "v"
+    ));
+}

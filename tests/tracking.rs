@@ -686,3 +686,29 @@ fn random_requests_never_panic_and_never_return_nan() {
     println!("{ok} ok ({n_diverged} diverged), {err} errors");
     assert!(ok > 10 && err > 10, "{ok} ok, {err} errors");
 }
+
+#[test]
+fn a_route_whose_columns_disagree_is_an_error_in_resampling_and_smoothing() {
+    // Both indexed the route's limits by position and panicked (index out of bounds) on a
+    // route whose speedLimit column is shorter than x.
+    let model = TruckParams::default().true_model();
+    let route = case_a_route();
+    let limits = ecodrive::plan::Limits::symmetric(0.8, CASE_A_INPUT_MAX);
+    let opts = ecodrive::plan::PlanOptions {
+        limits,
+        spacing: 500.0,
+        ..Default::default()
+    };
+    let plan = ecodrive::plan::plan_speed(&route, &model, &opts).unwrap();
+    let mut bad = route.clone();
+    bad.speed_limit.truncate(1);
+    assert!(matches!(
+        ecodrive::plan::resample(&plan, &bad, &model, 0.1),
+        Err(Error::InvalidRoute { .. })
+    ));
+    let r: Reference = ecodrive::plan::resample(&plan, &route, &model, 0.1)
+        .unwrap()
+        .into();
+    assert!(r.smoothed(2.0, Some(&bad)).is_err());
+    assert!(r.smoothed(2.0, Some(&route)).is_ok());
+}

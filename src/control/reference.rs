@@ -331,14 +331,17 @@ impl Reference {
     /// The planner's segment speeds change in steps from segment to segment; a feedforward
     /// that inverts the model (and its input lag) turns those steps into input spikes that
     /// saturate. A window of 1–3 s removes them at a cost of a few metres of position.
-    /// `window ≤ 0` returns the reference unchanged. Errors: a non-finite window, or an invalid
-    /// result (see [`Reference::validate`]).
+    /// `window ≤ 0` returns the reference unchanged. Errors: a non-finite window, an invalid
+    /// route, or an invalid result (see [`Reference::validate`]).
     pub fn smoothed(&self, window: f64, route: Option<&Route>) -> Result<Reference> {
         if !window.is_finite() {
             return Err(Error::option(
                 "smoothing",
                 format!("must be finite, got {window}"),
             ));
+        }
+        if let Some(r) = route {
+            crate::sim::validate_route(r)?;
         }
         let n = self.t.len();
         if window <= 0.0 || n < 3 {

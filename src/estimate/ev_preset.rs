@@ -509,10 +509,12 @@ pub struct EvFit {
 /// fit with the least power RMS on this log is kept (`derivativeWindow`, `derivativeWindowSearch` say which and why). Only the
 /// training log is used for the choice.
 ///
-/// Errors: those of [`ev_fit_spec`] and of [`fit`] (empty or invalid log, too few moving
+/// Errors: an invalid log ([`super::validate_log`], checked before anything reads it), those
+/// of [`ev_fit_spec`] and of [`fit`] (empty or invalid log, too few moving
 /// samples, constant input or speed, singular Jacobian). The log's warnings are in
 /// `report.warnings`.
 pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
+    super::validate_log(log)?;
     let mut spec = ev_fit_spec(log, opts)?;
     let aux = standstill_aux_power(log, opts);
     let aux_fixed = aux.is_some();

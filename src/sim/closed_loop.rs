@@ -172,62 +172,7 @@ pub struct Trace {
     pub status: String,
 }
 
-fn check(field: &str, v: f64, min: f64, strict: bool) -> Result<()> {
-    if !v.is_finite() || v < min || (strict && v == min) {
-        return Err(Error::option(
-            field,
-            format!(
-                "must be finite and {} {min}, got {v}",
-                if strict { ">" } else { "≥" }
-            ),
-        ));
-    }
-    Ok(())
-}
-
-fn validate_plant(p: &TruthPlant) -> Result<()> {
-    // (mass, motor lag, ρ_a, c_d, A_f, g, c_r) are common to both plants; the truck adds R.
-    let (mass, lag, loads) = match p {
-        TruthPlant::Truck(q) => (
-            q.mass,
-            q.motor_lag,
-            [
-                q.air_density,
-                q.drag_coefficient,
-                q.frontal_area,
-                q.gravity,
-                q.rolling_resistance,
-            ],
-        ),
-        TruthPlant::Car(q) => (
-            q.mass,
-            q.motor_lag,
-            [
-                q.air_density,
-                q.drag_coefficient,
-                q.frontal_area,
-                q.gravity,
-                q.rolling_resistance,
-            ],
-        ),
-    };
-    check("plant.mass", mass, 0.0, true)?;
-    if let TruthPlant::Truck(q) = p {
-        check("plant.radius", q.radius, 0.0, true)?;
-    }
-    check("plant.motorLag", lag, 0.0, false)?;
-    let names = [
-        "plant.airDensity",
-        "plant.dragCoefficient",
-        "plant.frontalArea",
-        "plant.gravity",
-        "plant.rollingResistance",
-    ];
-    for (f, v) in names.into_iter().zip(loads) {
-        check(f, v, 0.0, false)?;
-    }
-    Ok(())
-}
+use super::plant::check;
 
 /// Checks a route for use here: non-empty, equal lengths, finite, x strictly increasing,
 /// limits > 0.
@@ -354,7 +299,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     req.reference.validate()?;
     req.model.validate()?;
     req.controller.validate()?;
-    validate_plant(&req.plant)?;
+    req.plant.validate()?;
     if let Some(r) = &req.route {
         validate_route(r)?;
     }

@@ -271,8 +271,10 @@ pub fn plant_input_limits(plant: &TruthPlant) -> (f64, f64) {
 ///
 /// Errors: an unknown cycle name or a bad `customCycle` ([`Error::InvalidOption`] and the log
 /// errors naming the row), non-positive duration, sample rate or speed scale, negative noise,
-/// more than 10⁷ samples.
+/// more than 10⁷ samples; bad plant parameters ([`TruthPlant::validate`]) or a drive whose
+/// simulation diverges (non-finite speed, input or power), naming `plant`.
 pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
+    plant.validate()?;
     check_positive("duration", opts.duration)?;
     check_positive("sampleRate", opts.sample_rate)?;
     check_positive("speedScale", opts.speed_scale)?;
@@ -388,6 +390,16 @@ pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
             pw.push(pn);
         }
         s = plant.advance(&s, applied, h, opts.substeps, &slope);
+        if !(s.v.is_finite() && s.x.is_finite() && un.is_finite() && pn.is_finite()) {
+            return Err(Error::option(
+                "plant",
+                format!(
+                    "the simulated drive diverged at t = {t:.1} s (speed {}, input {un}); \
+                     check the plant parameters",
+                    s.v
+                ),
+            ));
+        }
     }
     Ok(log)
 }

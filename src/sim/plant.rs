@@ -1,6 +1,7 @@
 //! The truck of case A and the BMW i3 of case B (paper section 7).
 
 use crate::model::{InputKind, Model, Term, POWER_INPUT_MIN_SPEED};
+use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the electric truck of case A (paper table TruckParameters).
@@ -51,7 +52,15 @@ impl TruckParams {
     /// The model the paper fits, with the values its physics implies (small-angle slope,
     /// no lag): v̇ = θ_u u + θ_1 + θ_v² v² + θ_α α with θ_u = 1/(mR), θ_1 = −c_r g,
     /// θ_v² = −ρ c_d A_f/(2m), θ_α = −g.
+    ///
+    /// Panics when the parameters give a non-finite coefficient; [`TruthPlant::validate`]
+    /// checks them first.
     pub fn true_model(&self) -> Model {
+        self.model()
+            .expect("physical truck parameters give a valid model")
+    }
+
+    fn model(&self) -> Result<Model> {
         let mut m = Model::new(
             vec![Term::U, Term::One, Term::V2, Term::Alpha],
             vec![
@@ -63,10 +72,9 @@ impl TruckParams {
             InputKind::Torque {
                 radius: self.radius,
             },
-        )
-        .expect("physical truck parameters give a valid model");
+        )?;
         m.input_lag = (self.motor_lag > 0.0).then_some(self.motor_lag);
-        m
+        Ok(m)
     }
 }
 
@@ -112,7 +120,15 @@ impl Default for CarParams {
 impl CarParams {
     /// The exact model in power form: v̇ = θ_p u/v + θ_1 + θ_v² v² with θ_p = 1/m,
     /// θ_1 = −c_r g, θ_v² = −ρ c_d A_f/(2m).
+    ///
+    /// Panics when the parameters give a non-finite coefficient; [`TruthPlant::validate`]
+    /// checks them first.
     pub fn true_model(&self) -> Model {
+        self.model()
+            .expect("physical car parameters give a valid model")
+    }
+
+    fn model(&self) -> Result<Model> {
         Model::new(
             vec![Term::UOverV, Term::One, Term::V2],
             vec![
@@ -122,7 +138,6 @@ impl CarParams {
             ],
             InputKind::Power,
         )
-        .expect("physical car parameters give a valid model")
     }
 }
 
@@ -180,6 +195,62 @@ impl TruthPlant {
             TruthPlant::Truck(p) => p.mass,
             TruthPlant::Car(p) => p.mass,
         }
+    }
+
+    /// Checks the parameters: mass and (truck) radius finite and > 0; motor lag, air density,
+    /// drag coefficient, frontal area, gravity and rolling resistance finite and ≥ 0; and a
+    /// model with finite coefficients. Errors name the field (`plant.mass`, …).
+    pub fn validate(&self) -> Result<()> {
+        // (mass, motor lag, ρ_a, c_d, A_f, g, c_r) are common to both plants; the truck adds R.
+        let (mass, lag, loads) = match self {
+            TruthPlant::Truck(q) => (
+                q.mass,
+                q.motor_lag,
+                [
+                    q.air_density,
+                    q.drag_coefficient,
+                    q.frontal_area,
+                    q.gravity,
+                    q.rolling_resistance,
+                ],
+            ),
+            TruthPlant::Car(q) => (
+                q.mass,
+                q.motor_lag,
+                [
+                    q.air_density,
+                    q.drag_coefficient,
+                    q.frontal_area,
+                    q.gravity,
+                    q.rolling_resistance,
+                ],
+            ),
+        };
+        check("plant.mass", mass, 0.0, true)?;
+        if let TruthPlant::Truck(q) = self {
+            check("plant.radius", q.radius, 0.0, true)?;
+        }
+        check("plant.motorLag", lag, 0.0, false)?;
+        let names = [
+            "plant.airDensity",
+            "plant.dragCoefficient",
+            "plant.frontalArea",
+            "plant.gravity",
+            "plant.rollingResistance",
+        ];
+        for (f, v) in names.into_iter().zip(loads) {
+            check(f, v, 0.0, false)?;
+        }
+        let model = match self {
+            TruthPlant::Truck(p) => p.model(),
+            TruthPlant::Car(p) => p.model(),
+        };
+        model.map(|_| ()).map_err(|e| {
+            Error::option(
+                "plant",
+                format!("the parameters give no usable model ({e}); check their magnitudes"),
+            )
+        })
     }
 
     /// The model the plant implies (see [`TruckParams::true_model`], [`CarParams::true_model`]).
@@ -344,6 +415,21 @@ impl Motion {
         }
         n
     }
+}
+
+/// `v` finite and ≥ `min` (> `min` when `strict`), else an [`Error::InvalidOption`] naming
+/// `field`.
+pub(crate) fn check(field: &str, v: f64, min: f64, strict: bool) -> Result<()> {
+    if !v.is_finite() || v < min || (strict && v == min) {
+        return Err(Error::option(
+            field,
+            format!(
+                "must be finite and {} {min}, got {v}",
+                if strict { ">" } else { "≥" }
+            ),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

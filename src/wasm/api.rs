@@ -1,6 +1,6 @@
 //! The exported functions of the npm package `ecodrive` (see DESIGN.md, "JS API").
 
-use super::convert::{from_js, js_error, strict, to_js};
+use super::convert::{from_js, js_error, strict, text_arg, to_js};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
@@ -25,21 +25,23 @@ pub fn cases() -> Result<JsValue, JsValue> {
 /// Reads a driving log (CSV with a header, or JSON) into SI units; see `LogOptions`.
 #[wasm_bindgen(js_name = parseLog, unchecked_return_type = "Log")]
 pub fn parse_log(
-    text: &str,
+    #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
     #[wasm_bindgen(unchecked_param_type = "LogOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
+    let text = text_arg(&text, "text")?;
     let opts: crate::data::LogOptions = from_js(options, "options", true)?;
-    to_js(&crate::data::Log::parse(text, &opts).map_err(js_error)?)
+    to_js(&crate::data::Log::parse(&text, &opts).map_err(js_error)?)
 }
 
 /// Reads a route (CSV or JSON, table or segment form) into SI units; see `RouteOptions`.
 #[wasm_bindgen(js_name = parseRoute, unchecked_return_type = "Route")]
 pub fn parse_route(
-    text: &str,
+    #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
     #[wasm_bindgen(unchecked_param_type = "RouteOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
+    let text = text_arg(&text, "text")?;
     let opts: crate::data::RouteOptions = from_js(options, "options", true)?;
-    to_js(&crate::data::Route::parse(text, &opts).map_err(js_error)?)
+    to_js(&crate::data::Route::parse(&text, &opts).map_err(js_error)?)
 }
 
 /// A log of a truth plant driving a drive cycle, with seeded noise (for demos and tests).

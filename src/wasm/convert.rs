@@ -17,6 +17,18 @@ pub(crate) fn shape_error(what: &str, e: impl std::fmt::Display) -> JsValue {
     js_error(Error::option(what, e.to_string()))
 }
 
+/// A text argument (a file's contents): a JS string, else an error naming `what` (wasm-bindgen's
+/// own `&str` glue would write a non-string into wasm memory and trap).
+pub(crate) fn text_arg(v: &JsValue, what: &str) -> Result<String, JsValue> {
+    v.as_string().ok_or_else(|| {
+        let kind = v.js_typeof().as_string().unwrap_or_default();
+        shape_error(
+            what,
+            format!("must be the file's text (a string), got {kind}"),
+        )
+    })
+}
+
 /// Reads an options object into `T`; `undefined`/`null` gives `T::default()` when
 /// `allow_default`.
 ///

@@ -21,6 +21,23 @@ test("log errors name the row and column", () => {
   throwsCode(assert, () => eco.parseLog(csv(good), { colums: {} }), "INVALID_OPTION", /colums/);
 });
 
+test("a text that is not a string, or an impossible plant, is a typed error and the module lives on", () => {
+  // A Buffer (readFileSync without "utf8") or a number used to trap inside wasm (memory out of bounds).
+  for (const text of [Buffer.from(csv(good)), 5, undefined, { t: [0] }]) {
+    throwsCode(assert, () => eco.parseLog(text, torque), "INVALID_OPTION", /`text`.*string/);
+    throwsCode(assert, () => eco.parseRoute(text, {}), "INVALID_OPTION", /`text`.*string/);
+  }
+  // Plant parameters whose model is not finite used to panic (RuntimeError: unreachable).
+  const truck = eco.cases().find((c) => c.id === "truckA").plant;
+  throwsCode(assert, () => eco.generateLog({ ...truck, mass: 0 }, { duration: 10 }), "INVALID_OPTION", /plant\.mass/);
+  throwsCode(assert, () => eco.generateLog({ ...truck, radius: -0.1 }, { duration: 10 }), "INVALID_OPTION", /plant\.radius/);
+  throwsCode(assert, () => eco.generateLog({ ...truck, airDensity: 1e308 }, { duration: 10 }), "INVALID_OPTION", /`plant`/);
+  // A log whose columns disagree in length used to panic in fitEv (index out of bounds).
+  const power = eco.parseLog(csv(good), { inputKind: { kind: "power" } });
+  throwsCode(assert, () => eco.fitEv({ ...power, v: power.v.slice(0, 2) }, {}), "INVALID_OPTION", /`v`/);
+  assert.equal(eco.parseLog(csv(good), torque).t.length, good.length);
+});
+
 test("fit, model and route errors", () => {
   const log = eco.parseLog(csv(good.slice(0, 3)), torque);
   throwsCode(assert, () => eco.fitModel(log, {}), "TOO_FEW_ROWS");
