@@ -712,3 +712,22 @@ fn a_route_whose_columns_disagree_is_an_error_in_resampling_and_smoothing() {
     assert!(r.smoothed(2.0, Some(&bad)).is_err());
     assert!(r.smoothed(2.0, Some(&route)).is_ok());
 }
+
+#[test]
+fn resampling_with_a_malformed_model_is_an_error() {
+    // θ shorter than the terms: resample inverted the model before any check and panicked.
+    let model = TruckParams::default().true_model();
+    let route = case_a_route();
+    let opts = ecodrive::plan::PlanOptions {
+        limits: ecodrive::plan::Limits::symmetric(0.8, CASE_A_INPUT_MAX),
+        spacing: 500.0,
+        ..Default::default()
+    };
+    let plan = ecodrive::plan::plan_speed(&route, &model, &opts).unwrap();
+    let mut bad = model.clone();
+    bad.theta.clear();
+    assert!(matches!(
+        ecodrive::plan::resample(&plan, &route, &bad, 0.1),
+        Err(Error::InvalidModel { .. })
+    ));
+}

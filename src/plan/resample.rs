@@ -56,9 +56,10 @@ pub struct TimePlan {
 /// Samples `plan` every `dt` [s] (last sample at the end of the resampled duration), with the
 /// boundary speeds of `route`. Errors: dt not finite or ≤ 0 or giving more than 10⁷ samples
 /// (`dt`); an infeasible or malformed plan (`plan`); an invalid route
-/// ([`super::grid::validate_route`]).
+/// ([`super::grid::validate_route`]) or model ([`Model::validate`]).
 pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<TimePlan> {
     super::grid::validate_route(route)?;
+    model.validate()?;
     let n = plan.v.len();
     if plan.status == PlanStatus::Infeasible
         || plan.t.len() < 2

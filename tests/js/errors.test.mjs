@@ -35,6 +35,14 @@ test("a text that is not a string, or an impossible plant, is a typed error and 
   // A log whose columns disagree in length used to panic in fitEv (index out of bounds).
   const power = eco.parseLog(csv(good), { inputKind: { kind: "power" } });
   throwsCode(assert, () => eco.fitEv({ ...power, v: power.v.slice(0, 2) }, {}), "INVALID_OPTION", /`v`/);
+  // A model whose θ is shorter than its terms used to panic in simulate (the plan's resampling).
+  const tlog = eco.generateLog(truck, { cycle: "us06", duration: 60, seed: 1 });
+  const model = eco.fitModel(tlog, {}).model;
+  const route = eco.parseRoute("x,speed_limit_kmh,slope\n0,50,0\n1000,60,0\n", {});
+  const lim = { accelMax: 0.8, inputMin: -4000, inputMax: 4000 };
+  const plan = eco.planSpeed(route, model, { limits: lim, spacing: 50 });
+  const controller = eco.designController(model, { speedMin: 5, speedMax: 20 });
+  throwsCode(assert, () => eco.simulate({ plant: truck, model: { ...model, theta: [] }, plan, route, controller }), "INVALID_MODEL");
   assert.equal(eco.parseLog(csv(good), torque).t.length, good.length);
 });
 
