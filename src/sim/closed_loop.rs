@@ -1,6 +1,7 @@
 //! The closed loop: feedforward + gain-scheduled LQ PI with anti-windup on a truth plant
 //! (paper sections 5.2–5.4, evaluated as in section 7.1, figures optTra / optTra_noSlope).
 
+use super::plant::check;
 use super::{PlantState, TruthPlant};
 use crate::control::{feedforward, invert_input_lag, Controller, PiState, Reference};
 use crate::data::Route;
@@ -171,8 +172,6 @@ pub struct Trace {
     /// `"completed"`, `"timeLimit"` or `"diverged"`.
     pub status: String,
 }
-
-use super::plant::check;
 
 /// Checks a route for use here: non-empty, equal lengths, finite, x strictly increasing,
 /// limits > 0.
