@@ -1,4 +1,5 @@
-// Seeded mutation fuzzing of the JS API: each trial takes valid arguments, changes one or two
+// Seeded mutation fuzzing of the JS API (every function but robustnessStudy, whose mutated
+// grids can take minutes; tests/robust.rs checks its bad options): each trial takes valid arguments, changes one or two
 // fields (a number to NaN/±Infinity/0/−1/huge, an array to empty/short/reversed/wrong type, a
 // string to empty/unknown, an object to null/[]), and calls the function. Every outcome must be a
 // result or an ecodrive Error with a `code`: a panic or trap (RuntimeError) kills a user's wasm
@@ -25,6 +26,7 @@ const apis = [
   ["parseRoute", 400, () => [routeText, { stops: [500] }]],
   ["fitModel", 100, () => [c(log), {}]],
   ["fitEv", 30, () => [c(carLog), {}]],
+  ["crossValidate", 10, () => [[{ name: "a", log: c(carLog) }, { name: "b", log: c(carLog) }], {}, {}]],
   ["validateModel", 150, () => [c(fit.model), c(log), {}]],
   ["generateLog", 200, () => [c(truck.plant), { cycle: "udds", duration: 30, seed: 2 }]],
   ["designController", 150, () => [c(fit.model), { speedMin: 5, speedMax: 25 }]],
