@@ -1,5 +1,6 @@
-// Seeded mutation fuzzing of the JS API (every function but robustnessStudy, whose mutated
-// grids can take minutes; tests/robust.rs checks its bad options): each trial takes valid arguments, changes one or two
+// Seeded mutation fuzzing of the JS API (every function but robustnessStudy: a mutation that
+// drops its options runs the paper's whole study, 15–20 s a call; tests/robust.rs checks its bad
+// options): each trial takes valid arguments, changes one or two
 // fields (a number to NaN/±Infinity/0/−1/huge, an array to empty/short/reversed/wrong type, a
 // string to empty/unknown, an object to null/[]), and calls the function. Every outcome must be a
 // result or an ecodrive Error with a `code`: a panic or trap (RuntimeError) kills a user's wasm
