@@ -462,3 +462,66 @@ fn resampled_plan_is_continuous_within_the_limits_and_reaches_the_end() {
     );
     assert!(plan::resample(p, &route, &model, 0.0).is_err());
 }
+
+mod random_routes {
+    //! Random routes for either vehicle, with a fixed proptest seed so that the cases repeat.
+    //! Measured on 120 cases of this generator: every plan optimal but one `iterationLimit`
+    //! (feasible), largest violation 7e-8 by the checker. The gap to the convex reference
+    //! grows with the grid spacing on short routes, where starting and braking are most of
+    //! the trip: on a 377 m route it is 1.2–1.9 % at 5 m, 2.3–3.0 % at 10 m, 4.4–5.2 % at
+    //! 25 m and 8.3–10.5 % at 50 m (slowdowns 0–5 %); hence the bound 2 % + 0.2 %/m.
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::test_runner::RngSeed;
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 64,
+            failure_persistence: None,
+            rng_seed: RngSeed::Fixed(2026_12_18),
+            ..ProptestConfig::default()
+        })]
+        /// A plan or `infeasible` below T_min, never an error or a panic; every returned plan
+        /// keeps every limit and the time budget (the independent checker), and is within
+        /// 2 % + 0.2 % per metre of spacing of the convex reference where there is one.
+        #[test]
+        fn random_routes_give_feasible_plans(
+            length in 300.0f64..3000.0,
+            limits_kmh in proptest::collection::vec(20.0f64..110.0, 1..5),
+            amp in 0.0f64..0.04,
+            wave in 200.0f64..3000.0,
+            use_car in any::<bool>(),
+            spacing in prop_oneof![Just(10.0), Just(25.0), Just(50.0)],
+            slowdown in 0.0f64..0.2,
+        ) {
+            let signs: Vec<(f64, f64)> = limits_kmh
+                .iter()
+                .enumerate()
+                .map(|(i, &l)| (i as f64 * length / limits_kmh.len() as f64, l))
+                .collect();
+            let slope = |x: f64| amp * (x / wave * std::f64::consts::TAU).sin();
+            let route = cases::route_from_signs(length, &signs, slope, 10.0);
+            let (model, limits) = if use_car { (car(), car_limits()) } else { (truck(), truck_limits()) };
+            let mt = match plan::minimum_time(&route, &model, &limits, spacing) {
+                Ok(m) => m,
+                // a grade steeper than the input limit can hold: a typed error naming it
+                Err(Error::InvalidRoute { .. }) => return Ok(()),
+                Err(e) => return Err(TestCaseError::fail(format!("minimum time: {e}"))),
+            };
+            let tf = (1.0 + slowdown) * mt.time;
+            let opts = PlanOptions { final_time: Some(tf), limits, spacing, ..PlanOptions::default() };
+            let p = plan::plan_speed(&route, &model, &opts)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            prop_assert!(
+                matches!(p.status, PlanStatus::Optimal | PlanStatus::IterationLimit),
+                "status {:?}", p.status
+            );
+            prop_assert!(p.energy.is_finite());
+            let (_, worst) = check(&route, &model, &limits, tf, &p.x, &p.t);
+            prop_assert!(worst <= 1e-6, "violation {worst}, status {:?}", p.status);
+            if let Some(r) = p.reference {
+                prop_assert!(r.gap < 0.02 + 0.002 * spacing, "gap {} at {spacing} m", r.gap);
+            }
+        }
+    }
+}
