@@ -525,3 +525,53 @@ mod random_routes {
         }
     }
 }
+
+#[test]
+fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
+    // The numbers of the README (known limitations), printed with --nocapture: a 377 m route,
+    // 56/66/42 km/h, flat, the truck. Measured: T_min 41.96 / 40.89 / 39.03 / 37.04 s and the
+    // gap 1.2–1.9 / 2.3–3.0 / 4.4–5.2 / 8.3–10.5 % at 5 / 10 / 25 / 50 m (slowdowns 0–5 %).
+    let length = 376.92875454291794;
+    let lk = [56.327657998809855, 66.3068893445764, 42.29537811608999];
+    let signs: Vec<(f64, f64)> = lk
+        .iter()
+        .enumerate()
+        .map(|(i, &l)| (i as f64 * length / 3.0, l))
+        .collect();
+    let route = cases::route_from_signs(length, &signs, |_| 0.0, 10.0);
+    let (model, limits) = (truck(), truck_limits());
+    let mut last_tmin = f64::INFINITY;
+    for (spacing, tmin_expected, gap_lo, gap_hi) in [
+        (5.0, 41.96, 0.012, 0.019),
+        (10.0, 40.89, 0.023, 0.030),
+        (25.0, 39.03, 0.044, 0.052),
+        (50.0, 37.04, 0.083, 0.105),
+    ] {
+        let mt = plan::minimum_time(&route, &model, &limits, spacing).unwrap();
+        assert!(
+            (mt.time - tmin_expected).abs() < 0.05,
+            "{spacing} m: T_min {}",
+            mt.time
+        );
+        assert!(mt.time < last_tmin);
+        last_tmin = mt.time;
+        for s in [0.0, 0.01, 0.05] {
+            let opts = PlanOptions {
+                final_time: Some((1.0 + s) * mt.time),
+                limits,
+                spacing,
+                ..PlanOptions::default()
+            };
+            let p = plan::plan_speed(&route, &model, &opts).unwrap();
+            let gap = p.reference.unwrap().gap;
+            println!(
+                "spacing {spacing} m, slowdown {s}: T_min {:.2} s, gap {:.4}",
+                mt.time, gap
+            );
+            assert!(
+                gap > gap_lo - 0.003 && gap < gap_hi + 0.003,
+                "{spacing} m, {s}: gap {gap}"
+            );
+        }
+    }
+}
