@@ -478,7 +478,7 @@ mod random_routes {
         #![proptest_config(ProptestConfig {
             cases: 64,
             failure_persistence: None,
-            rng_seed: RngSeed::Fixed(2026_12_18),
+            rng_seed: RngSeed::Fixed(20_261_218),
             ..ProptestConfig::default()
         })]
         /// A plan or `infeasible` below T_min, never an error or a panic; every returned plan
