@@ -201,31 +201,7 @@ impl TruthPlant {
     /// drag coefficient, frontal area, gravity and rolling resistance finite and ≥ 0; and a
     /// model with finite coefficients. Errors name the field (`plant.mass`, …).
     pub fn validate(&self) -> Result<()> {
-        // (mass, motor lag, ρ_a, c_d, A_f, g, c_r) are common to both plants; the truck adds R.
-        let (mass, lag, loads) = match self {
-            TruthPlant::Truck(q) => (
-                q.mass,
-                q.motor_lag,
-                [
-                    q.air_density,
-                    q.drag_coefficient,
-                    q.frontal_area,
-                    q.gravity,
-                    q.rolling_resistance,
-                ],
-            ),
-            TruthPlant::Car(q) => (
-                q.mass,
-                q.motor_lag,
-                [
-                    q.air_density,
-                    q.drag_coefficient,
-                    q.frontal_area,
-                    q.gravity,
-                    q.rolling_resistance,
-                ],
-            ),
-        };
+        let (mass, lag, loads) = self.common();
         check("plant.mass", mass, 0.0, true)?;
         if let TruthPlant::Truck(q) = self {
             check("plant.radius", q.radius, 0.0, true)?;
@@ -261,31 +237,40 @@ impl TruthPlant {
         }
     }
 
+    /// (mass, motor lag, [ρ_a, c_d, A_f, g, c_r]): the parameters both plants have.
+    fn common(&self) -> (f64, f64, [f64; 5]) {
+        match self {
+            TruthPlant::Truck(q) => (
+                q.mass,
+                q.motor_lag,
+                [
+                    q.air_density,
+                    q.drag_coefficient,
+                    q.frontal_area,
+                    q.gravity,
+                    q.rolling_resistance,
+                ],
+            ),
+            TruthPlant::Car(q) => (
+                q.mass,
+                q.motor_lag,
+                [
+                    q.air_density,
+                    q.drag_coefficient,
+                    q.frontal_area,
+                    q.gravity,
+                    q.rolling_resistance,
+                ],
+            ),
+        }
+    }
+
     /// The equation of motion with its constant factors folded ([`Motion`]).
     fn motion(&self) -> Motion {
-        let (m, air, cd, area, g, cr, lag, gain, power) = match self {
-            TruthPlant::Truck(p) => (
-                p.mass,
-                p.air_density,
-                p.drag_coefficient,
-                p.frontal_area,
-                p.gravity,
-                p.rolling_resistance,
-                p.motor_lag,
-                1.0 / (p.radius * p.mass),
-                false,
-            ),
-            TruthPlant::Car(p) => (
-                p.mass,
-                p.air_density,
-                p.drag_coefficient,
-                p.frontal_area,
-                p.gravity,
-                p.rolling_resistance,
-                p.motor_lag,
-                1.0 / p.mass,
-                true,
-            ),
+        let (m, lag, [air, cd, area, g, cr]) = self.common();
+        let (gain, power) = match self {
+            TruthPlant::Truck(p) => (1.0 / (p.radius * p.mass), false),
+            TruthPlant::Car(p) => (1.0 / p.mass, true),
         };
         Motion {
             gain,
