@@ -165,6 +165,21 @@ impl Error {
     }
 }
 
+/// `v` finite and > 0 (≥ 0 when `allow_zero`), else an [`Error::InvalidOption`] naming
+/// `field` ("must be a finite number > 0, got …").
+pub(crate) fn finite_nonneg(field: &str, v: f64, allow_zero: bool) -> Result<()> {
+    if !v.is_finite() || v < 0.0 || (!allow_zero && v == 0.0) {
+        return Err(Error::option(
+            field,
+            format!(
+                "must be a finite number {} 0, got {v}",
+                if allow_zero { "≥" } else { ">" }
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

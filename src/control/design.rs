@@ -2,6 +2,7 @@
 
 use super::dare::dlqr;
 use super::ControllerOptions;
+use crate::error::finite_nonneg;
 use crate::model::Model;
 use crate::{Error, Result};
 use nalgebra::DMatrix;
@@ -195,19 +196,6 @@ pub fn design_point(model: &Model, speed: f64, h: f64, rho_i: f64, rho_u: f64) -
     }
 }
 
-fn finite_pos(field: &str, v: f64, allow_zero: bool) -> Result<()> {
-    if !v.is_finite() || v < 0.0 || (!allow_zero && v == 0.0) {
-        return Err(Error::option(
-            field,
-            format!(
-                "must be a finite number {} 0, got {v}",
-                if allow_zero { "≥" } else { ">" }
-            ),
-        ));
-    }
-    Ok(())
-}
-
 fn check_limits(min: Option<f64>, max: Option<f64>) -> Result<()> {
     for (f, v) in [("inputMin", min), ("inputMax", max)] {
         if let Some(v) = v {
@@ -236,9 +224,9 @@ fn check_limits(min: Option<f64>, max: Option<f64>) -> Result<()> {
 /// A DARE failure is not an error: it is reported in `status`.
 pub fn design_controller(model: &Model, opts: &ControllerOptions) -> Result<Controller> {
     model.validate()?;
-    finite_pos("h", opts.h, false)?;
-    finite_pos("rhoI", opts.rho_i, false)?;
-    finite_pos("rhoU", opts.rho_u, false)?;
+    finite_nonneg("h", opts.h, false)?;
+    finite_nonneg("rhoI", opts.rho_i, false)?;
+    finite_nonneg("rhoU", opts.rho_u, false)?;
     check_limits(opts.input_min, opts.input_max)?;
     let grid: Vec<f64> = match &opts.grid {
         Some(g) => {
@@ -265,8 +253,8 @@ pub fn design_controller(model: &Model, opts: &ControllerOptions) -> Result<Cont
             g.clone()
         }
         None => {
-            finite_pos("speedMin", opts.speed_min, true)?;
-            finite_pos("speedMax", opts.speed_max, false)?;
+            finite_nonneg("speedMin", opts.speed_min, true)?;
+            finite_nonneg("speedMax", opts.speed_max, false)?;
             if opts.speed_max <= opts.speed_min {
                 return Err(Error::option(
                     "speedMax",
@@ -356,7 +344,7 @@ impl Controller {
     /// Checks a controller that came from outside (e.g. JS): h > 0, at least one point, speeds
     /// strictly increasing, finite gains, valid limits.
     pub fn validate(&self) -> Result<()> {
-        finite_pos("controller.h", self.h, false)?;
+        finite_nonneg("controller.h", self.h, false)?;
         check_limits(self.input_min, self.input_max)?;
         if self.points.is_empty() {
             return Err(Error::option(

@@ -1,10 +1,10 @@
 //! The closed loop: feedforward + gain-scheduled LQ PI with anti-windup on a truth plant
 //! (paper sections 5.2–5.4, evaluated as in section 7.1, figures optTra / optTra_noSlope).
 
-use super::plant::check;
 use super::{PlantState, TruthPlant};
 use crate::control::{feedforward, invert_input_lag, Controller, PiState, Reference};
 use crate::data::Route;
+use crate::error::finite_nonneg;
 use crate::model::{Efficiency, Model};
 use crate::{Error, Result};
 use rand::rngs::StdRng;
@@ -303,17 +303,17 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
         validate_route(r)?;
     }
     let dt = req.dt.unwrap_or(req.controller.h);
-    check("dt", dt, 0.0, true)?;
+    finite_nonneg("dt", dt, false)?;
     if !(1..=1000).contains(&req.substeps) {
         return Err(Error::option(
             "substeps",
             format!("must be 1 … 1000, got {}", req.substeps),
         ));
     }
-    check("noiseSpeed", req.noise_speed, 0.0, false)?;
+    finite_nonneg("noiseSpeed", req.noise_speed, true)?;
     let d = req.disturbance;
-    check("disturbance.massFactor", d.mass_factor, 0.0, true)?;
-    check("disturbance.extraMotorLag", d.extra_motor_lag, 0.0, false)?;
+    finite_nonneg("disturbance.massFactor", d.mass_factor, false)?;
+    finite_nonneg("disturbance.extraMotorLag", d.extra_motor_lag, true)?;
 
     let rf = &req.reference;
     let t0 = rf.t[0];

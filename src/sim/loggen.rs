@@ -24,6 +24,7 @@
 
 use crate::cases::{case_a_slope, CASE_A_INPUT_MAX, CASE_B_POWER};
 use crate::data::Log;
+use crate::error::finite_nonneg;
 use crate::model::Efficiency;
 use crate::sim::{PlantState, TruthPlant};
 use crate::{Error, Result};
@@ -227,28 +228,6 @@ fn cycle_speed(c: &CustomCycle, t: f64) -> f64 {
     c.v[i - 1] + w * (c.v[i] - c.v[i - 1])
 }
 
-fn check_positive(field: &str, x: f64) -> Result<()> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::option(
-            field,
-            format!("must be a finite number > 0, got {x}"),
-        ))
-    }
-}
-
-fn check_noise(field: &str, x: f64) -> Result<()> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::option(
-            field,
-            format!("must be a finite number ≥ 0, got {x}"),
-        ))
-    }
-}
-
 /// Input limits of a truth plant: the truck ±4000 N·m (case A), the car [−50, 75] kW (case B).
 pub fn plant_input_limits(plant: &TruthPlant) -> (f64, f64) {
     match plant {
@@ -275,18 +254,18 @@ pub fn plant_input_limits(plant: &TruthPlant) -> (f64, f64) {
 /// simulation diverges (non-finite speed, input or power), naming `plant`.
 pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
     plant.validate()?;
-    check_positive("duration", opts.duration)?;
-    check_positive("sampleRate", opts.sample_rate)?;
-    check_positive("speedScale", opts.speed_scale)?;
-    check_noise("noiseSpeed", opts.noise_speed)?;
-    check_noise("noiseInput", opts.noise_input)?;
-    check_noise("noisePower", opts.noise_power)?;
+    finite_nonneg("duration", opts.duration, false)?;
+    finite_nonneg("sampleRate", opts.sample_rate, false)?;
+    finite_nonneg("speedScale", opts.speed_scale, false)?;
+    finite_nonneg("noiseSpeed", opts.noise_speed, true)?;
+    finite_nonneg("noiseInput", opts.noise_input, true)?;
+    finite_nonneg("noisePower", opts.noise_power, true)?;
     if let SlopeProfile::Sine {
         amplitude,
         wavelength,
     } = opts.slope
     {
-        check_positive("slope.wavelength", wavelength)?;
+        finite_nonneg("slope.wavelength", wavelength, false)?;
         if !(amplitude.is_finite() && amplitude.abs() < 0.5) {
             return Err(Error::option(
                 "slope.amplitude",

@@ -1,5 +1,6 @@
 //! The truck of case A and the BMW i3 of case B (paper section 7).
 
+use crate::error::finite_nonneg;
 use crate::model::{InputKind, Model, Term, POWER_INPUT_MIN_SPEED};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -202,11 +203,11 @@ impl TruthPlant {
     /// model with finite coefficients. Errors name the field (`plant.mass`, …).
     pub fn validate(&self) -> Result<()> {
         let (mass, lag, loads) = self.common();
-        check("plant.mass", mass, 0.0, true)?;
+        finite_nonneg("plant.mass", mass, false)?;
         if let TruthPlant::Truck(q) = self {
-            check("plant.radius", q.radius, 0.0, true)?;
+            finite_nonneg("plant.radius", q.radius, false)?;
         }
-        check("plant.motorLag", lag, 0.0, false)?;
+        finite_nonneg("plant.motorLag", lag, true)?;
         let names = [
             "plant.airDensity",
             "plant.dragCoefficient",
@@ -215,7 +216,7 @@ impl TruthPlant {
             "plant.rollingResistance",
         ];
         for (f, v) in names.into_iter().zip(loads) {
-            check(f, v, 0.0, false)?;
+            finite_nonneg(f, v, true)?;
         }
         let model = match self {
             TruthPlant::Truck(p) => p.model(),
@@ -400,21 +401,6 @@ impl Motion {
         }
         n
     }
-}
-
-/// `v` finite and ≥ `min` (> `min` when `strict`), else an [`Error::InvalidOption`] naming
-/// `field`.
-pub(crate) fn check(field: &str, v: f64, min: f64, strict: bool) -> Result<()> {
-    if !v.is_finite() || v < min || (strict && v == min) {
-        return Err(Error::option(
-            field,
-            format!(
-                "must be finite and {} {min}, got {v}",
-                if strict { ">" } else { "≥" }
-            ),
-        ));
-    }
-    Ok(())
 }
 
 #[cfg(test)]
