@@ -41,6 +41,7 @@ pub fn route_from_signs(
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        time_windows: Vec::new(),
     }
 }
 

@@ -386,6 +386,7 @@ fn reference_builder_rejects_bad_input_without_panicking() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        time_windows: Vec::new(),
     };
     assert!(matches!(
         Reference::from_speed(t, vec![1.0; 3], 0.0, Some(&ragged)),

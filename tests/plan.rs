@@ -273,6 +273,7 @@ fn every_bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        time_windows: Vec::new(),
     });
     let mut r = good.clone();
     r.x[5] = r.x[4];
@@ -297,6 +298,7 @@ fn every_bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        time_windows: Vec::new(),
     };
     assert!(matches!(
         plan::plan_speed(

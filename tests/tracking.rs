@@ -474,6 +474,7 @@ fn bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        time_windows: Vec::new(),
     });
     assert!(matches!(simulate(&r), Err(Error::Empty { .. })));
     let mut r = good.clone();
@@ -484,6 +485,7 @@ fn bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        time_windows: Vec::new(),
     });
     assert!(matches!(
         simulate(&r),

@@ -27,6 +27,27 @@ pub struct Route {
     /// time there is not part of the plan: subtract it from the final time.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub stops: Vec<f64>,
+    /// Time windows: positions [m] the plan must pass within [earliest, latest] seconds after
+    /// departure (default none). Each becomes a grid node; a window outside the route, with
+    /// latest < earliest or that no plan can meet is a plan status `infeasible` with the
+    /// reason (see [`crate::plan::plan_speed`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub time_windows: Vec<TimeWindow>,
+}
+
+/// A time window at a position of a route: the time t(x) at which the vehicle passes `x` obeys
+/// `earliest ≤ t(x) ≤ latest` (either bound may be absent).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct TimeWindow {
+    /// Position [m].
+    pub x: f64,
+    /// Earliest passing time [s] (none: no lower bound).
+    #[serde(default)]
+    pub earliest: Option<f64>,
+    /// Latest passing time [s] (none: no upper bound).
+    #[serde(default)]
+    pub latest: Option<f64>,
 }
 
 impl Route {
@@ -81,6 +102,7 @@ mod tests {
             start_speed: 0.0,
             end_speed: 0.0,
             stops: Vec::new(),
+            time_windows: Vec::new(),
         };
         assert_eq!(r.limit_at(99.9), 10.0);
         assert_eq!(r.limit_at(100.0), 5.0);

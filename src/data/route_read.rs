@@ -240,6 +240,7 @@ fn from_table(table: &Table, o: &RouteOptions) -> Result<Route> {
         start_speed: number("startSpeed", o.start_speed)?,
         end_speed: number("endSpeed", o.end_speed)?,
         stops: o.stops.clone(),
+        time_windows: Vec::new(),
     };
     route.validate()?;
     Ok(route)

@@ -116,6 +116,18 @@ impl Route {
                 });
             }
         }
+        for (i, w) in self.time_windows.iter().enumerate() {
+            let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
+            if !(w.x.is_finite() && finite(w.earliest) && finite(w.latest)) {
+                return Err(Error::InvalidRoute {
+                    index: self.x.partition_point(|&xi| xi <= w.x).saturating_sub(1),
+                    message: format!(
+                        "time window {i}: x, earliest and latest must be finite numbers \
+                         (or null for an absent bound)"
+                    ),
+                });
+            }
+        }
         Ok(())
     }
 }

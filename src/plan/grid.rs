@@ -49,6 +49,10 @@ pub struct Grid {
     pub end_speed: f64,
     /// Interior nodes where the speed is 0 (the route's stops), increasing.
     pub stops: Vec<usize>,
+    /// Node of each route time window, in the route's order (`None`: the window's position is
+    /// outside (0, L], which the planner reports as infeasible).
+    #[serde(default)]
+    pub windows: Vec<Option<usize>>,
 }
 
 /// Checks a route for the rules listed on [`Grid`].
@@ -186,6 +190,8 @@ impl Grid {
         }
         xs.push(length);
         xs.extend(route.stops.iter().copied());
+        let inside = |p: f64| p > 0.0 && p <= length;
+        xs.extend(route.time_windows.iter().map(|w| w.x).filter(|&p| inside(p)));
         xs.sort_by(f64::total_cmp);
         let tol = MERGE * spacing;
         let is_stop = |p: f64| route.stops.contains(&p);
@@ -236,6 +242,16 @@ impl Grid {
             .collect();
         let rest = stop_nodes(route, &x)?;
         let stops = (0..x.len()).filter(|&k| rest[k]).collect();
+        let windows = route
+            .time_windows
+            .iter()
+            .map(|w| {
+                inside(w.x).then(|| {
+                    let k = x.partition_point(|&xk| xk < w.x - MERGE * spacing);
+                    k.min(x.len() - 1)
+                })
+            })
+            .collect();
         Ok(Grid {
             x,
             dx,
@@ -244,6 +260,7 @@ impl Grid {
             start_speed: route.start_speed,
             end_speed: route.end_speed,
             stops,
+            windows,
         })
     }
 
@@ -283,6 +300,7 @@ mod tests {
             start_speed: 0.0,
             end_speed: 0.0,
             stops: Vec::new(),
+            time_windows: Vec::new(),
         }
     }
 
@@ -342,6 +360,7 @@ mod tests {
             start_speed: 0.0,
             end_speed: 0.0,
             stops: Vec::new(),
+            time_windows: Vec::new(),
         };
         assert!(matches!(Grid::new(&empty, 10.0), Err(Error::Empty { .. })));
     }

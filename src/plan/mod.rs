@@ -1,7 +1,10 @@
 //! Speed planning by temporal optimisation (paper section 6).
 //!
 //! * [`Grid`]: the route discretised into N segments (fixed positions, paper section 6.3);
-//! * [`plan_speed`]: eq. TO by sequential quadratic programming on Clarabel ([`temporal`]);
+//! * [`plan_speed`]: by default the spatial formulation with exact kinetic energy and
+//!   efficiency step, solved by a structured interior-point method ([`spatial`]); for the
+//!   paper's reproduction, eq. TO by sequential quadratic programming on Clarabel
+//!   ([`temporal`]);
 //! * [`minimum_time`]: T_min, the least feasible final time ([`min_time`]);
 //! * [`sweep_final_time`]: the paper's table of energy against final time;
 //! * [`resample`]: the plan equidistant in time, for the controller;
@@ -18,6 +21,7 @@ pub mod options;
 mod planner;
 pub mod reference;
 pub mod resample;
+pub mod spatial;
 pub mod sweep;
 pub mod temporal;
 
@@ -25,6 +29,9 @@ pub use evaluate::{evaluate, Evaluation, Violations};
 pub use grid::{validate_route, Grid};
 pub use limits::Limits;
 pub use options::{Method, Objective, PlanOptions, SweepOptions};
-pub use planner::{minimum_time, plan_speed, MinTime, Plan, PlanStatus, ReferenceGap};
+pub use planner::{
+    minimum_time, minimum_time_by, plan_speed, MinTime, Plan, PlanStatus, ReferenceGap,
+};
+pub use spatial::IpmSettings;
 pub use resample::{resample, TimePlan};
 pub use sweep::{sweep_final_time, Sweep, SweepRow};

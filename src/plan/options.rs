@@ -1,5 +1,6 @@
 //! Options of [`crate::plan::plan_speed`] and [`crate::plan::sweep_final_time`].
 
+use super::spatial::IpmSettings;
 use super::Limits;
 use serde::{Deserialize, Serialize};
 
@@ -19,19 +20,24 @@ pub enum Objective {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "camelCase")]
 pub enum Method {
-    /// Temporal optimisation (SQP in the segment speeds, paper section 6.3).
+    /// The spatial formulation (node kinetic energies, exact kinetic energy and efficiency
+    /// step) by the structured interior-point method of [`crate::plan::spatial`].
     #[default]
+    Spatial,
+    /// Temporal optimisation (SQP in the segment speeds, paper section 6.3), for reproducing
+    /// the paper.
     Temporal,
-    /// The convex space-domain SOCP (the global reference, force/torque models only).
+    /// The spatial formulation as a conic program on Clarabel (force/torque models only; no
+    /// power limits): the certificate of the spatial solver.
     Reference,
 }
 
 /// Options of [`crate::plan::plan_speed`].
 ///
 /// Defaults: `finalTime` none (= the minimum time), `limits` [`Limits::default`],
-/// `objective` `"energy"`, `method` `"temporal"`, `spacing` 10 m, `gamma` none (the rule
+/// `objective` `"energy"`, `method` `"spatial"`, `spacing` 10 m, `gamma` none (the rule
 /// γ = 10 / u_scale, see [`crate::plan::temporal`]), `tolerance` 1e-6, `maxIterations` 100,
-/// `reference` true (also solve the global reference and report the gap, force/torque models).
+/// `reference` false, `ipm` [`IpmSettings::default`], `warmStart` none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct PlanOptions {
@@ -45,16 +51,26 @@ pub struct PlanOptions {
     pub method: Method,
     /// Grid spacing [m] (> 0); sign positions are added as nodes. Default 10.
     pub spacing: f64,
-    /// Efficiency smoothing γ [1/unit of u] (> 0); default by the rule γ = 10 / u_scale.
+    /// Temporal method: efficiency smoothing γ [1/unit of u] (> 0); default by the rule
+    /// γ = 10 / u_scale.
     pub gamma: Option<f64>,
-    /// Convergence tolerance (scaled KKT/step and relative constraint violation). Default 1e-6.
+    /// Temporal method: convergence tolerance (scaled KKT/step and relative constraint
+    /// violation).
     pub tolerance: f64,
-    /// SQP iteration limit (≥ 1). Default 100.
+    /// Temporal method: SQP iteration limit (≥ 1).
     pub max_iterations: usize,
-    /// Also solve the global reference and report the gap (force/torque models). Default true.
-    /// With the energy objective the reference is solved either way (its speeds are the SQP's
+    /// Also solve the Clarabel reference and report the gap (force/torque models). For the
+    /// spatial method it is the same problem (a certificate: gap ≈ 0 when convex) or its
+    /// convex relaxation (power limits, a `v` term: a lower bound). For the temporal method
+    /// with the energy objective the reference is solved either way (its speeds are the SQP's
     /// warm start), so `false` leaves out the gap, not the time.
     pub reference: bool,
+    /// Spatial method: interior-point settings.
+    pub ipm: IpmSettings,
+    /// Spatial method: node speeds [m/s] to start from, N + 1 values on this grid (a previous
+    /// plan's `nodeSpeed`, e.g. for a new final time or a changed limit); ignored when the
+    /// count differs.
+    pub warm_start: Option<Vec<f64>>,
 }
 
 impl Default for PlanOptions {
@@ -63,12 +79,14 @@ impl Default for PlanOptions {
             final_time: None,
             limits: Limits::default(),
             objective: Objective::Energy,
-            method: Method::Temporal,
+            method: Method::Spatial,
             spacing: 10.0,
             gamma: None,
             tolerance: 1e-6,
             max_iterations: 100,
-            reference: true,
+            reference: false,
+            ipm: IpmSettings::default(),
+            warm_start: None,
         }
     }
 }
@@ -77,7 +95,8 @@ impl Default for PlanOptions {
 ///
 /// Defaults: `slowdowns` [0, 0.0256, 0.077, 0.128] (the paper's table TruckEnergy; row i is
 /// solved at T_f = (1 + s_i) T_min), `limits` [`Limits::default`], `spacing` 10 m,
-/// `objective` `"energy"`, `reference` true.
+/// `objective` `"energy"`, `reference` false, `method` `"spatial"` (each row warm-started
+/// from the previous one).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct SweepOptions {
@@ -89,8 +108,10 @@ pub struct SweepOptions {
     pub spacing: f64,
     /// Objective.
     pub objective: Objective,
-    /// Solve the global reference per row and report the gap.
+    /// Solve the Clarabel reference per row and report the gap.
     pub reference: bool,
+    /// Formulation.
+    pub method: Method,
 }
 
 impl Default for SweepOptions {
@@ -100,7 +121,8 @@ impl Default for SweepOptions {
             limits: Limits::default(),
             spacing: 10.0,
             objective: Objective::Energy,
-            reference: true,
+            reference: false,
+            method: Method::Spatial,
         }
     }
 }

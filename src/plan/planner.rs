@@ -4,7 +4,7 @@ use super::evaluate::evaluate;
 use super::grid::Grid;
 use super::options::{Method, Objective, PlanOptions};
 use super::temporal::{default_gamma, Goal, Problem, SqpResult, SqpStatus};
-use super::{min_time, reference, Limits};
+use super::{min_time, reference, spatial, Limits};
 use crate::data::Route;
 use crate::model::Model;
 use crate::{Error, Result};
@@ -47,6 +47,8 @@ pub struct ReferenceGap {
 pub struct Plan {
     /// Solver outcome.
     pub status: PlanStatus,
+    /// The formulation that computed the plan.
+    pub method: Method,
     /// Requested final time T_f [s] (the minimum time when none was given).
     pub final_time: f64,
     /// Minimum time T_min [s] of this route, model and limits.
@@ -55,6 +57,9 @@ pub struct Plan {
     pub x: Vec<f64>,
     /// Node times [s], t_0 = 0.
     pub t: Vec<f64>,
+    /// Node speeds w_j [m/s] (N + 1 values) of a spatial plan, in which each segment has
+    /// constant acceleration between them; `None` for the temporal method (segment speeds).
+    pub node_speed: Option<Vec<f64>>,
     /// Segment speeds Δx_k/h_k [m/s].
     pub v: Vec<f64>,
     /// Segment accelerations [m/s²].
@@ -75,6 +80,8 @@ pub struct Plan {
     pub solve_time_ms: f64,
     /// The global reference and the gap to it (force/torque models, when requested).
     pub reference: Option<ReferenceGap>,
+    /// Why the plan is `infeasible` (or why the solver stopped), in words; `None` otherwise.
+    pub reason: Option<String>,
 }
 
 /// Minimum time and the plan that achieves it.
@@ -117,10 +124,12 @@ pub(crate) fn assemble(
     let ev = evaluate(route, model, limits, Some(final_time), &grid.x, &t)?;
     Ok(Plan {
         status,
+        method: Method::Temporal,
         final_time,
         min_time: Some(min_time),
         x: grid.x.clone(),
         t,
+        node_speed: None,
         v: ev.v,
         vdot: ev.vdot,
         u: ev.u,
@@ -131,6 +140,7 @@ pub(crate) fn assemble(
         constraint_violation: ev.max_violation,
         solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
         reference: None,
+        reason: None,
     })
 }
 
@@ -145,13 +155,32 @@ pub(crate) fn times_of(grid: &Grid, v: &[f64]) -> Vec<f64> {
     t
 }
 
+impl Plan {
+    /// An `infeasible` plan (empty arrays) with its minimum time and reason.
+    pub(crate) fn infeasible(
+        final_time: f64,
+        min_time: f64,
+        reason: Option<String>,
+        method: Method,
+        started: Instant,
+    ) -> Plan {
+        Plan {
+            reason,
+            method,
+            ..infeasible(final_time, min_time, 0, started)
+        }
+    }
+}
+
 fn infeasible(final_time: f64, min_time: f64, iterations: usize, started: Instant) -> Plan {
     Plan {
         status: PlanStatus::Infeasible,
+        method: Method::Temporal,
         final_time,
         min_time: Some(min_time),
         x: vec![],
         t: vec![],
+        node_speed: None,
         v: vec![],
         vdot: vec![],
         u: vec![],
@@ -162,6 +191,9 @@ fn infeasible(final_time: f64, min_time: f64, iterations: usize, started: Instan
         constraint_violation: 0.0,
         solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
         reference: None,
+        reason: Some(format!(
+            "the final time {final_time} s is below the minimum time {min_time:.3} s"
+        )),
     }
 }
 
@@ -183,6 +215,7 @@ fn check_options(o: &PlanOptions) -> Result<()> {
     if o.max_iterations == 0 {
         return Err(Error::option("maxIterations", "must be at least 1"));
     }
+    o.ipm.validate()?;
     if let Some(g) = o.gamma {
         if !(g.is_finite() && g > 0.0) {
             return Err(Error::option(
@@ -194,18 +227,51 @@ fn check_options(o: &PlanOptions) -> Result<()> {
     Ok(())
 }
 
-/// Minimum time T_min of `route` for `model` under `limits` at grid `spacing` [m]
-/// (see [`super::min_time`]). Errors: bad route, model, limits or spacing (typed, naming the
-/// field), or limits no profile can meet.
+/// Minimum time T_min of `route` for `model` under `limits` at grid `spacing` [m] by the
+/// spatial formulation (the greatest feasible profile, [`super::spatial`]). Time windows are
+/// not part of it (a plan reports the least final time they allow as its `minTime`).
+/// Errors: bad route, model, limits or spacing (typed, naming the field), or limits no
+/// profile can meet.
 pub fn minimum_time(
     route: &Route,
     model: &Model,
     limits: &Limits,
     spacing: f64,
 ) -> Result<MinTime> {
+    minimum_time_by(route, model, limits, spacing, Method::Spatial)
+}
+
+/// [`minimum_time`] by a given formulation: `temporal` is the paper's (passes and an SQP
+/// refinement, [`super::min_time`]); `reference` is the spatial one.
+pub fn minimum_time_by(
+    route: &Route,
+    model: &Model,
+    limits: &Limits,
+    spacing: f64,
+    method: Method,
+) -> Result<MinTime> {
     let started = Instant::now();
     check_common(model, limits)?;
     let grid = Grid::new(route, spacing)?;
+    if method != Method::Temporal {
+        let setup = spatial::Setup::new(&grid, model, limits)?;
+        let req = spatial::Request {
+            route: &Route {
+                time_windows: Vec::new(),
+                ..route.clone()
+            },
+            model,
+            limits,
+            final_time: None,
+            settings: spatial::IpmSettings::default(),
+            warm: None,
+        };
+        let plan = spatial::plan(&grid, &setup, &req)?;
+        return Ok(MinTime {
+            time: setup.min_time(),
+            plan,
+        });
+    }
     let r = min_time::solve(&grid, model, limits, 1e-6, 100)?;
     let t = times_of(&grid, &r.v);
     let tmin = t[t.len() - 1];
@@ -238,7 +304,80 @@ pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Pl
     check_options(opts)?;
     check_common(model, &opts.limits)?;
     let grid = Grid::new(route, opts.spacing)?;
-    plan_on_grid(route, &grid, model, opts, None, None)
+    match opts.method {
+        Method::Spatial => {
+            let setup = spatial::Setup::new(&grid, model, &opts.limits)?;
+            plan_spatial(route, &grid, model, &setup, opts)
+        }
+        Method::Reference => plan_reference(route, &grid, model, opts),
+        Method::Temporal => plan_on_grid(route, &grid, model, opts, None, None),
+    }
+}
+
+/// The spatial problem as a conic program on Clarabel (`method: "reference"`): T_f as given
+/// (its own minimum time when none), the plan assembled like a spatial one.
+fn plan_reference(route: &Route, grid: &Grid, model: &Model, opts: &PlanOptions) -> Result<Plan> {
+    let started = Instant::now();
+    let unsupported = || Error::InvalidModel {
+        message: "method `reference` needs a force or torque model (input term `u`)".into(),
+    };
+    if !route.time_windows.is_empty() {
+        return Err(Error::option(
+            "method",
+            "`reference` does not take time windows; use `spatial`",
+        ));
+    }
+    let limits = &opts.limits;
+    let tmin = reference::solve(grid, model, limits, None)
+        .ok_or_else(unsupported)?
+        .time;
+    let tf = opts.final_time.unwrap_or(tmin);
+    if tf < tmin * (1.0 - 1e-7) {
+        return Ok(Plan::infeasible(tf, tmin, None, Method::Reference, started));
+    }
+    let r = reference::solve(grid, model, limits, Some(tf.max(tmin))).ok_or_else(unsupported)?;
+    let status = if r.status == super::conic::ConicStatus::Solved {
+        PlanStatus::Optimal
+    } else {
+        PlanStatus::NumericalError
+    };
+    let mut p = spatial::assemble_energies(route, grid, model, limits, &r.e, tf, tmin, status)?;
+    p.method = Method::Reference;
+    p.solve_time_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(p)
+}
+
+/// A spatial plan on a prepared grid and setup, with the Clarabel certificate when asked.
+pub(crate) fn plan_spatial(
+    route: &Route,
+    grid: &Grid,
+    model: &Model,
+    setup: &spatial::Setup,
+    opts: &PlanOptions,
+) -> Result<Plan> {
+    let started = Instant::now();
+    let req = spatial::Request {
+        route,
+        model,
+        limits: &opts.limits,
+        final_time: opts.final_time,
+        settings: opts.ipm,
+        warm: opts.warm_start.as_deref(),
+    };
+    let mut plan = spatial::plan(grid, setup, &req)?;
+    if opts.reference && plan.status != PlanStatus::Infeasible && route.time_windows.is_empty() {
+        if let Some(r) = reference::solve(grid, model, &opts.limits, Some(plan.final_time))
+            .filter(|r| r.status == super::conic::ConicStatus::Solved && r.energy != 0.0)
+        {
+            plan.reference = Some(ReferenceGap {
+                energy: r.energy,
+                final_time: plan.final_time,
+                gap: (plan.energy - r.energy) / r.energy.abs(),
+            });
+        }
+    }
+    plan.solve_time_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(plan)
 }
 
 /// [`plan_speed`] on a prepared grid, optionally with a known minimum-time solution and a
@@ -267,34 +406,6 @@ pub(crate) fn plan_on_grid(
     let tf = opts.final_time.unwrap_or(tmin);
     if tf < tmin * (1.0 - 1e-9) {
         return Ok(infeasible(tf, tmin, base_it, started));
-    }
-    if opts.method == Method::Reference {
-        let Some(tref_min) = reference::solve(grid, model, limits, None) else {
-            return Err(Error::InvalidModel {
-                message: "method `reference` needs a force or torque model (input term `u`)".into(),
-            });
-        };
-        let tf_ref = tref_min.time * tf / tmin;
-        let r = reference::solve(grid, model, limits, Some(tf_ref));
-        let Some(r) = r else {
-            return Err(Error::InvalidModel {
-                message: "method `reference` needs a force or torque model (input term `u`)".into(),
-            });
-        };
-        let mut t = vec![0.0];
-        for tau in &r.tau {
-            t.push(t[t.len() - 1] + tau);
-        }
-        let status = if r.status == super::conic::ConicStatus::Solved {
-            PlanStatus::Optimal
-        } else {
-            PlanStatus::NumericalError
-        };
-        let mut p = assemble(
-            route, grid, model, limits, tf_ref, tmin, t, status, 0, started,
-        )?;
-        p.energy = r.energy;
-        return Ok(p);
     }
     let goal = match opts.objective {
         Objective::Energy => Goal::Energy,

@@ -38,6 +38,8 @@ pub(crate) struct RefSolution {
     pub time: f64,
     /// Segment durations τ_k [s].
     pub tau: Vec<f64>,
+    /// Node kinetic energies per mass E_j [m²/s²].
+    pub e: Vec<f64>,
 }
 
 /// Solves the reference: minimum energy with Σ τ ≤ `final_time`, or minimum time when `None`.
@@ -163,5 +165,6 @@ pub(crate) fn solve(
         energy,
         time,
         tau,
+        e: x[ie..=ie + n].iter().map(|v| v.max(0.0)).collect(),
     })
 }

@@ -1,0 +1,164 @@
+//! The minimum-time profile of the spatial formulation: the greatest feasible E.
+//!
+//! Every segment constraint except the energy pieces either bounds E_{k+1} from above given
+//! E_k (acceleration, upper input and power limits, increasing in E_{k+1}) or E_k given
+//! E_{k+1} (braking, lower limits, increasing in E_k); with bounds that are increasing
+//! functions of the other node, the feasible set is closed under the element-wise maximum,
+//! so it has a greatest element E^max, and since every τ_k decreases in both of its nodes,
+//! E^max minimises every partial time Σ_{k<m} τ_k at once: T_min = Σ τ_k(E^max), and
+//! t^min_m = Σ_{k<m} τ_k(E^max) is the earliest time any feasible plan passes node m.
+//!
+//! It is found by passes: start from the node limits (fixed nodes at their speed), a forward
+//! pass lowers E_{k+1} to the largest value segment k allows from E_k, a backward pass lowers
+//! E_k to the largest value from which segment k can brake to E_{k+1}; passes repeat until
+//! nothing moves (affine models: two passes). Each bound is closed form for rows affine in E
+//! and a bisection otherwise (power rows, `v` and `1/v` terms, where monotonicity holds on the
+//! speeds of road vehicles rather than by construction: then E^max is feasible and, where the
+//! assumption fails, a slightly conservative T_min).
+//!
+//! Failure mode: a fixed node (start, end, stop) that cannot be reached or left, or a segment
+//! no speed can cross within the limits, is [`Error::InvalidRoute`] naming the position.
+
+use super::physics::{duration, Physics};
+use super::rows::{Row, Rows, Side};
+use crate::plan::Grid;
+use crate::{Error, Result};
+
+/// Value of a row at (e0, e1), without the ŝ part.
+#[inline]
+pub(crate) fn row_value(row: &Row, ph: &Physics, dx: f64, alpha: f64, e0: f64, e1: f64) -> f64 {
+    let tau = duration(dx, e0, e1);
+    let n = ph.work(dx, alpha, e0, e1, &tau);
+    row.p * n.v + row.q * tau.v + row.l0 * e0 + row.l1 * e1 + row.r
+}
+
+const SLACK: f64 = 1e-12;
+
+/// Largest value in [0, cap] of the free node of segment k for which every row of `side`
+/// holds, the other node fixed at `other`; `None` when not even 0 works.
+fn bound(
+    rows: &[Row],
+    ph: &Physics,
+    dx: f64,
+    alpha: f64,
+    other: f64,
+    cap: f64,
+    side: Side,
+) -> Option<f64> {
+    let at = |x: f64| if side == Side::Upper { (other, x) } else { (x, other) };
+    let mut best = cap;
+    let c0 = ph.one + ph.alpha * alpha + ph.alpha2 * alpha * alpha;
+    let mut nonlinear = false;
+    for r in rows.iter().filter(|r| r.side == side) {
+        if r.q != 0.0 || (r.p != 0.0 && !ph.affine()) {
+            nonlinear = true;
+            continue;
+        }
+        // c = A x + B with x the free node
+        let (a, b) = if side == Side::Upper {
+            (
+                r.p * (1.0 - dx * ph.v2) + r.l1,
+                r.p * ((-1.0 - dx * ph.v2) * other - dx * c0) + r.l0 * other + r.r,
+            )
+        } else {
+            (
+                r.p * (-1.0 - dx * ph.v2) + r.l0,
+                r.p * ((1.0 - dx * ph.v2) * other - dx * c0) + r.l1 * other + r.r,
+            )
+        };
+        if a > 0.0 {
+            best = best.min(-b / a);
+        } else if b > SLACK {
+            return None;
+        }
+    }
+    if best < -SLACK * cap.max(1.0) {
+        return None;
+    }
+    best = best.max(0.0);
+    if !nonlinear {
+        return Some(best);
+    }
+    let ok = |x: f64| {
+        let (e0, e1) = at(x);
+        rows.iter()
+            .filter(|r| r.side == side && (r.q != 0.0 || r.p != 0.0))
+            .all(|r| row_value(r, ph, dx, alpha, e0, e1) <= SLACK)
+    };
+    if ok(best) {
+        return Some(best);
+    }
+    if !ok(0.0) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, best);
+    while hi - lo > 1e-14 * best.max(1e-300) {
+        let m = 0.5 * (lo + hi);
+        if ok(m) {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    Some(lo)
+}
+
+/// The greatest feasible E (node energies) and the node bounds it starts from.
+pub(crate) fn greatest(
+    grid: &Grid,
+    ph: &Physics,
+    rows: &Rows,
+    cap: &[f64],
+    fixed: &[Option<f64>],
+) -> Result<Vec<f64>> {
+    let n = grid.segments();
+    let m = rows.per_segment;
+    let mut e: Vec<f64> = (0..=n).map(|j| fixed[j].unwrap_or(cap[j])).collect();
+    let fail = |k: usize| Error::InvalidRoute {
+        index: k,
+        message: format!(
+            "no speed profile meets the limits near x = {:.1} m (segment {k}): the \
+             acceleration, input or power limits cannot hold the vehicle on this grade or \
+             reach the boundary speed; relax the limits",
+            grid.x[k]
+        ),
+    };
+    for _ in 0..200 {
+        let mut moved = false;
+        for k in 0..n {
+            let r = &rows.seg[k * m..(k + 1) * m];
+            let b = bound(r, ph, grid.dx[k], grid.slope[k], e[k], cap[k + 1], Side::Upper)
+                .ok_or_else(|| fail(k))?;
+            if fixed[k + 1].is_some() {
+                if b < e[k + 1] * (1.0 - 1e-9) - 1e-12 {
+                    return Err(fail(k));
+                }
+            } else if b < e[k + 1] {
+                moved |= e[k + 1] - b > 1e-13 * cap[k + 1];
+                e[k + 1] = b;
+            }
+        }
+        for k in (0..n).rev() {
+            let r = &rows.seg[k * m..(k + 1) * m];
+            let b = bound(r, ph, grid.dx[k], grid.slope[k], e[k + 1], cap[k], Side::Lower)
+                .ok_or_else(|| fail(k))?;
+            if fixed[k].is_some() {
+                if b < e[k] * (1.0 - 1e-9) - 1e-12 {
+                    return Err(fail(k));
+                }
+            } else if b < e[k] {
+                moved |= e[k] - b > 1e-13 * cap[k];
+                e[k] = b;
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+    for k in 0..n {
+        if e[k] <= 0.0 && e[k + 1] <= 0.0 {
+            return Err(fail(k));
+        }
+    }
+    Ok(e)
+}

@@ -1,0 +1,327 @@
+//! The spatial formulation, solved by a structured interior-point method (the default plan).
+//!
+//! Per node j the kinetic energy per mass E_j = w_j²/2, per segment constant acceleration
+//! a_k = (E_{k+1} − E_k)/Δx_k and duration τ_k = 2Δx_k/(w_k + w_{k+1}) ([`physics`]): the
+//! kinetic energy is exact (it telescopes) and there is no smoothing anywhere. The battery
+//! energy Σ_k max(drive·N_k, regen·N_k) of the input work N_k is written with one epigraph
+//! variable per segment ([`rows`]), so the efficiency step is exact. The same problem is the
+//! convex reference of [`crate::plan::reference`] when the model has no `v` or `1/v` term and
+//! no power limit applies; there the interior-point solution is the global optimum. With a
+//! `v` term, power limits, or input limits on a power input the problem is non-convex and the
+//! solution is a local optimum (see [`ipm`]).
+//!
+//! Steps: the greatest feasible profile gives T_min and the earliest passing time of every
+//! node ([`greatest`]); a final time below T_min, or time windows that no plan can meet, give
+//! status `infeasible` with the reason; T_f = T_min returns the greatest profile itself (the
+//! only plan that fast); otherwise the interior-point method starts from the greatest profile
+//! scaled by c² = T_min/T_f (time ≈ √(T_min T_f) < T_f, every node strictly inside its limit)
+//! or from a given warm start, and its node energies are turned into a [`Plan`].
+//!
+//! Conventions of the returned plan: `t` are the node times, `nodeSpeed` the node speeds w_j,
+//! `v` the segment mean speeds Δx_k/τ_k, `vdot` the constant accelerations a_k, `u` the
+//! segment input (the constant force or torque, or the mean power), `power` the mean battery
+//! power e_k/τ_k, and `energy` Σ e_k. A power input is not clipped at
+//! [`crate::model::POWER_INPUT_MIN_SPEED`] here: the spatial work N_k is the exact integral of
+//! the input's share of the acceleration, at every speed.
+
+mod greatest;
+pub(crate) mod ipm;
+pub(crate) mod physics;
+pub(crate) mod rows;
+mod tridiag;
+
+use super::planner::{Plan, PlanStatus};
+use super::{Grid, Limits, Method};
+use crate::data::Route;
+use crate::model::Model;
+use crate::Result;
+pub use ipm::IpmSettings;
+use ipm::{Ipm, IpmStatus};
+use physics::{duration, speed, Physics};
+use rows::{NodeWindow, Rows};
+use web_time::Instant;
+
+/// The problem data shared by the minimum time and the plans of one grid and model.
+pub(crate) struct Setup {
+    /// Model relations.
+    pub ph: Physics,
+    /// Node caps E_lim,j (fixed nodes: their value).
+    pub cap: Vec<f64>,
+    /// Fixed node energies (start, end, stops).
+    pub fixed: Vec<Option<f64>>,
+    /// The greatest feasible profile E^max.
+    pub emax: Vec<f64>,
+    /// Its node times t^min_j.
+    pub tmin_nodes: Vec<f64>,
+}
+
+impl Setup {
+    /// Validates the model for the formulation and computes the greatest profile.
+    pub fn new(grid: &Grid, model: &Model, limits: &Limits) -> Result<Setup> {
+        let ph = Physics::of(model)?;
+        let n = grid.segments();
+        let mut fixed = vec![None; n + 1];
+        fixed[0] = Some(0.5 * grid.start_speed * grid.start_speed);
+        fixed[n] = Some(0.5 * grid.end_speed * grid.end_speed);
+        for &j in &grid.stops {
+            fixed[j] = Some(0.0);
+        }
+        let cap: Vec<f64> = (0..=n)
+            .map(|j| {
+                fixed[j].unwrap_or_else(|| {
+                    let l = grid.limit[j - 1].min(grid.limit[j]);
+                    0.5 * l * l
+                })
+            })
+            .collect();
+        let rows = Rows::new(grid, &ph, limits, 1.0, &[]);
+        let emax = greatest::greatest(grid, &ph, &rows, &cap, &fixed)?;
+        let tmin_nodes = node_times(grid, &emax);
+        Ok(Setup {
+            ph,
+            cap,
+            fixed,
+            emax,
+            tmin_nodes,
+        })
+    }
+
+    /// T_min = Σ τ_k(E^max) [s].
+    pub fn min_time(&self) -> f64 {
+        self.tmin_nodes[self.tmin_nodes.len() - 1]
+    }
+}
+
+/// Node times of node energies `e`: t_0 = 0, t_{k+1} = t_k + τ_k.
+pub(crate) fn node_times(grid: &Grid, e: &[f64]) -> Vec<f64> {
+    let mut t = Vec::with_capacity(e.len());
+    t.push(0.0);
+    for k in 0..grid.segments() {
+        let tau = duration(grid.dx[k], e[k], e[k + 1]).v;
+        t.push(t[k] + tau);
+    }
+    t
+}
+
+/// The route's windows on the grid, and the least final time they allow, or the reason they
+/// cannot be met.
+fn windows(
+    route: &Route,
+    grid: &Grid,
+    setup: &Setup,
+) -> std::result::Result<(Vec<NodeWindow>, f64), String> {
+    let mut out = Vec::new();
+    for (i, w) in route.time_windows.iter().enumerate() {
+        let Some(node) = grid.windows.get(i).copied().flatten() else {
+            return Err(format!(
+                "time window {} at x = {} m is outside the route (0, {}] m",
+                i + 1,
+                w.x,
+                route.length()
+            ));
+        };
+        if let (Some(e), Some(l)) = (w.earliest, w.latest) {
+            if l < e {
+                return Err(format!(
+                    "time window {} at x = {} m closes (latest {l} s) before it opens \
+                     (earliest {e} s)",
+                    i + 1,
+                    w.x
+                ));
+            }
+        }
+        out.push((i, NodeWindow {
+            node,
+            earliest: w.earliest,
+            latest: w.latest,
+        }));
+    }
+    out.sort_by_key(|(_, w)| w.node);
+    // earliest possible passing time, window by window (the greatest profile is fastest on
+    // every stretch, and any later passing is reachable by driving slower before it)
+    let t = &setup.tmin_nodes;
+    let (mut at, mut node) = (0.0, 0);
+    for (i, w) in &out {
+        at = (at + t[w.node] - t[node]).max(w.earliest.unwrap_or(0.0));
+        node = w.node;
+        if let Some(l) = w.latest {
+            if l < at * (1.0 - 1e-12) {
+                return Err(format!(
+                    "time window {} at x = {} m: its latest time {l} s is before the earliest \
+                     the vehicle can pass there, {at:.3} s",
+                    i + 1,
+                    grid.x[w.node]
+                ));
+            }
+        }
+    }
+    let least = at + t[t.len() - 1] - t[node];
+    Ok((out.into_iter().map(|(_, w)| w).collect(), least))
+}
+
+/// Everything a spatial plan request needs beyond the grid.
+pub(crate) struct Request<'a> {
+    /// The route (for windows and the assembly).
+    pub route: &'a Route,
+    /// The model.
+    pub model: &'a Model,
+    /// Limits.
+    pub limits: &'a Limits,
+    /// T_f; `None` = the minimum time.
+    pub final_time: Option<f64>,
+    /// Interior-point settings.
+    pub settings: IpmSettings,
+    /// Node speeds to start from (N + 1 values), if any.
+    pub warm: Option<&'a [f64]>,
+}
+
+/// Plans on `grid` by the spatial formulation (see the module doc).
+pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
+    let started = Instant::now();
+    let tmin = setup.min_time();
+    let (wins, least) = match windows(req.route, grid, setup) {
+        Ok(w) => w,
+        Err(reason) => {
+            let tf = req.final_time.unwrap_or(tmin);
+            return Ok(Plan::infeasible(tf, tmin, Some(reason), Method::Spatial, started));
+        }
+    };
+    let tf = req.final_time.unwrap_or(least);
+    if tf < least * (1.0 - 1e-9) {
+        let reason = if least > tmin * (1.0 + 1e-12) {
+            format!("the time windows need at least {least:.3} s; the final time is {tf} s")
+        } else {
+            format!("the final time {tf} s is below the minimum time {tmin:.3} s")
+        };
+        let mut p = Plan::infeasible(tf, least, Some(reason), Method::Spatial, started);
+        p.min_time = Some(least);
+        return Ok(p);
+    }
+    let rows = Rows::new(grid, &setup.ph, req.limits, tf, &wins);
+    if wins.is_empty() && tf <= tmin * (1.0 + 1e-9) {
+        let (e, st) = (&setup.emax, PlanStatus::Optimal);
+        return Ok(assemble(grid, setup, &rows, e, tf, tmin, st, 0, started));
+    }
+    let mut ipm = Ipm::new(grid, &setup.ph, &rows, &setup.cap, &setup.fixed, req.settings);
+    let start: Vec<f64> = match req.warm {
+        Some(w) if w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0) => {
+            w.iter().map(|v| 0.5 * v * v).collect()
+        }
+        _ => {
+            let c2 = tmin / tf;
+            setup.emax.iter().map(|e| e * c2).collect()
+        }
+    };
+    ipm.start(&start);
+    let r = ipm.run();
+    let status = match r.status {
+        IpmStatus::Optimal => PlanStatus::Optimal,
+        IpmStatus::IterationLimit => PlanStatus::IterationLimit,
+        IpmStatus::NumericalError => PlanStatus::NumericalError,
+    };
+    if r.e.iter().any(|v| !v.is_finite()) {
+        let reason = Some("the interior-point iterates became non-finite".to_string());
+        let mut p = Plan::infeasible(tf, least, reason, Method::Spatial, started);
+        p.status = PlanStatus::NumericalError;
+        return Ok(p);
+    }
+    Ok(assemble(grid, setup, &rows, &r.e, tf, least, status, r.iterations, started))
+}
+
+/// Largest row value max(0, c_i(E)) over every row but the energy pieces: the relative
+/// violation of each limit, of the final time and of the windows.
+fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64]) -> f64 {
+    let m = rows.per_segment;
+    let mut worst: f64 = 0.0;
+    for k in 0..grid.segments() {
+        for r in rows.seg[k * m..(k + 1) * m].iter().filter(|r| r.cs == 0.0) {
+            let c = greatest::row_value(r, ph, grid.dx[k], grid.slope[k], e[k], e[k + 1]);
+            worst = worst.max(c);
+        }
+    }
+    for (j, &v) in e.iter().enumerate() {
+        let lim = grid.limit[j.saturating_sub(1)].min(grid.limit[j.min(grid.segments() - 1)]);
+        worst = worst.max(speed(v) / lim - 1.0);
+    }
+    let t = node_times(grid, e);
+    for g in &rows.global {
+        worst = worst.max(g.sign * t[g.end] / rows.time_scale + g.r);
+    }
+    worst.max(0.0)
+}
+
+/// The plan of given node energies (the Clarabel reference's), assembled and checked like a
+/// spatial plan at final time `tf`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn assemble_energies(
+    route: &Route,
+    grid: &Grid,
+    model: &Model,
+    limits: &Limits,
+    e: &[f64],
+    tf: f64,
+    tmin: f64,
+    status: PlanStatus,
+) -> Result<Plan> {
+    let setup = Setup::new(grid, model, limits)?;
+    let (wins, _) = windows(route, grid, &setup).unwrap_or_default();
+    let rows = Rows::new(grid, &setup.ph, limits, tf, &wins);
+    Ok(assemble(grid, &setup, &rows, e, tf, tmin, status, 0, Instant::now()))
+}
+
+/// The plan of node energies `e` (see the module doc for its conventions).
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    grid: &Grid,
+    setup: &Setup,
+    rows: &Rows,
+    e: &[f64],
+    final_time: f64,
+    min_time: f64,
+    status: PlanStatus,
+    iterations: usize,
+    started: Instant,
+) -> Plan {
+    let ph = &setup.ph;
+    let n = grid.segments();
+    let t = node_times(grid, e);
+    let node_speed: Vec<f64> = e.iter().map(|&v| speed(v)).collect();
+    let (mut v, mut vdot, mut u, mut power) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let mut energy = 0.0;
+    for k in 0..n {
+        let dx = grid.dx[k];
+        let tau = duration(dx, e[k], e[k + 1]);
+        let w = ph.work(dx, grid.slope[k], e[k], e[k + 1], &tau);
+        let ek = ph.energy(w.v);
+        energy += ek;
+        v.push(dx / tau.v);
+        vdot.push((e[k + 1] - e[k]) / dx);
+        u.push(ph.input(dx, w.v, tau.v));
+        power.push(ek / tau.v);
+    }
+    Plan {
+        status,
+        method: Method::Spatial,
+        final_time,
+        min_time: Some(min_time),
+        x: grid.x.clone(),
+        t,
+        node_speed: Some(node_speed),
+        v,
+        vdot,
+        u,
+        peak_power: power.iter().copied().fold(f64::NEG_INFINITY, f64::max).max(0.0),
+        power,
+        energy,
+        iterations,
+        constraint_violation: violation(grid, ph, rows, e),
+        solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
+        reference: None,
+        reason: None,
+    }
+}

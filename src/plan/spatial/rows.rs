@@ -1,0 +1,270 @@
+//! The constraints of the spatial problem as scaled rows `c(y) ≤ 0`.
+//!
+//! **Segment rows** (one set per segment k, the same kinds for every segment) have the form
+//!
+//! ```text
+//! c = p·N_k + q·τ_k + l0·E_k + l1·E_{k+1} + cs·ŝ_k + r
+//! ```
+//!
+//! with N_k, τ_k of [`super::physics`] and ŝ_k the segment's scaled energy epigraph:
+//! * energy pieces: drive·N/e_s − ŝ ≤ 0 and regen·N/e_s − ŝ ≤ 0 (one piece when equal), so
+//!   that at the optimum e_s ŝ_k = max(drive·N, regen·N), the exact battery energy with the
+//!   efficiency step and no smoothing; e_s = drive·v̇_lim·Δx̄ [J] is the work of the
+//!   acceleration limit over a mean segment;
+//! * acceleration: ±(E_{k+1} − E_k)/(v̇_lim Δx_k) − 1 ≤ 0;
+//! * input limits: a force/torque (constant per segment) ±(N/(θ_u Δx) − u_lim)/u_s ≤ 0; a power
+//!   input, the mean power N/(θ τ) against the limit, multiplied through by τ:
+//!   (N/θ − u_max τ)/(u_s τ̄) ≤ 0 and (u_min τ − N/θ⁻)/(u_s τ̄) ≤ 0 (θ⁺ for traction, θ⁻ for
+//!   regeneration with the split input), τ̄_k = Δx_k/v_max;
+//! * mechanical power limits: the mean power c_P N/(θ_u τ) of a force/torque model, or the
+//!   input's power, in the same multiplied-through form (non-convex: τ enters with the sign
+//!   that makes the row concave).
+//!
+//! **Node rows** (free nodes only): 0 ≤ E_j/E_lim,j ≤ 1, E_lim,j = ½ min(v_lim,k−1, v_lim,k)².
+//!
+//! **Global rows** (dense in E): the final time (Σ τ_k − T_f)/T_f ≤ 0 and each time window
+//! at node m, (Σ_{k<m} τ_k − latest)/T_f ≤ 0, (earliest − Σ_{k<m} τ_k)/T_f ≤ 0.
+
+use super::physics::{InputForm, Physics};
+use crate::plan::{Grid, Limits};
+
+/// One segment row: c = p·N + q·τ + l0·E_k + l1·E_{k+1} + cs·ŝ + r.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Row {
+    /// Coefficient of N.
+    pub p: f64,
+    /// Coefficient of τ.
+    pub q: f64,
+    /// Coefficient of E_k.
+    pub l0: f64,
+    /// Coefficient of E_{k+1}.
+    pub l1: f64,
+    /// Coefficient of ŝ.
+    pub cs: f64,
+    /// Constant.
+    pub r: f64,
+    /// Which side of the segment bounds the row (for the minimum-time passes).
+    pub side: Side,
+}
+
+/// Which node a row bounds from above, given the other (rows are monotone in that node).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) enum Side {
+    /// An energy piece (bounds ŝ).
+    #[default]
+    Energy,
+    /// Increasing in E_{k+1}: bounds the segment's end given its start (accelerating).
+    Upper,
+    /// Increasing in E_k: bounds the segment's start given its end (braking).
+    Lower,
+}
+
+/// A global row: sign·(Σ_{k<end} τ_k)/T_s + r ≤ 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Global {
+    /// Segments 0 … end−1 are summed.
+    pub end: usize,
+    /// +1 (an upper bound on the time) or −1 (a lower bound).
+    pub sign: f64,
+    /// Constant.
+    pub r: f64,
+}
+
+/// The rows of one problem.
+#[derive(Debug, Clone)]
+pub(crate) struct Rows {
+    /// Rows per segment.
+    pub per_segment: usize,
+    /// Segment rows, segment k at `k·per_segment ..`.
+    pub seg: Vec<Row>,
+    /// Energy scale e_s [J].
+    pub energy_scale: f64,
+    /// Time scale T_s [s] of the global rows.
+    pub time_scale: f64,
+    /// Global rows.
+    pub global: Vec<Global>,
+}
+
+/// A time window at a grid node: the time at which the node is passed [s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct NodeWindow {
+    /// Node index.
+    pub node: usize,
+    /// Earliest passing time.
+    pub earliest: Option<f64>,
+    /// Latest passing time.
+    pub latest: Option<f64>,
+}
+
+fn limit_rows(
+    ph: &Physics,
+    dx: f64,
+    tbar: f64,
+    lo: Option<f64>,
+    hi: Option<f64>,
+    power: bool,
+) -> Vec<Row> {
+    let Some(scale) = [lo, hi]
+        .iter()
+        .flatten()
+        .map(|v: &f64| v.abs())
+        .reduce(f64::max)
+        .filter(|s| *s > 0.0)
+    else {
+        return Vec::new();
+    };
+    let mut rows = Vec::new();
+    // (1/θ for traction, 1/θ for regeneration, constant per segment?)
+    let (kp, kn, constant) = match ph.input {
+        InputForm::Force { theta, cp } if power => (cp / theta, cp / theta, false),
+        InputForm::Force { theta, .. } => (1.0 / (theta * dx), 1.0 / (theta * dx), true),
+        InputForm::Power { theta } => (1.0 / theta, 1.0 / theta, false),
+        InputForm::Split { plus, minus } => (1.0 / plus, 1.0 / minus, false),
+    };
+    if let Some(h) = hi {
+        rows.push(if constant {
+            Row {
+                p: kp / scale,
+                r: -h / scale,
+                side: Side::Upper,
+                ..Row::default()
+            }
+        } else {
+            Row {
+                p: kp / (scale * tbar),
+                q: -h / (scale * tbar),
+                side: Side::Upper,
+                ..Row::default()
+            }
+        });
+    }
+    if let Some(l) = lo {
+        rows.push(if constant {
+            Row {
+                p: -kn / scale,
+                r: l / scale,
+                side: Side::Lower,
+                ..Row::default()
+            }
+        } else {
+            Row {
+                p: -kn / (scale * tbar),
+                q: l / (scale * tbar),
+                side: Side::Lower,
+                ..Row::default()
+            }
+        });
+    }
+    rows
+}
+
+impl Rows {
+    /// The rows of a grid, model and limits, with final time `final_time` and the windows.
+    pub fn new(
+        grid: &Grid,
+        ph: &Physics,
+        limits: &Limits,
+        final_time: f64,
+        windows: &[NodeWindow],
+    ) -> Rows {
+        let n = grid.segments();
+        let a = limits.accel_max;
+        let vmax = grid.limit.iter().copied().fold(0.0, f64::max);
+        let energy_scale = ph.drive * a * grid.mean_spacing();
+        let mut seg = Vec::new();
+        let mut per_segment = 0;
+        for k in 0..n {
+            let dx = grid.dx[k];
+            let mut rows = vec![Row {
+                p: ph.drive / energy_scale,
+                cs: -1.0,
+                ..Row::default()
+            }];
+            if ph.regen != ph.drive {
+                rows.push(Row {
+                    p: ph.regen / energy_scale,
+                    cs: -1.0,
+                    ..Row::default()
+                });
+            }
+            let ia = 1.0 / (a * dx);
+            rows.push(Row {
+                l0: -ia,
+                l1: ia,
+                r: -1.0,
+                side: Side::Upper,
+                ..Row::default()
+            });
+            rows.push(Row {
+                l0: ia,
+                l1: -ia,
+                r: -1.0,
+                side: Side::Lower,
+                ..Row::default()
+            });
+            let tbar = dx / vmax;
+            rows.extend(limit_rows(
+                ph,
+                dx,
+                tbar,
+                limits.input_min,
+                limits.input_max,
+                false,
+            ));
+            rows.extend(limit_rows(
+                ph,
+                dx,
+                tbar,
+                limits.power_min,
+                limits.power_max,
+                true,
+            ));
+            per_segment = rows.len();
+            seg.extend(rows);
+        }
+        let ts = final_time;
+        let mut global = vec![Global {
+            end: n,
+            sign: 1.0,
+            r: -1.0,
+        }];
+        for w in windows {
+            if let Some(l) = w.latest {
+                global.push(Global {
+                    end: w.node,
+                    sign: 1.0,
+                    r: -l / ts,
+                });
+            }
+            if let Some(e) = w.earliest {
+                global.push(Global {
+                    end: w.node,
+                    sign: -1.0,
+                    r: e / ts,
+                });
+            }
+        }
+        Rows {
+            per_segment,
+            seg,
+            energy_scale,
+            time_scale: ts,
+            global,
+        }
+    }
+
+    /// Whether a row makes the problem non-convex: a power-type row whose τ coefficient is
+    /// negative (−u_max τ is concave), or any row on a non-affine N with the wrong curvature.
+    pub fn convex(&self, ph: &Physics) -> bool {
+        let n_concave = ph.v < 0.0; // drag-like v term: N concave
+        let n_convex = ph.aux < 0.0 && ph.v == 0.0;
+        self.seg.iter().all(|r| {
+            let tau_ok = r.q >= 0.0;
+            let n_ok = r.p == 0.0
+                || (ph.affine())
+                || (n_convex && r.p > 0.0)
+                || (n_concave && r.p < 0.0);
+            tau_ok && n_ok
+        })
+    }
+}
