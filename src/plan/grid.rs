@@ -191,7 +191,13 @@ impl Grid {
         xs.push(length);
         xs.extend(route.stops.iter().copied());
         let inside = |p: f64| p > 0.0 && p <= length;
-        xs.extend(route.time_windows.iter().map(|w| w.x).filter(|&p| inside(p)));
+        xs.extend(
+            route
+                .time_windows
+                .iter()
+                .map(|w| w.x)
+                .filter(|&p| inside(p)),
+        );
         xs.sort_by(f64::total_cmp);
         let tol = MERGE * spacing;
         let is_stop = |p: f64| route.stops.contains(&p);

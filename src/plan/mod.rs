@@ -32,6 +32,6 @@ pub use options::{Method, Objective, PlanOptions, SweepOptions};
 pub use planner::{
     minimum_time, minimum_time_by, plan_speed, MinTime, Plan, PlanStatus, ReferenceGap,
 };
-pub use spatial::IpmSettings;
 pub use resample::{resample, TimePlan};
+pub use spatial::IpmSettings;
 pub use sweep::{sweep_final_time, Sweep, SweepRow};

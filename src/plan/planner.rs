@@ -216,6 +216,7 @@ fn check_options(o: &PlanOptions) -> Result<()> {
         return Err(Error::option("maxIterations", "must be at least 1"));
     }
     o.ipm.validate()?;
+    check_objective(o)?;
     if let Some(g) = o.gamma {
         if !(g.is_finite() && g > 0.0) {
             return Err(Error::option(
@@ -223,6 +224,17 @@ fn check_options(o: &PlanOptions) -> Result<()> {
                 format!("must be a finite number > 0, got {g}"),
             ));
         }
+    }
+    Ok(())
+}
+
+/// The pseudo-power objective is the temporal method's (paper section 6.4).
+pub(crate) fn check_objective(o: &PlanOptions) -> Result<()> {
+    if o.objective == Objective::PseudoPower && o.method != Method::Temporal {
+        return Err(Error::option(
+            "objective",
+            "\"pseudoPower\" is an objective of method \"temporal\" (paper section 6.4)",
+        ));
     }
     Ok(())
 }
@@ -260,7 +272,6 @@ pub fn minimum_time_by(
                 time_windows: Vec::new(),
                 ..route.clone()
             },
-            model,
             limits,
             final_time: None,
             settings: spatial::IpmSettings::default(),
@@ -316,7 +327,12 @@ pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Pl
 
 /// The spatial problem as a conic program on Clarabel (`method: "reference"`): T_f as given
 /// (its own minimum time when none), the plan assembled like a spatial one.
-fn plan_reference(route: &Route, grid: &Grid, model: &Model, opts: &PlanOptions) -> Result<Plan> {
+pub(crate) fn plan_reference(
+    route: &Route,
+    grid: &Grid,
+    model: &Model,
+    opts: &PlanOptions,
+) -> Result<Plan> {
     let started = Instant::now();
     let unsupported = || Error::InvalidModel {
         message: "method `reference` needs a force or torque model (input term `u`)".into(),
@@ -358,7 +374,6 @@ pub(crate) fn plan_spatial(
     let started = Instant::now();
     let req = spatial::Request {
         route,
-        model,
         limits: &opts.limits,
         final_time: opts.final_time,
         settings: opts.ipm,

@@ -1,7 +1,11 @@
 //! Resampling a plan equidistantly in time (end of paper section 6.3), for the controller and
 //! for export.
 //!
-//! **Interpretation.** The plan's segment speed v_k = Δx_k/h_k is taken as the speed at the
+//! **Spatial plans** (`nodeSpeed` given) already have constant acceleration between their
+//! nodes: the knots are the nodes with their speeds, and the resampling is exact (the
+//! duration is the plan's).
+//!
+//! **Interpretation of a temporal plan.** The plan's segment speed v_k = Δx_k/h_k is taken as the speed at the
 //! segment midpoint m_k = x_k + Δx_k/2; the boundary speeds sit at x_0 (start) and x_N (end),
 //! and a knot of speed 0 at each route stop.
 //! Between consecutive knots (s_i, w_i) the acceleration is constant, i.e. w² is linear in x
@@ -74,7 +78,12 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
         ));
     }
     let rest = super::grid::stop_nodes(route, &plan.x)?;
-    let (s, w) = knots(plan, route.start_speed, route.end_speed, &rest);
+    let (s, w) = match &plan.node_speed {
+        Some(ns) if ns.len() == plan.x.len() && ns.iter().all(|v| v.is_finite() && *v >= 0.0) => {
+            (plan.x.clone(), ns.clone())
+        }
+        _ => knots(plan, route.start_speed, route.end_speed, &rest),
+    };
     // Piece durations and accelerations.
     let mut dur = Vec::with_capacity(s.len() - 1);
     let mut acc = Vec::with_capacity(s.len() - 1);

@@ -1,10 +1,12 @@
 //! Final-time sweep (paper table TruckEnergy): plans at T_f = (1 + s_i) T_min.
 
 use super::grid::Grid;
-use super::options::Objective;
-use super::options::{PlanOptions, SweepOptions};
-use super::planner::{check_common, plan_on_grid, Plan, PlanStatus};
-use super::{min_time, reference};
+use super::options::{Method, Objective, PlanOptions, SweepOptions};
+use super::planner::{
+    check_common, check_objective, plan_on_grid, plan_reference, plan_spatial, Plan, PlanStatus,
+};
+use super::temporal::SqpResult;
+use super::{min_time, reference, spatial};
 use crate::data::Route;
 use crate::model::Model;
 use crate::{Error, Result};
@@ -79,40 +81,15 @@ pub fn sweep_final_time(
         objective: opts.objective,
         spacing: opts.spacing,
         reference: opts.reference,
+        method: opts.method,
         ..PlanOptions::default()
     };
-    let mt = min_time::solve(
-        &grid,
-        model,
-        &opts.limits,
-        base.tolerance,
-        base.max_iterations,
-    )?;
-    let tmin: f64 = grid.dx.iter().zip(&mt.v).map(|(d, v)| d / v).sum();
-    // the reference's own minimum time, solved once for every row
-    let ref_min = (opts.objective == Objective::Energy || opts.reference)
-        .then(|| reference::solve(&grid, model, &opts.limits, None))
-        .flatten()
-        .map(|r| r.time);
-    progress(1, total);
+    check_objective(&base)?;
     let mut rows: Vec<SweepRow> = Vec::with_capacity(opts.slowdowns.len());
-    let mut warm: Option<Vec<f64>> = None;
+    let (mut solver, tmin) = RowSolver::new(route, &grid, model, &base)?;
+    progress(1, total);
     for (i, &s) in opts.slowdowns.iter().enumerate() {
-        let o = PlanOptions {
-            final_time: Some((1.0 + s) * tmin),
-            ..base.clone()
-        };
-        let p = plan_on_grid(
-            route,
-            &grid,
-            model,
-            &o,
-            Some((&mt, warm.as_deref())),
-            ref_min,
-        )?;
-        if p.status != PlanStatus::Infeasible {
-            warm = Some(p.v.clone());
-        }
+        let p = solver.solve((1.0 + s) * tmin)?;
         let (e0, p0) = rows
             .first()
             .map_or((p.energy, p.peak_power), |r| (r.energy, r.peak_power));
@@ -140,4 +117,125 @@ pub fn sweep_final_time(
         min_time: tmin,
         rows,
     })
+}
+
+/// Solves the rows of a sweep by one method, each warm-started from the previous one: the
+/// spatial method from its node speeds (one greatest-profile pass for all rows), the temporal
+/// one from its segment speeds (one minimum-time solve and one reference minimum time).
+enum RowSolver<'a> {
+    Spatial {
+        route: &'a Route,
+        grid: &'a Grid,
+        model: &'a Model,
+        base: &'a PlanOptions,
+        setup: spatial::Setup,
+        warm: Option<Vec<f64>>,
+    },
+    Temporal {
+        route: &'a Route,
+        grid: &'a Grid,
+        model: &'a Model,
+        base: &'a PlanOptions,
+        mt: SqpResult,
+        ref_min: Option<f64>,
+        warm: Option<Vec<f64>>,
+    },
+}
+
+impl<'a> RowSolver<'a> {
+    fn new(
+        route: &'a Route,
+        grid: &'a Grid,
+        model: &'a Model,
+        base: &'a PlanOptions,
+    ) -> Result<(RowSolver<'a>, f64)> {
+        if base.method == Method::Temporal {
+            let mt = min_time::solve(
+                grid,
+                model,
+                &base.limits,
+                base.tolerance,
+                base.max_iterations,
+            )?;
+            let tmin = grid.dx.iter().zip(&mt.v).map(|(d, v)| d / v).sum();
+            // the reference's own minimum time, solved once for every row
+            let ref_min = (base.objective == Objective::Energy || base.reference)
+                .then(|| reference::solve(grid, model, &base.limits, None))
+                .flatten()
+                .map(|r| r.time);
+            let s = RowSolver::Temporal {
+                route,
+                grid,
+                model,
+                base,
+                mt,
+                ref_min,
+                warm: None,
+            };
+            return Ok((s, tmin));
+        }
+        let setup = spatial::Setup::new(grid, model, &base.limits)?;
+        let tmin = setup.min_time();
+        let s = RowSolver::Spatial {
+            route,
+            grid,
+            model,
+            base,
+            setup,
+            warm: None,
+        };
+        Ok((s, tmin))
+    }
+
+    fn solve(&mut self, final_time: f64) -> Result<Plan> {
+        match self {
+            RowSolver::Spatial {
+                route,
+                grid,
+                model,
+                base,
+                setup,
+                warm,
+            } => {
+                let o = PlanOptions {
+                    final_time: Some(final_time),
+                    warm_start: warm.take(),
+                    ..(*base).clone()
+                };
+                let p = if o.method == Method::Reference {
+                    plan_reference(route, grid, model, &o)?
+                } else {
+                    plan_spatial(route, grid, model, setup, &o)?
+                };
+                *warm = p.node_speed.clone();
+                Ok(p)
+            }
+            RowSolver::Temporal {
+                route,
+                grid,
+                model,
+                base,
+                mt,
+                ref_min,
+                warm,
+            } => {
+                let o = PlanOptions {
+                    final_time: Some(final_time),
+                    ..(*base).clone()
+                };
+                let p = plan_on_grid(
+                    route,
+                    grid,
+                    model,
+                    &o,
+                    Some((mt, warm.as_deref())),
+                    *ref_min,
+                )?;
+                if p.status != PlanStatus::Infeasible {
+                    *warm = Some(p.v.clone());
+                }
+                Ok(p)
+            }
+        }
+    }
 }

@@ -81,7 +81,12 @@ export interface Route {
   /** Speed at the start [m/s], default 0. */ startSpeed?: number;
   /** Speed at the end [m/s], default 0. */ endSpeed?: number;
   /** Positions [m] strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing; default none. Dwell time is not planned: subtract it from finalTime. */ stops?: number[];
+  /** Time windows: position x [m] passed between earliest and latest [s] after departure (either may be null); default none. A window outside the route, closing before it opens or that no plan can meet makes the plan `infeasible` with a `reason`. */
+  timeWindows?: TimeWindow[];
 }
+
+/** A time window at a position of a route. */
+export interface TimeWindow { x: number; earliest?: number | null; latest?: number | null }
 
 /** Options of `parseRoute`. JSON may also be `{segments: [{from, to?, limitKmh? | limit?}], length?, slope?}`. */
 export interface RouteOptions {
@@ -240,12 +245,23 @@ export interface Limits {
   powerMin?: number | null; powerMax?: number | null;
 }
 
-/** Options of `planSpeed` (defaults: energy objective, temporal optimisation, 10 m spacing, tolerance 1e-6, 100 iterations, reference on). */
+/** Formulation: "spatial" (default: node kinetic energies, exact kinetic energy and efficiency step, structured interior-point method), "temporal" (the paper's SQP), "reference" (the spatial problem on Clarabel, force/torque models). */
+export type Method = "spatial" | "temporal" | "reference";
+
+/** Interior-point settings of the spatial method (defaults in the Rust docs of `IpmSettings`: 100 iterations, tolerance 1e-8, dual tolerance 1e-7, step fraction 0.995, reduced tolerance 1e-6). */
+export interface IpmSettings {
+  maxIterations?: number; tolerance?: number; toleranceDual?: number; stepFraction?: number;
+  toleranceReduced?: number;
+}
+
+/** Options of `planSpeed` (defaults: energy objective, method "spatial", 10 m spacing, no reference; `gamma`, `tolerance` and `maxIterations` are the temporal SQP's). */
 export interface PlanOptions {
   /** T_f [s]; omitted = the minimum time. */ finalTime?: number;
-  limits: Limits; objective?: "energy" | "pseudoPower"; method?: "temporal" | "reference";
+  limits: Limits; objective?: "energy" | "pseudoPower"; method?: Method;
   spacing?: number; gamma?: number | null; tolerance?: number; maxIterations?: number;
-  /** Also solve the convex space-domain reference and report the gap (default true). With the energy objective it is solved either way, as the warm start: false leaves out the gap, not the time. */ reference?: boolean;
+  /** Also solve the Clarabel reference and report the gap (default false): the certificate of the spatial method (or its convex relaxation, with power limits or a `v` term). */ reference?: boolean;
+  /** Spatial method: interior-point settings. */ ipm?: IpmSettings;
+  /** Spatial method: node speeds [m/s] to start from (a previous plan's `nodeSpeed` on the same grid, e.g. for a new final time); ignored when the length differs. */ warmStart?: Series | null;
 }
 
 /** Solver outcome of a plan: never an exception. */
@@ -253,7 +269,9 @@ export type PlanStatus = "optimal" | "infeasible" | "iterationLimit" | "numerica
 
 /** A speed plan on fixed positions x_0 … x_N (segment values v, vdot, u, power have N entries). */
 export interface Plan {
-  status: PlanStatus; finalTime: number;
+  status: PlanStatus; method: Method; finalTime: number;
+  /** Why the plan is infeasible (or why the solver stopped), in words. */ reason: string | null;
+  /** Node speeds [m/s] (N + 1) of a spatial plan: constant acceleration between them; null for the temporal method. */ nodeSpeed: Series | null;
   /** T_min [s] (always given when `status` is "infeasible"). */ minTime: number | null;
   x: Series; t: Series; v: Series; vdot: Series; u: Series; power: Series;
   /** Battery energy [J] */ energy: number; /** [W] */ peakPower: number;
@@ -267,7 +285,7 @@ export interface MinTime { time: number; plan: Plan }
 /** Options of `sweepFinalTime` (default slowdowns 0, 2.56 %, 7.7 %, 12.8 %: the paper's table). */
 export interface SweepOptions {
   slowdowns?: number[]; limits: Limits; spacing?: number;
-  objective?: "energy" | "pseudoPower"; reference?: boolean;
+  objective?: "energy" | "pseudoPower"; reference?: boolean; method?: Method;
 }
 
 /** One final time of a sweep. */

@@ -45,7 +45,13 @@ fn bound(
     cap: f64,
     side: Side,
 ) -> Option<f64> {
-    let at = |x: f64| if side == Side::Upper { (other, x) } else { (x, other) };
+    let at = |x: f64| {
+        if side == Side::Upper {
+            (other, x)
+        } else {
+            (x, other)
+        }
+    };
     let mut best = cap;
     let c0 = ph.one + ph.alpha * alpha + ph.alpha2 * alpha * alpha;
     let mut nonlinear = false;
@@ -127,8 +133,16 @@ pub(crate) fn greatest(
         let mut moved = false;
         for k in 0..n {
             let r = &rows.seg[k * m..(k + 1) * m];
-            let b = bound(r, ph, grid.dx[k], grid.slope[k], e[k], cap[k + 1], Side::Upper)
-                .ok_or_else(|| fail(k))?;
+            let b = bound(
+                r,
+                ph,
+                grid.dx[k],
+                grid.slope[k],
+                e[k],
+                cap[k + 1],
+                Side::Upper,
+            )
+            .ok_or_else(|| fail(k))?;
             if fixed[k + 1].is_some() {
                 if b < e[k + 1] * (1.0 - 1e-9) - 1e-12 {
                     return Err(fail(k));
@@ -140,8 +154,16 @@ pub(crate) fn greatest(
         }
         for k in (0..n).rev() {
             let r = &rows.seg[k * m..(k + 1) * m];
-            let b = bound(r, ph, grid.dx[k], grid.slope[k], e[k + 1], cap[k], Side::Lower)
-                .ok_or_else(|| fail(k))?;
+            let b = bound(
+                r,
+                ph,
+                grid.dx[k],
+                grid.slope[k],
+                e[k + 1],
+                cap[k],
+                Side::Lower,
+            )
+            .ok_or_else(|| fail(k))?;
             if fixed[k].is_some() {
                 if b < e[k] * (1.0 - 1e-9) - 1e-12 {
                     return Err(fail(k));

@@ -78,7 +78,10 @@ impl IpmSettings {
     /// Checks every field (typed errors naming `ipm.<field>`).
     pub fn validate(&self) -> crate::Result<()> {
         if self.max_iterations == 0 {
-            return Err(crate::Error::option("ipm.maxIterations", "must be at least 1"));
+            return Err(crate::Error::option(
+                "ipm.maxIterations",
+                "must be at least 1",
+            ));
         }
         for (name, v) in [
             ("ipm.tolerance", self.tolerance),
@@ -87,7 +90,10 @@ impl IpmSettings {
             ("ipm.toleranceReduced", self.tolerance_reduced),
         ] {
             if !(v.is_finite() && v > 0.0 && v < 1.0) {
-                return Err(crate::Error::option(name, format!("must be in (0, 1), got {v}")));
+                return Err(crate::Error::option(
+                    name,
+                    format!("must be in (0, 1), got {v}"),
+                ));
             }
         }
         Ok(())
@@ -370,6 +376,7 @@ impl<'a> Ipm<'a> {
             gap += st.sig * st.lam;
             let l = st.lam;
             let gr = &mut self.gg[g * nn..(g + 1) * nn];
+            #[allow(clippy::needless_range_loop)]
             for j in 0..nn {
                 let mut d = 0.0;
                 if self.free[j] {
@@ -600,9 +607,9 @@ impl<'a> Ipm<'a> {
     /// Starts from node energies `e0` (fixed nodes keep their values): ŝ 10 % above the
     /// largest piece, σ = max(−c, 10⁻²), λ = 10⁻¹/σ.
     pub fn start(&mut self, e0: &[f64]) {
-        for j in 0..self.e.len() {
+        for (j, &v) in e0.iter().enumerate().take(self.e.len()) {
             if self.free[j] {
-                self.e[j] = e0[j].clamp(1e-6 * self.cap[j], self.cap[j] * (1.0 - 1e-6));
+                self.e[j] = v.clamp(1e-6 * self.cap[j], self.cap[j] * (1.0 - 1e-6));
             }
         }
         self.s.iter_mut().for_each(|v| *v = 0.0);
@@ -616,8 +623,14 @@ impl<'a> Ipm<'a> {
             self.s[k] = top + 0.1 * top.abs().max(1.0);
         }
         self.evaluate();
-        let floor: f64 = std::env::var("IPM_FLOOR").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-1);
-        let mu0: f64 = std::env::var("IPM_MU0").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-1);
+        let floor: f64 = std::env::var("IPM_FLOOR")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(1e-1);
+        let mu0: f64 = std::env::var("IPM_MU0")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(1e-1);
         for st in self.active_rows() {
             st.sig = (-st.c).max(floor);
             st.lam = mu0 / st.sig;
@@ -653,7 +666,11 @@ impl<'a> Ipm<'a> {
         if self.factor(0.0) {
             return true;
         }
-        let big = self.diag.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-300);
+        let big = self
+            .diag
+            .iter()
+            .fold(0.0f64, |a, b| a.max(b.abs()))
+            .max(1e-300);
         let mut delta = 1e-10 * big;
         for _ in 0..8 {
             if self.factor(delta) {
@@ -681,7 +698,9 @@ impl<'a> Ipm<'a> {
             if trace() {
                 eprintln!("it {it} pinf {pinf:.2e} dinf {dinf:.2e} gap {rel_gap:.2e} f {f:.8e}");
             }
-            let score = pinf.max(rel_gap).max(dinf * st.tolerance / st.tolerance_dual);
+            let score = pinf
+                .max(rel_gap)
+                .max(dinf * st.tolerance / st.tolerance_dual);
             if score < best.0 {
                 best.0 = score;
                 best.1.copy_from_slice(&self.e);
@@ -738,7 +757,7 @@ fn cholesky(a: &mut [f64], n: usize) -> bool {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();

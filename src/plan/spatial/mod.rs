@@ -130,11 +130,14 @@ fn windows(
                 ));
             }
         }
-        out.push((i, NodeWindow {
-            node,
-            earliest: w.earliest,
-            latest: w.latest,
-        }));
+        out.push((
+            i,
+            NodeWindow {
+                node,
+                earliest: w.earliest,
+                latest: w.latest,
+            },
+        ));
     }
     out.sort_by_key(|(_, w)| w.node);
     // earliest possible passing time, window by window (the greatest profile is fastest on
@@ -163,8 +166,6 @@ fn windows(
 pub(crate) struct Request<'a> {
     /// The route (for windows and the assembly).
     pub route: &'a Route,
-    /// The model.
-    pub model: &'a Model,
     /// Limits.
     pub limits: &'a Limits,
     /// T_f; `None` = the minimum time.
@@ -183,7 +184,13 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         Ok(w) => w,
         Err(reason) => {
             let tf = req.final_time.unwrap_or(tmin);
-            return Ok(Plan::infeasible(tf, tmin, Some(reason), Method::Spatial, started));
+            return Ok(Plan::infeasible(
+                tf,
+                tmin,
+                Some(reason),
+                Method::Spatial,
+                started,
+            ));
         }
     };
     let tf = req.final_time.unwrap_or(least);
@@ -202,7 +209,14 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         let (e, st) = (&setup.emax, PlanStatus::Optimal);
         return Ok(assemble(grid, setup, &rows, e, tf, tmin, st, 0, started));
     }
-    let mut ipm = Ipm::new(grid, &setup.ph, &rows, &setup.cap, &setup.fixed, req.settings);
+    let mut ipm = Ipm::new(
+        grid,
+        &setup.ph,
+        &rows,
+        &setup.cap,
+        &setup.fixed,
+        req.settings,
+    );
     let start: Vec<f64> = match req.warm {
         Some(w) if w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0) => {
             w.iter().map(|v| 0.5 * v * v).collect()
@@ -225,7 +239,17 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         p.status = PlanStatus::NumericalError;
         return Ok(p);
     }
-    Ok(assemble(grid, setup, &rows, &r.e, tf, least, status, r.iterations, started))
+    Ok(assemble(
+        grid,
+        setup,
+        &rows,
+        &r.e,
+        tf,
+        least,
+        status,
+        r.iterations,
+        started,
+    ))
 }
 
 /// Largest row value max(0, c_i(E)) over every row but the energy pieces: the relative
@@ -266,7 +290,17 @@ pub(crate) fn assemble_energies(
     let setup = Setup::new(grid, model, limits)?;
     let (wins, _) = windows(route, grid, &setup).unwrap_or_default();
     let rows = Rows::new(grid, &setup.ph, limits, tf, &wins);
-    Ok(assemble(grid, &setup, &rows, e, tf, tmin, status, 0, Instant::now()))
+    Ok(assemble(
+        grid,
+        &setup,
+        &rows,
+        e,
+        tf,
+        tmin,
+        status,
+        0,
+        Instant::now(),
+    ))
 }
 
 /// The plan of node energies `e` (see the module doc for its conventions).
@@ -315,7 +349,11 @@ fn assemble(
         v,
         vdot,
         u,
-        peak_power: power.iter().copied().fold(f64::NEG_INFINITY, f64::max).max(0.0),
+        peak_power: power
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+            .max(0.0),
         power,
         energy,
         iterations,

@@ -138,7 +138,7 @@ impl Physics {
         let eff = model.efficiency;
         let input = if model.is_split_power() {
             let (plus, minus) = model.split_coefficients();
-            if !(plus > 0.0 && minus > 0.0) {
+            if plus.is_nan() || minus.is_nan() || plus <= 0.0 || minus <= 0.0 {
                 return bad(format!(
                     "the spatial planner needs θ(u+/v) > 0 and θ(u-/v) > 0 (the input must \
                      accelerate), got {plus} and {minus}"
@@ -147,7 +147,7 @@ impl Physics {
             InputForm::Split { plus, minus }
         } else {
             let theta = model.input_coefficient();
-            if !(theta > 0.0) {
+            if theta.is_nan() || theta <= 0.0 {
                 return bad(format!(
                     "the spatial planner needs the input coefficient θ({}) > 0 (the input must \
                      accelerate), got {theta}",
@@ -245,14 +245,6 @@ impl Physics {
             }
         }
     }
-
-    /// Mean mechanical power over a segment [W].
-    pub fn mech_power(&self, dx: f64, n: f64, tau: f64) -> f64 {
-        match self.input {
-            InputForm::Force { theta, cp } => cp * n / (theta * tau),
-            _ => self.input(dx, n, tau),
-        }
-    }
 }
 
 #[cfg(test)]
@@ -265,8 +257,7 @@ mod tests {
         let d1 = (f(e0, e1 + h) - f(e0, e1 - h)) / (2.0 * h);
         let h00 = (f(e0 + h, e1) - 2.0 * f(e0, e1) + f(e0 - h, e1)) / (h * h);
         let h11 = (f(e0, e1 + h) - 2.0 * f(e0, e1) + f(e0, e1 - h)) / (h * h);
-        let h01 = (f(e0 + h, e1 + h) - f(e0 + h, e1 - h) - f(e0 - h, e1 + h)
-            + f(e0 - h, e1 - h))
+        let h01 = (f(e0 + h, e1 + h) - f(e0 + h, e1 - h) - f(e0 - h, e1 + h) + f(e0 - h, e1 - h))
             / (4.0 * h * h);
         [d0, d1, h00, h01, h11]
     }
@@ -274,7 +265,10 @@ mod tests {
     fn close(p: &Pair, r: [f64; 5]) {
         let got = [p.d0, p.d1, p.h00, p.h01, p.h11];
         for (g, w) in got.iter().zip(r) {
-            assert!((g - w).abs() <= 1e-5 * w.abs().max(1e-2), "{got:?} vs {r:?}");
+            assert!(
+                (g - w).abs() <= 1e-5 * w.abs().max(1e-2),
+                "{got:?} vs {r:?}"
+            );
         }
     }
 

@@ -77,8 +77,6 @@ pub(crate) struct Rows {
     pub per_segment: usize,
     /// Segment rows, segment k at `k·per_segment ..`.
     pub seg: Vec<Row>,
-    /// Energy scale e_s [J].
-    pub energy_scale: f64,
     /// Time scale T_s [s] of the global rows.
     pub time_scale: f64,
     /// Global rows.
@@ -247,24 +245,8 @@ impl Rows {
         Rows {
             per_segment,
             seg,
-            energy_scale,
             time_scale: ts,
             global,
         }
-    }
-
-    /// Whether a row makes the problem non-convex: a power-type row whose τ coefficient is
-    /// negative (−u_max τ is concave), or any row on a non-affine N with the wrong curvature.
-    pub fn convex(&self, ph: &Physics) -> bool {
-        let n_concave = ph.v < 0.0; // drag-like v term: N concave
-        let n_convex = ph.aux < 0.0 && ph.v == 0.0;
-        self.seg.iter().all(|r| {
-            let tau_ok = r.q >= 0.0;
-            let n_ok = r.p == 0.0
-                || (ph.affine())
-                || (n_convex && r.p > 0.0)
-                || (n_concave && r.p < 0.0);
-            tau_ok && n_ok
-        })
     }
 }

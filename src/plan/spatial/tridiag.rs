@@ -33,7 +33,7 @@ impl Tridiag {
             } else {
                 d[j] - self.mult[j - 1] * o[j - 1]
             };
-            if !(dj > 1e-13 * d[j].abs()) || !dj.is_finite() {
+            if dj.is_nan() || dj <= 1e-13 * d[j].abs() || !dj.is_finite() {
                 return false;
             }
             self.piv[j] = dj;
@@ -51,8 +51,8 @@ impl Tridiag {
         for j in 1..n {
             b[j] -= self.mult[j - 1] * b[j - 1];
         }
-        for j in 0..n {
-            b[j] /= self.piv[j];
+        for (v, p) in b.iter_mut().zip(&self.piv) {
+            *v /= p;
         }
         for j in (0..n.saturating_sub(1)).rev() {
             b[j] -= self.mult[j] * b[j + 1];
