@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds pkg/: the npm package `ecodrive` (ESM, typings) from the wasm of the `wasm` profile (Cargo.toml).
+# Builds pkg/: the npm package `ecodrive` (ESM, typings, a Node entry and the `ecodrive` command)
+# from the wasm of the `wasm` profile (Cargo.toml).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WASM=target/wasm32-unknown-unknown/wasm/ecodrive.wasm
@@ -21,21 +22,47 @@ else
   echo "warning: $WASM_OPT missing (run scripts/setup.sh): pkg/ is not size-optimised" >&2
 fi
 VERSION=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
+# The Node entry (export condition "node", issue 23): instantiates the wasm next to this file on
+# import, synchronously, so `import * as eco from "ecodrive"` needs no init call in Node. No
+# top-level await, so require("ecodrive") works too where Node can require ES modules (20.19,
+# 22.12). init() and initSync() stay exported and return the instance already made. The web
+# entry (ecodrive.js, every other condition) keeps `await init()`. Both are typed by ecodrive.d.ts.
+cat > pkg/ecodrive.node.js <<'JS'
+/* @ts-self-types="./ecodrive.d.ts" */
+// Node entry of ecodrive: the wasm is read from this package's directory and instantiated on import.
+import { readFileSync } from "node:fs";
+import { initSync } from "./ecodrive.js";
+
+initSync({ module: readFileSync(new URL("./ecodrive_bg.wasm", import.meta.url)) });
+
+export * from "./ecodrive.js";
+export { default } from "./ecodrive.js";
+JS
+# The command line (bin/, plain Node, nothing beyond the package): `ecodrive fit|plan|batch`.
+mkdir -p pkg/bin
+cp bin/*.mjs pkg/bin/
+chmod +x pkg/bin/ecodrive.mjs
+# sideEffects names the Node entry: its import instantiates the module, and a bundler that took
+# `false` at its word could skip it and bind straight to ecodrive.js, uninitialised.
 cat > pkg/package.json <<JSON
 {
   "name": "ecodrive",
   "version": "$VERSION",
   "description": "Energy-optimal speed plans for vehicles, in WebAssembly: fit a model from a driving log, plan by temporal optimisation, track in a simulated closed loop.",
   "type": "module",
-  "main": "ecodrive.js",
+  "main": "ecodrive.node.js",
   "module": "ecodrive.js",
+  "browser": "ecodrive.js",
   "types": "ecodrive.d.ts",
   "exports": {
-    ".": { "types": "./ecodrive.d.ts", "default": "./ecodrive.js" },
-    "./ecodrive_bg.wasm": "./ecodrive_bg.wasm"
+    ".": { "types": "./ecodrive.d.ts", "node": "./ecodrive.node.js", "default": "./ecodrive.js" },
+    "./ecodrive_bg.wasm": "./ecodrive_bg.wasm",
+    "./package.json": "./package.json"
   },
-  "files": ["ecodrive.js", "ecodrive.d.ts", "ecodrive_bg.wasm", "ecodrive_bg.wasm.d.ts", "README.md"],
-  "sideEffects": false,
+  "bin": { "ecodrive": "bin/ecodrive.mjs" },
+  "engines": { "node": ">=18" },
+  "files": ["ecodrive.js", "ecodrive.node.js", "ecodrive.d.ts", "ecodrive_bg.wasm", "ecodrive_bg.wasm.d.ts", "bin/", "README.md"],
+  "sideEffects": ["./ecodrive.node.js"],
   "license": "MIT OR Apache-2.0"
 }
 JSON
