@@ -46,12 +46,13 @@ test("the README's JavaScript example runs unchanged with no init, importing the
   const r = JSON.parse(lines[lines.length - 1]);
   assert.equal(r.plan, "optimal");
   // Case A at 1.05 T_min on a 50 m grid with the fitted truck model: 24.77 kWh; the closed loop
-  // realises it within 0.5 %; the sweep's relative energies are the paper's table (1, 0.94, 0.91, 0.86).
+  // realises it within 0.5 %; the sweep's relative energies are those of the README's plan table
+  // (0.948, 0.900, 0.869 on 10 m; 0.949, 0.900, 0.870 on this 50 m grid; the paper 0.94, 0.91, 0.86).
   assert.ok(Math.abs(r.kWh - 24.77) < 0.25, `plan ${r.kWh} kWh`);
   assert.ok(Math.abs(r.realisedKwh / r.kWh - 1) < 0.005, `realised ${r.realisedKwh} kWh`);
   assert.equal(r.sweep.length, 4);
   assert.equal(r.sweep[0], 1);
-  for (const [got, paper] of r.sweep.slice(1).map((e, i) => [e, [0.94, 0.91, 0.86][i]])) assert.ok(Math.abs(got - paper) < 0.015, `sweep ${r.sweep}`);
+  for (const [got, paper] of r.sweep.slice(1).map((e, i) => [e, [0.949, 0.900, 0.870][i]])) assert.ok(Math.abs(got - paper) < 0.005, `sweep ${r.sweep}`);
   assert.ok(r.stopsKwh > r.kWh, "two stops cost energy");
   assert.ok(r.udds > 85 && r.udds < 91, `expressway model on UDDS: fit ${r.udds} %`);
   assert.ok(r.grade > 0.6 && r.grade < 0.9, `grade share ${r.grade}`);
