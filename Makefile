@@ -1,9 +1,11 @@
 # ecodrive — build, test, serve, benchmark. Every target runs the idempotent set-up first.
 SHELL := /bin/bash
 PORT ?= 8080
+# Trips in the batch-throughput benchmark (benches/batch.mjs): `make bench BATCH_PLANS=100`.
+BATCH_PLANS ?= 2000
 WASM := target/wasm32-unknown-unknown/wasm/ecodrive.wasm
 
-.PHONY: setup lint wasm pkg test test-native test-wasm test-js test-e2e demo bench clean
+.PHONY: setup lint wasm pkg test test-native test-wasm test-js test-e2e demo bench bench-batch clean
 
 setup:
 	@bash scripts/setup.sh
@@ -45,12 +47,18 @@ test: lint test-native test-wasm test-js test-e2e
 demo: pkg
 	node scripts/serve.mjs --port $(PORT)
 
-# Native benchmarks, then the same fit and plan through pkg in Node with the wasm/native ratio.
+# Native benchmarks, then the same fit and plan through pkg in Node with the wasm/native ratio,
+# then the batch throughput of `ecodrive batch` with 1 and 2 workers.
 bench: pkg
 	cargo bench --bench main
 	mkdir -p target/bench
 	cargo run --quiet --release --example bench_pair > target/bench/native.json
 	node benches/node.mjs target/bench/native.json
+	node benches/batch.mjs --plans $(BATCH_PLANS)
+
+# The batch throughput alone: `make bench-batch BATCH_PLANS=100`.
+bench-batch: pkg
+	node benches/batch.mjs --plans $(BATCH_PLANS)
 
 clean:
 	cargo clean; rm -rf pkg node_modules
