@@ -3,7 +3,7 @@
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
-import { mkdtempSync, writeFileSync, readFileSync, rmSync } from "node:fs";
+import { mkdtempSync, writeFileSync, readFileSync, rmSync, statSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { fileURLToPath } from "node:url";
@@ -11,12 +11,12 @@ import { pkgDir } from "./helpers.mjs";
 
 const root = fileURLToPath(new URL("../../", import.meta.url));
 const version = JSON.parse(readFileSync(join(pkgDir, "package.json"), "utf8")).version;
-let dir;
+let dir, tgz;
 
 before(() => {
   dir = mkdtempSync(join(tmpdir(), "ecodrive-node-"));
   const out = execFileSync("npm", ["pack", "--silent", "--pack-destination", dir], { cwd: pkgDir, encoding: "utf8" });
-  const tgz = join(dir, out.trim().split("\n").pop());
+  tgz = join(dir, out.trim().split("\n").pop());
   writeFileSync(join(dir, "package.json"), JSON.stringify({ name: "scratch", private: true, type: "module" }));
   execFileSync("npm", ["install", "--no-audit", "--no-fund", "--offline", tgz], { cwd: dir, stdio: "pipe" });
 });
@@ -109,4 +109,11 @@ test("require(\"ecodrive\") works where Node can require ES modules", { skip: !p
 test("npm installs the ecodrive command", () => {
   const out = execFileSync(join(dir, "node_modules/.bin/ecodrive"), ["--version"], { cwd: dir, encoding: "utf8" });
   assert.equal(out.trim(), version);
+});
+
+// The download budget of issue 23: the whole tarball (wasm, both entries, the command, typings,
+// README) within 450 KB. Deterministic for the pinned toolchain: not a timing test.
+test("the npm tarball is within 450 KB", () => {
+  const { size } = statSync(tgz);
+  assert.ok(size < 450_000, `${size} bytes`);
 });
