@@ -128,6 +128,17 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A point of an imported track (GPX, GeoJSON) is unusable: a coordinate outside its range
+    /// or not a number, or a jump between consecutive points longer than `maxGap`.
+    #[error("invalid track point {index} ({location}): {message}")]
+    InvalidTrack {
+        /// 0-based index of the point among all points of the file, in document order.
+        index: usize,
+        /// Where it is: the element and its line (GPX), or the feature and coordinate (GeoJSON).
+        location: String,
+        /// What is wrong and what to do.
+        message: String,
+    },
     /// The data do not determine the requested parameters (no excitation, collinear terms).
     #[error("cannot identify the model: {message}")]
     NotIdentifiable {
@@ -153,6 +164,7 @@ impl Error {
             Error::InvalidModel { .. } => "INVALID_MODEL",
             Error::InvalidRoute { .. } => "INVALID_ROUTE",
             Error::NotIdentifiable { .. } => "NOT_IDENTIFIABLE",
+            Error::InvalidTrack { .. } => "INVALID_TRACK",
         }
     }
 

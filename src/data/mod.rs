@@ -14,6 +14,8 @@
 //!   [`Log::resample`], [`Log::require_rows`].
 //! * [`Route::parse`] / [`Route::from_csv`] / [`Route::from_json`] with [`RouteOptions`];
 //!   [`Route::from_segments`], [`Route::validate`].
+//! * [`Route::import`]: GPX and GeoJSON tracks as well, with `lat`/`lon` per node, warnings and
+//!   the track's figures ([`ImportedRoute`], module [`route_import`]).
 
 mod elevation;
 mod log;
@@ -22,6 +24,7 @@ mod log_read;
 mod options;
 mod resample;
 mod route;
+pub mod route_import;
 mod route_read;
 mod route_segments;
 mod route_validate;
@@ -31,9 +34,10 @@ pub use log::Log;
 pub use log_checks::{HELD_SHARE, MAX_GAP, MIN_PLAUSIBLE_POWER, MOVING_SPEED};
 pub use log_read::{SPEED_MAX, SPEED_MIN, STANDSTILL_SPEED};
 pub use options::{
-    Format, LogColumns, LogOptions, PowerUnit, RouteColumns, RouteOptions, SlopeUnit, SpeedUnit,
-    TimeUnit,
+    Format, LogColumns, LogOptions, PowerUnit, RouteColumns, RouteFormat, RouteOptions, SlopeUnit,
+    SpeedUnit, TimeUnit,
 };
 pub use resample::MAX_RESAMPLED_ROWS;
 pub use route::Route;
+pub use route_import::{ImportedRoute, LimitSign, RouteWarning, TrackSummary, WarningCode};
 pub use route_validate::{MAX_SLOPE, STOP_GAP};

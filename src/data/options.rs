@@ -112,6 +112,24 @@ pub enum Format {
     Json,
 }
 
+/// Which reader a route uses (`format` of [`RouteOptions`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum RouteFormat {
+    /// Detected from the content: `<` → GPX; a JSON object whose `type` is a GeoJSON type →
+    /// GeoJSON; other JSON → the JSON table or segment form; anything else → CSV.
+    #[default]
+    Auto,
+    /// CSV table with a header line.
+    Csv,
+    /// JSON table or segment form.
+    Json,
+    /// GPX 1.1 tracks (`trk/trkseg/trkpt`) or routes (`rte/rtept`).
+    Gpx,
+    /// GeoJSON `LineString` / `MultiLineString` features.
+    Geojson,
+}
+
 /// Header names of the log columns. `None` tries the common names listed on each field
 /// (exact match first, then case-insensitive); a name given here must exist.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -244,6 +262,8 @@ pub struct RouteColumns {
 /// m/s; `slopeUnit`: detected (`_pct`/`_percent` percent, `_deg` degrees, a column named
 /// exactly `grade` a rise/run fraction), else rad; `startSpeed` = `endSpeed` = 0 m/s (at rest);
 /// `constantSpeedLimit`: none (a limit column is required); `format`: auto; `stops`: none.
+/// Imported tracks (GPX, GeoJSON, see `crate::data::route_import`): `spacing` 10 m,
+/// `elevationWindow` 200 m, `maxGap` 5000 m, `unlimitedSpeed` 130 km/h; `speedLimits`: none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct RouteOptions {
@@ -260,11 +280,25 @@ pub struct RouteOptions {
     /// Speed limit [m/s] for every point when the file has no limit column (for example a
     /// grade-only profile).
     pub constant_speed_limit: Option<f64>,
-    /// Reader: `auto`, `csv` or `json`.
-    pub format: Format,
+    /// Reader: `auto`, `csv`, `json`, `gpx` or `geojson`.
+    pub format: RouteFormat,
     /// Positions [m] where the vehicle must come to rest (see [`crate::data::Route::stops`]);
     /// a JSON document's own `stops` take precedence. Default none.
     pub stops: Vec<f64>,
+    /// Node spacing [m] of an imported track (GPX, GeoJSON); default 10 m. GPS fixes closer
+    /// than min(spacing, 10 m) are merged.
+    pub spacing: f64,
+    /// Window [m] of the elevation smoothing of an imported track (least-squares gradient over
+    /// ±window/2; 0 = central differences); default 200 m.
+    pub elevation_window: f64,
+    /// Longest distance [m] between consecutive points of an imported track (or between its
+    /// parts) before the file is rejected as jumping; default 5000 m.
+    pub max_gap: f64,
+    /// Speed [m/s] planned where a GeoJSON `maxspeed` is `none`; default 130 km/h.
+    pub unlimited_speed: f64,
+    /// Speed-limit signs laid over the route by distance: each `{x, limit}` (limit in
+    /// `speedUnit`, default m/s) applies from x [m] on; default none.
+    pub speed_limits: Vec<super::route_import::LimitSign>,
 }
 
 impl Default for RouteOptions {
@@ -276,8 +310,13 @@ impl Default for RouteOptions {
             start_speed: 0.0,
             end_speed: 0.0,
             constant_speed_limit: None,
-            format: Format::Auto,
+            format: RouteFormat::Auto,
             stops: Vec::new(),
+            spacing: super::route_import::track::DEFAULT_SPACING,
+            elevation_window: super::route_import::smoothing::DEFAULT_ELEVATION_WINDOW,
+            max_gap: super::route_import::track::DEFAULT_MAX_GAP,
+            unlimited_speed: super::route_import::DEFAULT_UNLIMITED_SPEED,
+            speed_limits: Vec::new(),
         }
     }
 }

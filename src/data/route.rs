@@ -1,14 +1,19 @@
 //! A route: speed limits and slope along position.
 
-use serde::{Deserialize, Serialize};
+use serde::{de::IgnoredAny, Deserialize, Serialize};
 
 /// A route in SI units.
+///
+/// Read from JS or JSON it also accepts, and drops, the drawing fields that
+/// [`crate::data::ImportedRoute`] adds (`format`, `lat`, `lon`, `elevation`, `warnings`,
+/// `track`), so that an imported route can be planned as it is; any other unknown field is
+/// an error.
 ///
 /// `x` are strictly increasing positions [m] starting at 0. `speed_limit[i]` [m/s] applies from
 /// its sign at `x[i]` up to `x[i+1]` (piecewise constant, the last value applying at the end);
 /// `slope[i]` [rad, positive uphill] is the slope at `x[i]`, linearly interpolated between points.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, from = "RouteWire")]
 pub struct Route {
     /// Positions [m], strictly increasing, first 0.
     pub x: Vec<f64>,
@@ -27,6 +32,47 @@ pub struct Route {
     /// time there is not part of the plan: subtract it from the final time.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub stops: Vec<f64>,
+}
+
+/// The serde form of [`Route`]: its fields plus the drawing fields of an imported route, which
+/// are type-checked where they are numbers and otherwise ignored. Keep in step with `Route`.
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+struct RouteWire {
+    x: Vec<f64>,
+    speed_limit: Vec<f64>,
+    slope: Vec<f64>,
+    #[serde(default)]
+    start_speed: f64,
+    #[serde(default)]
+    end_speed: f64,
+    #[serde(default)]
+    stops: Vec<f64>,
+    #[serde(default, rename = "lat")]
+    _lat: Option<Vec<f64>>,
+    #[serde(default, rename = "lon")]
+    _lon: Option<Vec<f64>>,
+    #[serde(default, rename = "elevation")]
+    _elevation: Option<Vec<f64>>,
+    #[serde(default, rename = "format")]
+    _format: Option<IgnoredAny>,
+    #[serde(default, rename = "warnings")]
+    _warnings: Option<IgnoredAny>,
+    #[serde(default, rename = "track")]
+    _track: Option<IgnoredAny>,
+}
+
+impl From<RouteWire> for Route {
+    fn from(w: RouteWire) -> Route {
+        Route {
+            x: w.x,
+            speed_limit: w.speed_limit,
+            slope: w.slope,
+            start_speed: w.start_speed,
+            end_speed: w.end_speed,
+            stops: w.stops,
+        }
+    }
 }
 
 impl Route {

@@ -21,7 +21,7 @@
 use super::options::{
     slope_unit_from_header, speed_unit_from_header, RouteOptions, SlopeUnit, SpeedUnit,
 };
-use super::table::{is_json, Table};
+use super::table::Table;
 use super::Route;
 use crate::{Error, Result};
 use serde::Deserialize;
@@ -80,17 +80,24 @@ enum SlopeJs {
 }
 
 impl Route {
-    /// Reads a route from CSV or JSON (`options.format`, auto-detected by default); see the
-    /// module documentation for the forms, units and errors.
+    /// Reads a route from CSV or JSON, or imports a GPX or GeoJSON track
+    /// (`options.format`, auto-detected by default); see the module documentation for the
+    /// table forms, units and errors, and [`Route::import`] for tracks, `speedLimits` and the
+    /// drawing data and warnings this function leaves out.
     pub fn parse(text: &str, options: &RouteOptions) -> Result<Route> {
-        use super::options::Format;
+        use super::options::RouteFormat;
+        if !options.speed_limits.is_empty() {
+            return Ok(Route::import(text, options)?.route);
+        }
         match options.format {
-            Format::Csv => Route::from_csv(text, options),
-            Format::Json => Route::from_json(text, options),
-            Format::Auto if is_json(text.trim_start_matches('\u{feff}')) => {
-                Route::from_json(text, options)
-            }
-            Format::Auto => Route::from_csv(text, options),
+            RouteFormat::Csv => Route::from_csv(text, options),
+            RouteFormat::Json => Route::from_json(text, options),
+            RouteFormat::Gpx | RouteFormat::Geojson => Ok(Route::import(text, options)?.route),
+            RouteFormat::Auto => match super::route_import::detect(text) {
+                RouteFormat::Csv => Route::from_csv(text, options),
+                RouteFormat::Json => Route::from_json(text, options),
+                _ => Ok(Route::import(text, options)?.route),
+            },
         }
     }
 
