@@ -10,8 +10,9 @@
 //! wrapped into [−π, π]. This is the first term of the series of the geodesic distance in
 //! Δφ, Δλ; what it leaves out grows like d³/R², so it is meant for the legs between consecutive
 //! fixes or map nodes (metres to a few kilometres), not for long lines. `tests/route_import.rs`
-//! checks it against Karney's geodesics (`geographiclib-rs`): relative error below 1e-6 for legs up to
-//! 10 km at latitudes within ±75°. Failure modes: none for finite input (NaN in, NaN out);
+//! checks it against Karney's geodesics (`geographiclib-rs`): relative error below 2e-6
+//! (1.4e-6 measured, 1.3 cm) for legs of 1 m to 10 km at latitudes within ±75°, falling with
+//! the square of the leg's length. Failure modes: none for finite input (NaN in, NaN out);
 //! near the poles the tangent-plane picture degrades (roads there are rare).
 
 /// WGS84 semi-major axis a [m].

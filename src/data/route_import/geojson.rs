@@ -38,6 +38,9 @@ pub(crate) fn is_geojson_type(t: &str) -> bool {
     TYPES.contains(&t)
 }
 
+/// A feature's label, geometry and properties.
+type Feature = (String, Value, Option<Map<String, Value>>);
+
 fn fmt_err(message: String) -> Error {
     Error::Format {
         what: "GeoJSON".into(),
@@ -55,7 +58,7 @@ pub(crate) fn parts(text: &str, warnings: &mut Vec<RouteWarning>) -> Result<(Sou
     }
     let v: Value = serde_json::from_str(text).map_err(|e| fmt_err(format!("JSON: {e}")))?;
     let ty = v.get("type").and_then(Value::as_str).unwrap_or("");
-    let features: Vec<(String, Value, Option<Map<String, Value>>)> = match ty {
+    let features: Vec<Feature> = match ty {
         "FeatureCollection" => v
             .get("features")
             .and_then(Value::as_array)
@@ -115,7 +118,7 @@ pub(crate) fn parts(text: &str, warnings: &mut Vec<RouteWarning>) -> Result<(Sou
     Ok((Source::GeoJson, out))
 }
 
-fn feature(i: usize, f: &Value) -> Result<(String, Value, Option<Map<String, Value>>)> {
+fn feature(i: usize, f: &Value) -> Result<Feature> {
     let label = format!("feature {i}");
     if f.get("type").and_then(Value::as_str) != Some("Feature") {
         return Err(fmt_err(format!(

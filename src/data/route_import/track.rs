@@ -325,9 +325,17 @@ pub(crate) fn build(
     let mut pts: Vec<Kept> = Vec::with_capacity(seq.len());
     let mut merged = 0usize;
     let mut first_merged = None;
+    let mut prev_part = usize::MAX;
     for (p, pi) in seq {
+        let starts_part = pi != prev_part;
+        prev_part = pi;
         if let Some(last) = pts.last_mut() {
             if dist(&last.p, &p) < merge {
+                // A part's first point merged into the previous part's last one: the kept point
+                // is where the new part (and its limit) begins.
+                if starts_part {
+                    last.part = pi;
+                }
                 merged += 1;
                 first_merged.get_or_insert(p.index);
                 if let Some(e) = p.ele {
