@@ -33,15 +33,17 @@ pub fn parse_log(
     to_js(&crate::data::Log::parse(&text, &opts).map_err(js_error)?)
 }
 
-/// Reads a route (CSV or JSON, table or segment form) into SI units; see `RouteOptions`.
-#[wasm_bindgen(js_name = parseRoute, unchecked_return_type = "Route")]
+/// Reads a route into SI units: CSV or JSON (table or segment form), a GPX track or route, or
+/// GeoJSON lines (format detected or `options.format`), with `lat`/`lon`/`elevation` per node,
+/// `warnings` and the `track` figures; see `RouteOptions` and `ImportedRoute`.
+#[wasm_bindgen(js_name = parseRoute, unchecked_return_type = "ImportedRoute")]
 pub fn parse_route(
     #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
     #[wasm_bindgen(unchecked_param_type = "RouteOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let text = text_arg(&text, "text")?;
     let opts: crate::data::RouteOptions = from_js(options, "options", true)?;
-    to_js(&crate::data::Route::parse(&text, &opts).map_err(js_error)?)
+    to_js(&crate::data::Route::import(&text, &opts).map_err(js_error)?)
 }
 
 /// A log of a truth plant driving a drive cycle, with seeded noise (for demos and tests).

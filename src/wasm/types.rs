@@ -10,7 +10,7 @@ const TS_TYPES: &'static str = r#"
 export type ErrorCode =
   | "EMPTY" | "MISSING_COLUMN" | "NON_NUMERIC" | "NON_FINITE" | "NON_INCREASING_TIME"
   | "DUPLICATE_TIME" | "TOO_FEW_ROWS" | "OUT_OF_RANGE" | "FORMAT" | "INVALID_OPTION"
-  | "INVALID_MODEL" | "INVALID_ROUTE" | "NOT_IDENTIFIABLE";
+  | "INVALID_MODEL" | "INVALID_ROUTE" | "NOT_IDENTIFIABLE" | "INVALID_TRACK";
 
 /** An `Error` thrown by ecodrive for bad input (never for a solver outcome). */
 export interface EcodriveError extends Error { code: ErrorCode }
@@ -81,6 +81,37 @@ export interface Route {
   /** Speed at the start [m/s], default 0. */ startSpeed?: number;
   /** Speed at the end [m/s], default 0. */ endSpeed?: number;
   /** Positions [m] strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing; default none. Dwell time is not planned: subtract it from finalTime. */ stops?: number[];
+  /** Drawing fields of an `ImportedRoute`: accepted, and ignored, by every function that takes a route. */
+  format?: RouteFormat; lat?: Series | null; lon?: Series | null; elevation?: Series | null;
+  warnings?: RouteWarning[]; track?: TrackSummary | null;
+}
+
+/** A format `parseRoute` reads. */
+export type RouteFormat = "csv" | "json" | "gpx" | "geojson";
+
+/** What an import changed or assumed. */
+export type RouteWarningCode =
+  | "POINTS_DROPPED" | "DUPLICATES_MERGED" | "GAPS_FILLED" | "LIMIT_DEFAULTED" | "ELEVATION_MISSING"
+  | "ELEVATION_FILLED" | "PARTS_REVERSED" | "PARTS_IGNORED" | "LIMITS_OUTSIDE_ROUTE";
+
+/** A warning of `parseRoute`: `index` is the (first) input point concerned, 0-based in file order. */
+export interface RouteWarning { code: RouteWarningCode; index: number | null; message: string }
+
+/** Figures of an imported GPX/GeoJSON track. */
+export interface TrackSummary {
+  /** Points read. */ points: number; /** Points left after dropping and merging. */ pointsUsed: number;
+  /** Node spacing [m]. */ spacing: number; /** Elevation smoothing window [m]. */ elevationWindow: number;
+  /** Grade range 100·tan(slope) [%]. */ gradeMinPercent: number; gradeMaxPercent: number;
+  /** Grade noise σ [%] per metre of independent elevation noise (0.36 at the defaults). */ gradeNoisePercentPerMetre: number;
+  /** Sum of rises and of falls of the node elevations [m]. */ elevationGain: number; elevationLoss: number;
+}
+
+/** Result of `parseRoute`: a `Route` (pass it to the planner as it is) with its drawing data. */
+export interface ImportedRoute extends Route {
+  format: RouteFormat;
+  /** Latitude / longitude [deg, WGS84] per node; null for CSV/JSON tables. */ lat: Series | null; lon: Series | null;
+  /** Elevation [m] per node (not smoothed); null without coordinates or elevation. */ elevation: Series | null;
+  warnings: RouteWarning[]; track: TrackSummary | null;
 }
 
 /** Options of `parseRoute`. JSON may also be `{segments: [{from, to?, limitKmh? | limit?}], length?, slope?}`. */
@@ -88,8 +119,14 @@ export interface RouteOptions {
   columns?: { x?: string; speedLimit?: string; slope?: string; elevation?: string };
   speedUnit?: "m/s" | "km/h" | "mph"; slopeUnit?: "rad" | "percent" | "deg" | "fraction";
   /** default 0 */ startSpeed?: number; /** default 0 */ endSpeed?: number;
-  constantSpeedLimit?: number; format?: "auto" | "csv" | "json";
+  /** Limit [m/s] where the file has none (tables without a limit column; GPX; GeoJSON lines without a usable maxspeed, default 50 km/h with a warning). */ constantSpeedLimit?: number;
+  /** default "auto": `<` → gpx, JSON with a GeoJSON `type` → geojson, other JSON → json, else csv. */ format?: "auto" | RouteFormat;
   /** Stops [m] for the parsed route (a JSON document's own `stops` win); default none. */ stops?: number[];
+  /** Node spacing [m] of an imported track, default 10; GPS fixes closer than min(spacing, 10 m) are merged. */ spacing?: number;
+  /** Elevation smoothing window [m] (least-squares gradient over ±window/2), default 200; 0 = none. */ elevationWindow?: number;
+  /** Longest jump [m] between consecutive points or parts before the track is rejected, default 5000. */ maxGap?: number;
+  /** Speed [m/s] planned where maxspeed is "none", default 130 km/h. */ unlimitedSpeed?: number;
+  /** Speed-limit signs laid over the route by distance: `limit` (in `speedUnit`, default m/s) from `x` [m] on. */ speedLimits?: { x: number; limit: number }[];
 }
 
 /** Truck of case A. */

@@ -47,3 +47,11 @@ export function electric(roadCsv: string, dynoCsv: string): string {
   const pf: eco.PowerFit | null = fit.powerFit;
   return `${p.equivalentMass} ${p.roadLoadA} ${e.errorPercent ?? "none"} ${white.passes} ${cell?.energyErrorPercent ?? "none"} ${tf.physics?.auxPower ?? "none"} ${pf?.rmse ?? 0}`;
 }
+
+export function imported(gpxText: string, model: eco.Model): string {
+  const r: eco.ImportedRoute = eco.parseRoute(gpxText, { format: "gpx", spacing: 10, speedLimits: [{ x: 0, limit: 50 }], speedUnit: "km/h" });
+  const codes: eco.RouteWarningCode[] = r.warnings.map((w: eco.RouteWarning) => w.code);
+  const track: eco.TrackSummary | null = r.track;
+  const plan: eco.Plan = eco.planSpeed(r, model, { limits: { accelMax: 1 } });
+  return `${r.lat?.length ?? 0} ${codes.join()} ${track?.gradeMaxPercent ?? "flat"} ${plan.status}`;
+}

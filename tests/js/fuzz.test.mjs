@@ -7,6 +7,7 @@
 // instance. Fixed seeds, so a failure reproduces; found the crashes fixed in 65c1ecf.
 import { test } from "node:test";
 import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
 import eco from "./helpers.mjs";
 
 const truck = eco.cases().find((c) => c.id === "truckA");
@@ -20,11 +21,25 @@ const limits = { accelMax: truck.accelMax, inputMin: truck.inputLimits[0], input
 const plan = eco.planSpeed(route, fit.model, { limits, spacing: 50 });
 const ctrl = eco.designController(fit.model, { speedMin: 5, speedMax: 25 });
 const c = structuredClone;
+// Route import: a GPX track and the GeoJSON fixture, mutated as data (points, properties) and
+// written out as text for each call, plus truncations of the texts.
+const step = 10 / 111132;
+const gpxDoc = { points: Array.from({ length: 30 }, (_, i) => [48 + i * step, 11 + (i % 3) * 1e-5, 500 + 0.2 * i]), breaks: [15] };
+function gpxText(d) {
+  const pts = Array.isArray(d?.points) ? d.points : [];
+  const br = Array.isArray(d?.breaks) ? d.breaks : [];
+  const body = pts.map((p, i) => (br.includes(i) ? "</trkseg><trkseg>" : "") +
+    (Array.isArray(p) ? `<trkpt lat="${p[0]}" lon="${p[1]}">${p.length > 2 ? `<ele>${p[2]}</ele>` : ""}</trkpt>` : "<trkpt/>")).join("\n");
+  return `<gpx version="1.1"><trk><trkseg>\n${body}\n</trkseg></trk></gpx>`;
+}
+const geojson = JSON.parse(readFileSync(new URL("../fixtures/route_maxspeed.geojson", import.meta.url), "utf8"));
 
 // [function, trials, valid arguments]
 const apis = [
   ["parseLog", 400, () => ["t,v,u\n0,1,2\n1,2,3\n2,3,4\n3,3,3\n", { columns: { time: "t", speed: "v", input: "u" } }]],
   ["parseRoute", 400, () => [routeText, { stops: [500] }]],
+  ["parseRoute", 300, () => [c(gpxDoc), { spacing: 10, elevationWindow: 200, maxGap: 5000, speedLimits: [{ x: 0, limit: 10 }, { x: 100, limit: 5 }] }], ([d, o]) => [gpxText(d), o], "GPX"],
+  ["parseRoute", 300, () => [c(geojson), { unlimitedSpeed: 30, constantSpeedLimit: 12 }], ([d, o]) => [JSON.stringify(d), o], "GeoJSON"],
   ["fitModel", 100, () => [c(log), {}]],
   ["fitEv", 30, () => [c(carLog), {}]],
   ["crossValidate", 10, () => [[{ name: "a", log: c(carLog) }, { name: "b", log: c(carLog) }], {}, {}]],
@@ -72,8 +87,8 @@ function mutate(args, rnd) {
   return `${p.join(".")} = ${shown}`;
 }
 
-for (const [name, trials, base] of apis) {
-  test(`${name}: ${trials} mutated calls give results or typed errors, never a crash`, () => {
+for (const [name, trials, base, call = (a) => a, label = ""] of apis) {
+  test(`${name}${label && ` (${label})`}: ${trials} mutated calls give results or typed errors, never a crash`, () => {
     const rnd = rng(name.length * 7919 + trials);
     let typed = 0;
     for (let i = 0; i < trials; i++) {
@@ -81,7 +96,7 @@ for (const [name, trials, base] of apis) {
       const what = [mutate(args, rnd)];
       if (rnd() < 0.4) what.push(mutate(args, rnd));
       try {
-        const r = eco[name](...args);
+        const r = eco[name](...call(args));
         if (name === "planSpeed" && r.status === "optimal") {
           assert.ok(Number.isFinite(r.energy) && r.v.every(Number.isFinite), `NaN plan reported optimal after ${what.join("; ")}`);
         }
@@ -93,3 +108,20 @@ for (const [name, trials, base] of apis) {
     assert.ok(typed > 0, "the mutations reached the input checks");
   });
 }
+
+test("parseRoute: truncated and spliced GPX and GeoJSON texts give routes or typed errors", () => {
+  const texts = [gpxText(gpxDoc), JSON.stringify(geojson)];
+  let typed = 0, n = 0;
+  for (const t of texts) {
+    for (let cut = 0; cut < t.length; cut += 13) {
+      for (const s of [t.slice(0, cut), t.slice(0, cut) + t.slice(cut + 7), t.slice(cut)]) {
+        n++;
+        try { eco.parseRoute(s, {}); } catch (e) {
+          assert.ok(e instanceof Error && typeof e.code === "string", `crash on ${JSON.stringify(s.slice(0, 80))}: ${e}`);
+          typed++;
+        }
+      }
+    }
+  }
+  assert.ok(typed > n / 2, `${typed} of ${n}`);
+});
