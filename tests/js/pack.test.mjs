@@ -36,11 +36,12 @@ test("npm pack → npm install in a scratch project → import and run", () => {
   }
 });
 
-// Issue 6's size target (`make bench` prints the same figure): the download stays below 400 KB
-// with gzip -9. The binary is deterministic for the pinned toolchain, so this is not a timing
-// test; it fails when a change to the code, the profile or wasm-opt's level grows the package.
-test("pkg/ecodrive_bg.wasm is under 400 KB gzipped", async () => {
+// Issue 6's size target (`make bench` prints the same figure): the download stays below 450 KB
+// with gzip -9 (400 KB until the route import of issue 21 added 43 KB: the README's size table).
+// The binary is deterministic for the pinned toolchain, so this is not a timing test; it fails
+// when a change to the code, the profile or wasm-opt's level grows the package.
+test("pkg/ecodrive_bg.wasm is under 450 KB gzipped", async () => {
   const { gzipSync } = await import("node:zlib");
   const gz = gzipSync(readFileSync(join(pkgDir, "ecodrive_bg.wasm")), { level: 9 }).length;
-  assert.ok(gz < 400_000, `${gz} bytes gzipped`);
+  assert.ok(gz < 450_000, `${gz} bytes gzipped`);
 });
