@@ -5,7 +5,7 @@ PORT ?= 8080
 BATCH_PLANS ?= 2000
 WASM := target/wasm32-unknown-unknown/wasm/ecodrive.wasm
 
-.PHONY: setup lint wasm pkg test test-native test-wasm test-js test-e2e demo bench bench-batch clean
+.PHONY: setup lint wasm pkg test test-native test-wasm test-js test-e2e demo bench bench-plan bench-batch clean
 
 setup:
 	@bash scripts/setup.sh
@@ -54,7 +54,14 @@ bench: pkg
 	mkdir -p target/bench
 	cargo run --quiet --release --example bench_pair > target/bench/native.json
 	node benches/node.mjs target/bench/native.json
+	$(MAKE) --no-print-directory bench-plan
 	node benches/batch.mjs --plans $(BATCH_PLANS)
+
+# The planner alone (issue 17's targets), native then wasm on the same inputs.
+bench-plan: pkg
+	mkdir -p target/bench
+	cargo run --quiet --release --example bench_plan -- target/bench/plan_inputs.json > target/bench/plan_native.json
+	node benches/plan.mjs target/bench/plan_inputs.json target/bench/plan_native.json | tee target/bench/plan.json
 
 # The batch throughput alone: `make bench-batch BATCH_PLANS=100`.
 bench-batch: pkg

@@ -24,7 +24,11 @@ const RUNS: usize = 9;
 /// The methods timed: the default plan and the Clarabel reference (duplicates dropped).
 /// Another method is one more entry here.
 fn methods() -> Vec<Method> {
-    let all = [PlanOptions::default().method, Method::Reference];
+    let all = [
+        PlanOptions::default().method,
+        Method::Temporal,
+        Method::Reference,
+    ];
     let mut out: Vec<Method> = vec![];
     for m in all {
         if !out.contains(&m) {

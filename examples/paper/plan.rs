@@ -1,9 +1,11 @@
 //! Case A (paper section 7.1, table TruckEnergy): T_min and the energy at slowdowns of
-//! 0, 2.56, 7.7 and 12.8 %, with the gap to the convex global reference; plus case B.
+//! 0, 2.56, 7.7 and 12.8 %, by the default spatial method (with the Clarabel certificate on
+//! the same problem) and by the paper's temporal SQP (with the gap to the convex reference),
+//! side by side; plus case B by both.
 
 use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_PAPER_ENERGY};
 use ecodrive::model::Efficiency;
-use ecodrive::plan::{self, Limits, PlanOptions, SweepOptions};
+use ecodrive::plan::{self, Limits, Method, PlanOptions, SweepOptions};
 use ecodrive::sim::{CarParams, TruckParams};
 use serde_json::{json, Value};
 
@@ -15,12 +17,29 @@ pub fn run() -> Value {
         drive: 1.1,
         regen: 0.9,
     };
-    let opts = SweepOptions {
-        limits: Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX),
-        ..SweepOptions::default()
+    let case_a = |method: Method| {
+        let opts = SweepOptions {
+            limits: Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX),
+            reference: true,
+            method,
+            ..SweepOptions::default()
+        };
+        sweep_json(&route, &model, &opts)
     };
-    let case_a = match plan::sweep_final_time(&route, &model, &opts, &mut |d, t| {
-        eprintln!("case A: {d}/{t}")
+    let case_a =
+        json!({ "spatial": case_a(Method::Spatial), "temporal": case_a(Method::Temporal) });
+    let case_b =
+        json!({ "spatial": case_b(Method::Spatial), "temporal": case_b(Method::Temporal) });
+    json!({ "caseA": case_a, "caseB": case_b })
+}
+
+fn sweep_json(
+    route: &ecodrive::data::Route,
+    model: &ecodrive::model::Model,
+    opts: &SweepOptions,
+) -> Value {
+    match plan::sweep_final_time(route, model, opts, &mut |d, t| {
+        eprintln!("case A ({:?}): {d}/{t}", opts.method)
     }) {
         Ok(s) => {
             let rows: Vec<Value> = s
@@ -49,7 +68,10 @@ pub fn run() -> Value {
             json!({ "minTime": s.min_time, "paperFinalTimes": [975.0, 1000.0, 1050.0, 1100.0], "rows": rows })
         }
         Err(e) => json!({ "error": e.to_string() }),
-    };
+    }
+}
+
+fn case_b(method: Method) -> Value {
     let route_b = cases::case_b_route();
     let car = CarParams::default().true_model();
     let lb = Limits {
@@ -58,10 +80,10 @@ pub fn run() -> Value {
         power_max: Some(cases::CASE_B_POWER.1),
         ..Limits::default()
     };
-    let case_b = match plan::minimum_time(&route_b, &car, &lb, 10.0) {
+    match plan::minimum_time_by(&route_b, &car, &lb, 10.0, method) {
         Ok(mt) => {
             let at = |tf: f64| {
-                plan::plan_speed(&route_b, &car, &PlanOptions { final_time: Some(tf), limits: lb, ..PlanOptions::default() })
+                plan::plan_speed(&route_b, &car, &PlanOptions { final_time: Some(tf), limits: lb, method, ..PlanOptions::default() })
                     .map(|p| json!({ "finalTime": tf, "status": p.status, "energyKwh": p.energy / 3.6e6, "peakPowerKw": p.peak_power / 1e3, "iterations": p.iterations, "solveTimeMs": p.solve_time_ms }))
                     .unwrap_or_else(|e| json!({ "error": e.to_string() }))
             };
@@ -73,6 +95,5 @@ pub fn run() -> Value {
             })
         }
         Err(e) => json!({ "error": e.to_string() }),
-    };
-    json!({ "caseA": case_a, "caseB": case_b })
+    }
 }

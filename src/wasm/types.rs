@@ -285,7 +285,7 @@ export interface Limits {
 /** Formulation: "spatial" (default: node kinetic energies, exact kinetic energy and efficiency step, structured interior-point method), "temporal" (the paper's SQP), "reference" (the spatial problem on Clarabel, force/torque models). */
 export type Method = "spatial" | "temporal" | "reference";
 
-/** Interior-point settings of the spatial method (defaults in the Rust docs of `IpmSettings`: 100 iterations, tolerance 1e-8, dual tolerance 1e-7, step fraction 0.995, reduced tolerance 1e-6). */
+/** Interior-point settings of the spatial method (defaults in the Rust docs of `IpmSettings`: 100 iterations, tolerance 1e-8, dual tolerance 1e-6, step fraction 0.995, reduced tolerance 1e-5). */
 export interface IpmSettings {
   maxIterations?: number; tolerance?: number; toleranceDual?: number; stepFraction?: number;
   toleranceReduced?: number;

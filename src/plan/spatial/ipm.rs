@@ -29,7 +29,8 @@
 //! **Stop.** `optimal` when the scaled primal residual max|r_p| ≤ tol, the dual residual
 //! |r_d,j| ≤ tol_dual·(1 + Σ_i |λ_i ∂c_i/∂y_j|) for every j and the complementarity σᵀλ ≤
 //! tol·max(1, f) (for a convex problem this bounds the energy's relative distance to the
-//! optimum by about tol); also `optimal` when μ has fallen below 10⁻⁴ tol without that and
+//! optimum by about tol); also `optimal` when the gap has fallen below 10⁻² tol, or three
+//! steps in a row were shorter than 10⁻³ (a stall), without that, and
 //! the best iterate so far meets the reduced tolerance on all three (the multipliers of
 //! active rows lose digits as μ → 0); `iterationLimit` after
 //! [`IpmSettings::max_iterations`]; `numericalError` on a non-finite value, a factorisation
@@ -51,14 +52,14 @@ pub struct IpmSettings {
     /// Stopping tolerance (relative gap, scaled primal and relative dual residual), in
     /// (0, 1). Default 1e-8.
     pub tolerance: f64,
-    /// Dual residual tolerance (relative), in (0, 1). Default 1e-7: the condensed Newton
+    /// Dual residual tolerance (relative), in (0, 1). Default 1e-6: the condensed Newton
     /// system loses about half the digits of the multipliers of active rows as μ → 0, and the
     /// energy error it allows is of the order of the duality gap times this tolerance.
     pub tolerance_dual: f64,
     /// Fraction of the step to the boundary, in (0, 1). Default 0.995.
     pub step_fraction: f64,
     /// Reduced tolerance (0, 1) accepted as `optimal` when the iterates stall at μ below
-    /// 10⁻⁴·`tolerance` (the best iterate is returned). Default 1e-6.
+    /// 10⁻²·`tolerance` (the best iterate is returned). Default 1e-5.
     pub tolerance_reduced: f64,
 }
 
@@ -67,9 +68,9 @@ impl Default for IpmSettings {
         IpmSettings {
             max_iterations: 100,
             tolerance: 1e-8,
-            tolerance_dual: 1e-7,
+            tolerance_dual: 1e-6,
             step_fraction: 0.995,
-            tolerance_reduced: 1e-6,
+            tolerance_reduced: 1e-5,
         }
     }
 }
@@ -229,7 +230,7 @@ pub(crate) struct Ipm<'a> {
     /// prefix sums of τ: t_j
     times: Vec<f64>,
     seg: Vec<RowState>,
-    /// two per node: E/E_lim − 1 ≤ 0 and −E/E_lim ≤ 0 (pinned nodes: inert)
+    /// one per node: E/E_lim − 1 ≤ 0 (pinned nodes: inert); E > 0 is kept by the step
     node: Vec<RowState>,
     glob: Vec<RowState>,
     /// global gradients, row-major n_g × (N+1)
@@ -286,7 +287,7 @@ impl<'a> Ipm<'a> {
             work: vec![Pair::default(); n],
             times: z(nn),
             seg: vec![RowState::default(); rows.seg.len()],
-            node: vec![inert; 2 * nn],
+            node: vec![inert; nn],
             glob: vec![RowState::default(); ng],
             gg: z(ng * nn),
             rd_e: z(nn),
@@ -307,7 +308,7 @@ impl<'a> Ipm<'a> {
     }
 
     fn row_count(&self) -> usize {
-        self.seg.len() + 2 * self.free.iter().filter(|f| **f).count() + self.glob.len()
+        self.seg.len() + self.free.iter().filter(|f| **f).count() + self.glob.len()
     }
 
     /// Evaluates every row at the current point (values, gradients) and the residuals.
@@ -355,17 +356,13 @@ impl<'a> Ipm<'a> {
             }
             let ic = 1.0 / self.cap[j];
             let x = self.e[j] * ic;
-            let (up, lo) = (&mut self.node[2 * j], x);
+            let up = &mut self.node[j];
             up.c = x - 1.0;
             up.g0 = ic;
-            let (lu, su, cu) = (up.lam, up.sig, up.c);
-            let low = &mut self.node[2 * j + 1];
-            low.c = -lo;
-            low.g0 = -ic;
-            self.rd_e[j] += (lu - low.lam) * ic;
-            self.mag_e[j] += (lu + low.lam) * ic;
-            pinf = pinf.max((cu + su).abs()).max((low.c + low.sig).abs());
-            gap += lu * su + low.lam * low.sig;
+            self.rd_e[j] += up.lam * ic;
+            self.mag_e[j] += up.lam * ic;
+            pinf = pinf.max((up.c + up.sig).abs());
+            gap += up.lam * up.sig;
         }
         let ts = self.rows.time_scale;
         for (g, row) in self.rows.global.iter().enumerate() {
@@ -473,9 +470,9 @@ impl<'a> Ipm<'a> {
         }
         for j in 0..nn {
             if self.free[j] {
-                let (u, l) = (&self.node[2 * j], &self.node[2 * j + 1]);
+                let u = &self.node[j];
                 let ic = 1.0 / self.cap[j];
-                self.diag[j] += (u.lam * u.isig + l.lam * l.isig) * ic * ic + delta;
+                self.diag[j] += u.lam * u.isig * ic * ic + delta;
             } else {
                 self.diag[j] = 1.0;
                 self.off[j] = 0.0;
@@ -534,8 +531,7 @@ impl<'a> Ipm<'a> {
         }
         for j in 0..nn {
             if self.free[j] {
-                let (u, l) = (&self.node[2 * j], &self.node[2 * j + 1]);
-                self.rhs_e[j] -= (u.rho(cor, sm) - l.rho(cor, sm)) / self.cap[j];
+                self.rhs_e[j] -= self.node[j].rho(cor, sm) / self.cap[j];
             }
         }
         let ng = self.glob.len();
@@ -578,8 +574,11 @@ impl<'a> Ipm<'a> {
         for j in 0..nn {
             if self.free[j] {
                 let x = self.de[j] / self.cap[j];
-                self.node[2 * j].recover(x, cor, sm, frac, &mut ab);
-                self.node[2 * j + 1].recover(-x, cor, sm, frac, &mut ab);
+                self.node[j].recover(x, cor, sm, frac, &mut ab);
+                // E > 0 is kept by the step, not by a row: speeds near 0 only cost time
+                if self.de[j] < 0.0 {
+                    ab.0 = ab.0.min(-frac * self.e[j] / self.de[j]);
+                }
             }
         }
         for g in 0..ng {
@@ -598,7 +597,7 @@ impl<'a> Ipm<'a> {
                 self.node
                     .iter_mut()
                     .enumerate()
-                    .filter(move |(i, _)| free[i / 2])
+                    .filter(move |(i, _)| free[*i])
                     .map(|(_, r)| r),
             )
             .chain(self.glob.iter_mut())
@@ -606,7 +605,22 @@ impl<'a> Ipm<'a> {
 
     /// Starts from node energies `e0` (fixed nodes keep their values): ŝ 10 % above the
     /// largest piece, σ = max(−c, 10⁻²), λ = 10⁻¹/σ.
-    pub fn start(&mut self, e0: &[f64]) {
+    pub fn start(&mut self, e0: &[f64], warm: bool) {
+        let env = |k: &str, d: f64| -> f64 {
+            std::env::var(k)
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(d)
+        };
+        let (floor, mu0, margin) = if warm {
+            (
+                env("IPM_WFLOOR", 1e-2),
+                env("IPM_WMU0", 1e-2),
+                env("IPM_WMARGIN", 1e-2),
+            )
+        } else {
+            (1e-1, 1e-1, 1e-1)
+        };
         for (j, &v) in e0.iter().enumerate().take(self.e.len()) {
             if self.free[j] {
                 self.e[j] = v.clamp(1e-6 * self.cap[j], self.cap[j] * (1.0 - 1e-6));
@@ -620,17 +634,9 @@ impl<'a> Ipm<'a> {
                 .filter(|&i| self.rows.seg[i].cs != 0.0)
                 .map(|i| self.seg[i].c)
                 .fold(f64::NEG_INFINITY, f64::max);
-            self.s[k] = top + 0.1 * top.abs().max(1.0);
+            self.s[k] = top + margin * top.abs().max(1.0);
         }
         self.evaluate();
-        let floor: f64 = std::env::var("IPM_FLOOR")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(1e-1);
-        let mu0: f64 = std::env::var("IPM_MU0")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(1e-1);
         for st in self.active_rows() {
             st.sig = (-st.c).max(floor);
             st.lam = mu0 / st.sig;
@@ -688,6 +694,7 @@ impl<'a> Ipm<'a> {
         let mut status = IpmStatus::IterationLimit;
         let mut it = 0;
         let mut best = (f64::INFINITY, self.e.clone());
+        let mut short_steps = 0;
         loop {
             let Measures { pinf, dinf, gap, f } = self.evaluate();
             if !(dinf.is_finite() && pinf.is_finite() && gap.is_finite() && f.is_finite()) {
@@ -710,7 +717,7 @@ impl<'a> Ipm<'a> {
                 break;
             }
             let mu = gap / count;
-            if rel_gap < 1e-2 * st.tolerance {
+            if rel_gap < 1e-2 * st.tolerance || short_steps >= 3 {
                 status = if best.0 <= st.tolerance_reduced {
                     IpmStatus::Optimal
                 } else {
@@ -734,7 +741,9 @@ impl<'a> Ipm<'a> {
             if trace() {
                 eprintln!("   mu {mu:.2e} sc {sc:.2e} ap {ap:.3} ad {ad:.3}");
             }
-            self.take(ap.min(ad));
+            let a = ap.min(ad);
+            short_steps = if a < 1e-3 { short_steps + 1 } else { 0 };
+            self.take(a);
         }
         let e = if status == IpmStatus::Optimal && best.0 > st.tolerance {
             best.1

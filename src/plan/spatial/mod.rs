@@ -217,16 +217,17 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         &setup.fixed,
         req.settings,
     );
-    let start: Vec<f64> = match req.warm {
-        Some(w) if w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0) => {
-            w.iter().map(|v| 0.5 * v * v).collect()
-        }
-        _ => {
+    let warm = req
+        .warm
+        .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
+    let start: Vec<f64> = match warm {
+        Some(w) => w.iter().map(|v| 0.5 * v * v).collect(),
+        None => {
             let c2 = tmin / tf;
             setup.emax.iter().map(|e| e * c2).collect()
         }
     };
-    ipm.start(&start);
+    ipm.start(&start, warm.is_some());
     let r = ipm.run();
     let status = match r.status {
         IpmStatus::Optimal => PlanStatus::Optimal,
