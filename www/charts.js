@@ -16,7 +16,16 @@ function width(el) {
  * `series` the options of y1, y2, … ({label, stroke, dash, scale, points}).
  */
 export function lineChart(el, title, xLabel, data, series, opts = {}) {
-  charts.get(el)?.destroy();
+  // The same chart with new data (a slider re-plan) keeps its uPlot instance: no layout work.
+  const sig = JSON.stringify([title, xLabel, series.map((s) => [s.label, s.scale]), !!opts.slope]);
+  const old = charts.get(el);
+  if (old && old.ecodriveSig === sig) {
+    old.setData(data);
+    el.dataset.points = String(data[0].length);
+    delete el.dataset.stale;
+    return old;
+  }
+  old?.destroy();
   el.innerHTML = "";
   const axes = [{ label: xLabel }, { label: "" }];
   const scales = { x: { time: false } };
@@ -28,9 +37,25 @@ export function lineChart(el, title, xLabel, data, series, opts = {}) {
       points: { show: !!s.points },
     }))],
   }, data, el);
+  u.ecodriveSig = sig;
   el.dataset.points = String(data[0].length);
+  delete el.dataset.stale;
   charts.set(el, u);
   return u;
+}
+
+/** Removes the chart in `el` (its data no longer hold, e.g. no plan for the chosen T_f). */
+export function clearChart(el) {
+  charts.get(el)?.destroy();
+  charts.delete(el);
+  el.innerHTML = "";
+  el.dataset.points = "0";
+  delete el.dataset.stale;
+}
+
+/** Marks the chart in `el` as out of date (drawn dimmed) until it is drawn again. */
+export function staleChart(el) {
+  if (charts.get(el)) el.dataset.stale = "1";
 }
 
 addEventListener("resize", () => {
