@@ -1,7 +1,7 @@
 // The ecodrive page: a consumer of the npm package (through a Web Worker), never a second
 // implementation. State the user entered is kept in localStorage, so a reload loses nothing.
-import { Engine } from "./worker-client.js";
-import { lineChart } from "./charts.js";
+import { Engine, Latest } from "./worker-client.js";
+import { lineChart, clearChart, staleChart } from "./charts.js";
 import { loadState, saveState } from "./state.js";
 
 const $ = (id) => document.getElementById(id);
@@ -11,6 +11,16 @@ const TERMS_FORCE = ["u", "1", "v", "v2", "alpha", "alpha2"];
 const TERMS_POWER = ["u/v", "1", "v", "v2", "alpha", "alpha2"];
 
 const st = loadState();
+// State saved before the spatial planner held the old defaults, not the user's choices: the
+// 50 m grid (the temporal planner was too slow on 10 m) and the four slowdowns of the paper.
+if ((st.rev ?? 1) < 2) {
+  if (st.spacing === 50) delete st.spacing;
+  if (st.slowdowns === "0, 2.56, 7.7, 12.8") delete st.slowdowns;
+  st.rev = 2;
+}
+let saveTimer = 0;
+/** Saves soon, once for a burst of changes (a slider drag saves once, not per step). */
+function saveSoon() { clearTimeout(saveTimer); saveTimer = setTimeout(() => saveState(st), 400); }
 // mode: "truck" (the built-in truck case or an uploaded log, fitted with fitModel) or "real"
 // (the shipped BEV logs, fitted with the EV preset and validated on a second log).
 const live = { mode: "truck", cases: [], testLog: null, evFit: null, validation: null, case: null, log: null, header: [], rows: [], fit: null, route: null, tmin: null, plan: null, trace: null, controller: null };
@@ -410,41 +420,246 @@ async function buildRoute() {
     showError("route-error", e);
     return false;
   }
+  let route;
   try {
-    live.route = await run("parseRoute", [JSON.stringify(doc), { format: "json" }]);
+    route = await run("parseRoute", [JSON.stringify(doc), { format: "json" }]);
   } catch (e) {
     showError("route-error", e);
     return false;
   }
+  // The route's revision names its grid (with the spacing): a warm start is only taken from a
+  // plan of the same revision.
+  const key = JSON.stringify(doc);
+  if (key !== live.routeKey) { live.routeKey = key; live.routeRev = (live.routeRev ?? 0) + 1; }
+  live.route = route;
   showError("route-error", null);
   return true;
 }
 
 function limits() {
   st.limits = { accelMax: Number($("accel-max").value), inputMin: Number($("input-min").value), inputMax: Number($("input-max").value) };
-  st.spacing = Number($("spacing").value) || 50;
-  saveState(st);
+  saveSoon();
   return { ...st.limits };
 }
 
+/** Grid spacing [m] of every plan: the field's value (the library rejects one that is not a
+ * number > 0), or the library's default of 10 m when the field is empty. */
+const DEFAULT_SPACING = 10;
+function spacing() {
+  const raw = $("spacing").value.trim();
+  st.spacing = raw === "" ? null : Number(raw);
+  return st.spacing ?? DEFAULT_SPACING;
+}
+
 // ---------------------------------------------------------------- plan + closed loop
+// Three workers: `engine` (reading, fitting, planning: the slider's re-plans never wait behind
+// a simulation or a sweep), `loopEngine` (controller design and closed loop) and `sweepEngine`
+// (cancelled by terminating it).
+const loopEngine = new Engine();
+const sweepEngine = new Engine();
+
+async function runOn(eng, op, args, onProgress) {
+  busy(true);
+  try { return await eng.call(op, args, onProgress); } finally { busy(false); }
+}
+
+// The plan on the page always answers the newest request (slider, T_f field, Plan button); the
+// last solved plan's node speeds warm-start the next one on the same grid.
+const warm = { key: null, nodeSpeed: null };
+const gridKey = () => `${live.routeRev}|${spacing()}`;
+const planner = new Latest(
+  async (req) => {
+    const plan = await run("planSpeed", req.args);
+    if (!req.warm || (plan.status !== "numericalError" && plan.status !== "iterationLimit")) return { plan, req };
+    // A warm start that did not converge: once more from the solver's own start.
+    const [route, model, { warmStart, ...cold }] = req.args;
+    return { plan: await run("planSpeed", [route, model, cold]), req: { ...req, warm: false, retried: plan.status } };
+  },
+  ({ plan, req }) => {
+    if (plan.nodeSpeed && (plan.status === "optimal" || plan.status === "iterationLimit")) {
+      warm.key = req.key; warm.nodeSpeed = plan.nodeSpeed;
+    }
+  });
+const looper = new Latest((args) => runOn(loopEngine, "simulate", args));
+/** Milliseconds without slider input before the closed loop is simulated (it takes several
+ * plans' time, so it does not run while the slider moves). */
+const LOOP_DELAY = 300;
+
 async function doMinTime() {
-  const mt = await run("minimumTime", [live.route, live.fit.model, limits(), st.spacing]);
+  const mt = await run("minimumTime", [live.route, live.fit.model, limits(), spacing()]);
   live.tmin = mt.time;
-  $("tmin").textContent = fixed(mt.time, 1);
+  live.tminEnergy = mt.plan?.energy ?? null;
+  const out = $("tmin");
+  out.textContent = fixed(mt.time, 1);
+  out.dataset.value = String(mt.time);
   return mt;
 }
 
 function syncTf(fromSlider) {
   if (!live.tmin) return;
+  const slider = $("tf-slider");
   if (fromSlider) {
-    st.tf = live.tmin * (1 + Number($("tf-slider").value) / 100);
+    st.tf = live.tmin * (1 + Number(slider.value) / 100);
     $("tf").value = fixed(st.tf, 1);
   }
   const s = 100 * (st.tf / live.tmin - 1);
   $("tf-slowdown").textContent = `slowdown ${fixed(s, 2)} %`;
-  if (!fromSlider && s >= 0 && s <= 30) $("tf-slider").value = s;
-  saveState(st);
+  if (!fromSlider && s >= 0 && s <= 30) slider.value = s;
+  slider.setAttribute("aria-valuetext", s >= 0
+    ? `${fixed(st.tf, 1)} seconds, slowdown ${fixed(s, 1)} percent`
+    : `${fixed(st.tf, 1)} seconds, below the minimum time ${fixed(live.tmin, 1)} seconds`);
+  saveSoon();
+}
+
+/** Plans at T_f = `tf` through the latest-wins channel and shows the plan; null when a newer
+ * request superseded this one. `t0`: when the request began (for the latency shown). */
+async function requestPlan(tf, t0 = performance.now()) {
+  const res = await planner.request(() => {
+    const key = gridKey();
+    const options = { finalTime: tf, limits: limits(), spacing: spacing() };
+    if (warm.key === key && warm.nodeSpeed) options.warmStart = warm.nodeSpeed;
+    return { key, warm: !!options.warmStart, args: [live.route, live.fit.model, options] };
+  });
+  if (!res) return null;
+  live.plan = res.plan;
+  live.trace = null;
+  showPlan(res.plan, res.req, t0);
+  return res.plan;
+}
+
+const feasible = (p) => p && p.status !== "infeasible" && p.x?.length > 1;
+
+// Every KPI carries data-kpi (its name) and data-value (SI units: J, s, W, m/s; shares as
+// fractions), so tests and tools read numbers, not formatted text.
+const KPIS = [
+  ["plannedEnergy", "planned energy", "kpi-energy"],
+  ["finalTime", "planned time T_f", "kpi-final-time"],
+  ["saving", "saving against T_min", "kpi-saving"],
+  ["peakPower", "peak power", "kpi-peak"],
+  ["gap", "optimality gap", "kpi-gap"],
+  ["realisedEnergy", "realised energy", "kpi-realised"],
+  ["realisedTime", "realised time", "kpi-time"],
+  ["trackingRms", "tracking RMS", "kpi-rms"],
+  ["maxLimitExcess", "max limit excess", "kpi-excess"],
+  ["feedbackShare", "feedback share", "kpi-feedback"],
+];
+const LOOP_KPIS = ["realisedEnergy", "realisedTime", "trackingRms", "maxLimitExcess", "feedbackShare"];
+
+function planKpis() {
+  const dl = $("plan-numbers");
+  if (dl.childElementCount) return;
+  for (const [name, label, id] of KPIS) {
+    const d = kpi(label, "–", id);
+    d.querySelector("dd").dataset.kpi = name;
+    d.querySelector("dd").dataset.value = "";
+    dl.append(d);
+  }
+}
+
+/** Sets KPI `name` to `value` (SI, or null: none) shown as `text`; `stale`: from an older plan. */
+function setKpi(name, value, text, stale = false) {
+  const dd = document.querySelector(`#plan-numbers [data-kpi="${name}"]`);
+  dd.textContent = value === null || value === undefined || Number.isNaN(value) ? "–" : text;
+  dd.dataset.value = value === null || value === undefined || Number.isNaN(value) ? "" : String(value);
+  if (stale) dd.dataset.stale = "1"; else delete dd.dataset.stale;
+}
+
+function showPlan(p, req, t0) {
+  planKpis();
+  const status = $("plan-status");
+  status.dataset.status = p.status;
+  if (!feasible(p)) {
+    cancelLoop();
+    const tmin = p.minTime ?? live.tmin;
+    status.textContent = `No plan for T_f = ${fixed(p.finalTime ?? st.tf, 1)} s: ${p.reason ?? "the final time is below the minimum time"}. ` +
+      `Choose T_f ≥ T_min = ${fixed(tmin, 1)} s.`;
+    for (const [name] of KPIS) setKpi(name, null);
+    clearChart($("chart-speed"));
+    clearChart($("chart-control"));
+    $("loop-status").textContent = "";
+  } else {
+    status.textContent = `plan ${p.status} (${p.method}, ${p.iterations} iterations, ${fixed(p.solveTimeMs, 0)} ms` +
+      `${req.warm ? ", warm start" : req.retried ? `, cold start after a warm start ended in ${req.retried}` : ""}), T_f = ${fixed(p.finalTime, 1)} s` + (p.reason && p.status !== "optimal" ? `: ${p.reason}` : "");
+    setKpi("plannedEnergy", p.energy, `${fixed(p.energy / 3.6e6, 3)} kWh`);
+    setKpi("finalTime", p.finalTime, `${fixed(p.finalTime, 1)} s`);
+    const saving = live.tminEnergy ? 1 - p.energy / live.tminEnergy : null;
+    setKpi("saving", saving, `${fixed(100 * saving, 2)} %`);
+    setKpi("peakPower", p.peakPower, `${fixed(p.peakPower / 1000, 1)} kW`);
+    setKpi("gap", p.reference?.gap ?? null, `${fixed(100 * p.reference?.gap, 2)} %`);
+    showLoopKpis(null);
+    drawSpeed(p, null);
+    staleChart($("chart-control"));
+    $("loop-status").textContent = "closed loop: simulated when the final time rests";
+  }
+  const dl = $("plan-numbers");
+  const ms = performance.now() - t0;
+  dl.dataset.latencyMs = ms.toFixed(1);
+  dl.dataset.planned = String(Number(dl.dataset.planned ?? 0) + 1);
+  Object.assign(dl.dataset, { requested: planner.stats.requested, sent: planner.stats.sent, dropped: planner.stats.dropped, discarded: planner.stats.discarded });
+}
+
+/** The closed-loop KPIs of trace `tr`, or (null) marked as belonging to an older plan. */
+function showLoopKpis(tr) {
+  if (!tr) {
+    for (const name of LOOP_KPIS) {
+      const dd = document.querySelector(`#plan-numbers [data-kpi="${name}"]`);
+      if (dd.dataset.value !== "") dd.dataset.stale = "1";
+    }
+    return;
+  }
+  const m = tr.metrics;
+  setKpi("realisedEnergy", m.energy, `${fixed(m.energy / 3.6e6, 3)} kWh`);
+  setKpi("realisedTime", m.finalTime, `${fixed(m.finalTime, 1)} s`);
+  setKpi("trackingRms", m.rmsError, `${fixed(m.rmsError, 3)} m/s`);
+  setKpi("maxLimitExcess", m.maxLimitExcess, `${fixed(m.maxLimitExcess * KMH, 2)} km/h`);
+  setKpi("feedbackShare", m.feedbackShare, `${fixed(100 * m.feedbackShare, 1)} %`);
+}
+
+let loopTimer = 0, loopPending = false;
+
+/** Simulates the closed loop of the shown plan after `delay` ms, unless a newer plan comes. */
+function scheduleLoop(delay) {
+  if (!loopPending) { loopPending = true; busy(true); }
+  clearTimeout(loopTimer);
+  loopTimer = setTimeout(async () => {
+    loopPending = false;
+    try { await runLoop(); } finally { busy(false); }
+  }, delay);
+}
+
+function cancelLoop() {
+  if (!loopPending) return;
+  clearTimeout(loopTimer);
+  loopPending = false;
+  busy(false);
+}
+
+async function runLoop() {
+  const plan = live.plan;
+  if (!feasible(plan)) return;
+  const t0 = performance.now();
+  try {
+    const lim = { inputMin: st.limits.inputMin, inputMax: st.limits.inputMax };
+    const key = JSON.stringify(lim);
+    if (live.controllerModel !== live.fit.model || live.controllerKey !== key) {
+      live.controller = await runOn(loopEngine, "designController", [live.fit.model, lim]);
+      live.controllerModel = live.fit.model; live.controllerKey = key;
+    }
+    const trace = await looper.request(() => [{ plant: live.case.plant, model: live.fit.model, plan, controller: live.controller, route: live.route, seed: 1 }]);
+    if (!trace || live.plan !== plan) return;
+    live.trace = trace;
+    showLoopKpis(trace);
+    drawSpeed(plan, trace);
+    const tr = trace;
+    lineChart($("chart-control"), "Control signals", "t [s]",
+      [Array.from(tr.t), Array.from(tr.u), Array.from(tr.uRef), Array.from(tr.du)],
+      [{ label: "u (applied)", stroke: "#1f5fa8" }, { label: "u^r (feedforward)", stroke: "#27ae60" }, { label: "Δu (feedback)", stroke: "#c0392b" }]);
+    const ms = performance.now() - t0;
+    $("loop-status").textContent = `closed loop simulated in ${fixed(ms, 0)} ms (${tr.t.length} steps)`;
+    $("loop-status").dataset.loopMs = ms.toFixed(1);
+  } catch (e) {
+    if (live.plan === plan) showError("route-error", e);
+  }
 }
 
 async function doPlan() {
@@ -456,23 +671,21 @@ async function doPlan() {
     if (!st.tf) st.tf = live.tmin * 1.0256;
     $("tf").value = fixed(st.tf, 1);
     syncTf(false);
-    const plan = await run("planSpeed", [live.route, live.fit.model, { finalTime: st.tf, limits: limits(), spacing: st.spacing }]);
-    live.plan = plan;
-    if (plan.status === "infeasible") {
-      $("plan-status").textContent = `T_f = ${fixed(st.tf, 1)} s is below the minimum time T_min = ${fixed(plan.minTime ?? live.tmin, 1)} s: no plan can keep the limits. Choose T_f ≥ T_min.`;
-      $("plan-status").dataset.status = "infeasible";
-      $("plan-numbers").innerHTML = "";
-      return;
-    }
-    $("plan-status").dataset.status = plan.status;
-    const ctrl = await run("designController", [live.fit.model, { inputMin: st.limits.inputMin, inputMax: st.limits.inputMax }]);
-    live.controller = ctrl;
-    const trace = await run("simulate", [{ plant: live.case.plant, model: live.fit.model, plan, controller: ctrl, route: live.route, seed: 1 }]);
-    live.trace = trace;
-    renderPlan();
+    // The Plan button (and a new fit or route) waits for the closed loop as well.
+    const plan = await requestPlan(st.tf);
+    if (feasible(plan)) { cancelLoop(); await runLoop(); }
   } catch (e) {
     showError("route-error", e);
   }
+}
+
+/** The slider and the T_f field: a re-plan of the shown route at the new final time. */
+function replan(t0, loopDelay) {
+  if (!live.tmin || !live.route || !live.fit) return;
+  showError("route-error", null);
+  requestPlan(st.tf, t0).then(
+    (plan) => { if (feasible(plan)) scheduleLoop(loopDelay); },
+    (e) => showError("route-error", e));
 }
 
 function kpi(label, value, id) {
@@ -492,75 +705,99 @@ function interp(xs, ys, x) {
   return ys[lo] + w * (ys[hi] - ys[lo]);
 }
 
-function renderPlan() {
-  const p = live.plan, tr = live.trace, m = tr.metrics;
-  $("plan-status").textContent = `plan ${p.status} in ${p.iterations} iterations (${fixed(p.solveTimeMs, 0)} ms), T_f = ${fixed(p.finalTime, 1)} s`;
-  const dl = $("plan-numbers");
-  dl.innerHTML = "";
-  dl.append(
-    kpi("planned energy", `${fixed(p.energy / 3.6e6, 3)} kWh`, "kpi-energy"),
-    kpi("realised energy", `${fixed(m.energy / 3.6e6, 3)} kWh`, "kpi-realised"),
-    kpi("time", `${fixed(m.finalTime, 1)} s`, "kpi-time"),
-    kpi("peak power", `${fixed(p.peakPower / 1000, 1)} kW`, "kpi-peak"),
-    kpi("optimality gap", p.reference ? `${fixed(100 * p.reference.gap, 2)} %` : "–", "kpi-gap"),
-    kpi("tracking RMS", `${fixed(m.rmsError, 3)} m/s`, "kpi-rms"),
-    kpi("max limit excess", `${fixed(m.maxLimitExcess * KMH, 2)} km/h`, "kpi-excess"),
-    kpi("feedback share", `${fixed(100 * m.feedbackShare, 1)} %`, "kpi-feedback"),
-  );
-  // Speed against position on the plan's nodes (segment speeds drawn at segment midpoints,
-  // and 0 at each stop).
-  const xs = Array.from(p.x);
+/** Speed against position: limit, plan, the closed loop's speed (`tr`, or gaps while it is
+ * not simulated for this plan) and the slope. */
+function drawSpeed(p, tr) {
   const route = live.route;
-  const pts = xs.slice(0, -1).map((x, i) => [0.5 * (x + xs[i + 1]), p.v[i] * KMH])
-    .concat(Array.from(route.stops ?? [], (x) => [x, 0]))
-    .sort((a, b) => a[0] - b[0]);
-  const mid = pts.map((q) => q[0]);
+  let mid, vref;
+  if (p.nodeSpeed && p.nodeSpeed.length === p.x.length) {
+    // A spatial plan: node speeds at the nodes (0 at each stop and the route ends).
+    mid = Array.from(p.x);
+    vref = Array.from(p.nodeSpeed, (v) => v * KMH);
+  } else {
+    // Segment speeds drawn at segment midpoints, and 0 at each stop.
+    const xs = Array.from(p.x);
+    const pts = xs.slice(0, -1).map((x, i) => [0.5 * (x + xs[i + 1]), p.v[i] * KMH])
+      .concat(Array.from(route.stops ?? [], (x) => [x, 0]))
+      .sort((a, b) => a[0] - b[0]);
+    mid = pts.map((q) => q[0]);
+    vref = pts.map((q) => q[1]);
+  }
   const lim = mid.map((x) => interp(route.x, route.speedLimit, x) * KMH);
   const slope = mid.map((x) => interp(route.x, route.slope, x) * 100);
-  const vref = pts.map((q) => q[1]);
-  const vreal = mid.map((x) => interp(tr.x, tr.v, x) * KMH);
+  const vreal = tr ? mid.map((x) => interp(tr.x, tr.v, x) * KMH) : mid.map(() => null);
   lineChart($("chart-speed"), "Speed against position", "x [m]",
     [mid, lim, vref, vreal, slope],
     [{ label: "limit [km/h]", stroke: "#c0392b" }, { label: "plan [km/h]", stroke: "#1f5fa8", dash: [6, 4] },
       { label: "realised [km/h]", stroke: "#1f5fa8" }, { label: "slope [%]", stroke: "#8e44ad", scale: "slope" }],
     { slope: true });
-  lineChart($("chart-control"), "Control signals", "t [s]",
-    [Array.from(tr.t), Array.from(tr.u), Array.from(tr.uRef), Array.from(tr.du)],
-    [{ label: "u (applied)", stroke: "#1f5fa8" }, { label: "u^r (feedforward)", stroke: "#27ae60" }, { label: "Δu (feedback)", stroke: "#c0392b" }]);
 }
 
 // ---------------------------------------------------------------- sweep
+/** The slowdowns field as fractions: a list of percentages (0, 2.56, 7.7) and/or ranges
+ * from:step:to (0:0.5:20 is 41 slowdowns); throws naming the entry that is not understood. */
+function parseSlowdowns(text) {
+  const out = [];
+  for (const tok of text.split(/[,;\s]+/).filter(Boolean)) {
+    const parts = tok.split(":").map(Number);
+    if (parts.length === 1 && Number.isFinite(parts[0])) { out.push(parts[0]); continue; }
+    const [a, step, b] = parts;
+    if (parts.length !== 3 || ![a, step, b].every(Number.isFinite) || step <= 0 || b < a) {
+      throw new Error(`slowdowns: "${tok}" is neither a percentage nor a range from:step:to with step > 0`);
+    }
+    const n = Math.floor((b - a) / step + 1e-9) + 1;
+    if (out.length + n > 500) throw new Error(`slowdowns: "${tok}" gives ${n} slowdowns (at most 500)`);
+    for (let i = 0; i < n; i++) out.push(Number((a + i * step).toFixed(10)));
+  }
+  return out.map((p) => p / 100);
+}
+
 async function doSweep() {
   if (!live.fit || !live.route) return;
-  const slowdowns = $("slowdowns").value.split(/[,\s]+/).filter(Boolean).map((s) => Number(s) / 100);
+  showError("sweep-error", null);
+  let slowdowns;
+  try { slowdowns = parseSlowdowns($("slowdowns").value); } catch (e) { showError("sweep-error", e); return; }
   st.slowdowns = $("slowdowns").value;
   saveState(st);
   const bar = $("sweep-progress");
   bar.hidden = false; bar.value = 0; bar.max = slowdowns.length;
   $("sweep-run").disabled = true;
-  showError("sweep-error", null);
+  $("sweep-cancel").hidden = false;
+  $("sweep-status").textContent = `planning ${slowdowns.length} final times…`;
+  const t0 = performance.now();
   try {
-    const sweep = await run("sweepFinalTime", [live.route, live.fit.model, { slowdowns, limits: limits(), spacing: st.spacing }],
+    const sweep = await runOn(sweepEngine, "sweepFinalTime", [live.route, live.fit.model, { slowdowns, limits: limits(), spacing: spacing() }],
       (done, total) => { bar.max = total; bar.value = done; });
     bar.value = bar.max;
     renderSweep(sweep);
+    const ms = performance.now() - t0;
+    $("sweep-status").textContent = `${sweep.rows.length} final times in ${fixed(ms / 1000, 2)} s`;
+    $("sweep-status").dataset.ms = ms.toFixed(0);
   } catch (e) {
-    showError("sweep-error", e);
+    // The progress counts T_min as one more solve before the slowdowns.
+    if (e.code === "CANCELLED") $("sweep-status").textContent = `sweep cancelled after ${Math.max(0, bar.value - (bar.max - slowdowns.length))} of ${slowdowns.length} final times`;
+    else { showError("sweep-error", e); $("sweep-status").textContent = ""; }
   } finally {
     $("sweep-run").disabled = false;
+    $("sweep-cancel").hidden = true;
   }
 }
+
+// Only converged plans are drawn: one stopped at the iteration limit or by a numerical error
+// leaves a gap, not a wrong point (the table names its status).
+const usable = (r) => r.status === "optimal";
 
 function renderSweep(sw) {
   const tb = $("sweep-table");
   tb.innerHTML = "";
   const head = tb.createTHead().insertRow();
-  for (const h of ["T [s]", "slowdown", "energy [kWh]", "Ê", "peak power [kW]", "peak reduction", "gap to reference"]) {
+  for (const h of ["T [s]", "slowdown", "energy [kWh]", "Ê", "peak power [kW]", "peak reduction", "gap to reference", "status"]) {
     const th = document.createElement("th"); th.textContent = h; head.append(th);
   }
   const body = tb.createTBody();
   for (const r of sw.rows) {
     const tr = body.insertRow();
+    tr.dataset.status = r.status;
     tr.insertCell().textContent = fixed(r.finalTime, 1);
     tr.insertCell().textContent = `${fixed(100 * r.slowdown, 2)} %`;
     tr.insertCell().textContent = fixed(r.energy / 3.6e6, 4);
@@ -568,10 +805,13 @@ function renderSweep(sw) {
     tr.insertCell().textContent = fixed(r.peakPower / 1000, 1);
     tr.insertCell().textContent = `${fixed(100 * (r.peakPowerReduction ?? 0), 1)} %`;
     tr.insertCell().textContent = r.gap === null || r.gap === undefined ? "–" : `${fixed(100 * r.gap, 2)} %`;
+    tr.insertCell().textContent = r.status;
   }
-  lineChart($("chart-sweep"), "Energy relative to T_min against slowdown", "slowdown [%]",
-    [sw.rows.map((r) => 100 * r.slowdown), sw.rows.map((r) => r.relativeEnergy)],
+  const el = $("chart-sweep");
+  lineChart(el, "Energy relative to T_min against slowdown", "slowdown [%]",
+    [sw.rows.map((r) => 100 * r.slowdown), sw.rows.map((r) => (usable(r) ? r.relativeEnergy : null))],
     [{ label: "Ê = E / E(T_min)", stroke: "#0b6e4f", points: true }]);
+  el.dataset.drawn = String(sw.rows.filter(usable).length);
 }
 
 // ---------------------------------------------------------------- export
@@ -642,10 +882,12 @@ function wire() {
   $("apply-route").addEventListener("click", doPlan);
   $("plan-run").addEventListener("click", doPlan);
   $("slope-source").addEventListener("change", () => { st.slopeSource = $("slope-source").value; saveState(st); });
-  $("tf").addEventListener("change", () => { st.tf = Number($("tf").value); syncTf(false); });
-  $("tf-slider").addEventListener("input", () => syncTf(true));
-  $("tf-slider").addEventListener("change", doPlan);
+  $("tf").addEventListener("change", (e) => { st.tf = Number($("tf").value); syncTf(false); replan(e.timeStamp, 0); });
+  // Every step of the slider re-plans (the newest request wins); the closed loop follows once
+  // the slider rests.
+  $("tf-slider").addEventListener("input", (e) => { syncTf(true); replan(e.timeStamp, LOOP_DELAY); });
   $("sweep-run").addEventListener("click", doSweep);
+  $("sweep-cancel").addEventListener("click", () => sweepEngine.cancel());
   $("route-file").addEventListener("change", async (e) => {
     const f = e.target.files[0];
     if (!f) return;
@@ -685,6 +927,7 @@ async function main() {
   $("fit-lag").checked = st.inputLag ?? true;
   $("fit-grade").checked = st.fitGrade ?? false;
   if (st.spacing) $("spacing").value = st.spacing;
+  saveState(st);
   $("stops").value = st.stops ?? "";
   renderSegments();
   const ok = st.example === "real" ? await loadRealExample()
