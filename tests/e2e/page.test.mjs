@@ -105,7 +105,8 @@ test("editing a speed limit changes the plan", async () => {
 });
 
 test("the sweep completes with its progress bar and table while the page stays responsive", async () => {
-  await h.page.fill("#slowdowns", "0, 5, 10");
+  // 41 slowdowns: the spatial planner sweeps 3 in about 0.3 s, too quickly to click during it.
+  await h.page.fill("#slowdowns", "0, 0.25:0.25:10");
   await h.page.click("#sweep-run");
   await h.page.waitForSelector("#sweep-progress:not([hidden])");
   // While the worker runs the sweep, the main thread answers a click at once.
@@ -114,12 +115,13 @@ test("the sweep completes with its progress bar and table while the page stays r
   const answered = await h.page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => ok(Date.now()))));
   assert.ok(answered - t0 < 1000, `UI answered after ${answered - t0} ms`);
   assert.equal(await h.page.$eval("#sweep-run", (b) => b.disabled), true, "sweep still running during the click");
-  await h.page.waitForFunction(() => document.querySelectorAll("#sweep-table tbody tr").length === 3, null, { timeout: 120_000 });
+  await h.page.waitForFunction(() => document.querySelectorAll("#sweep-table tbody tr").length === 41, null, { timeout: 120_000 });
   const p = await h.page.$eval("#sweep-progress", (b) => [b.value, b.max]);
   assert.equal(p[0], p[1]);
-  const rel = await h.page.$$eval("#sweep-table tbody tr", (rs) => rs.map((r) => Number(r.cells[3].textContent)));
+  const rel = await h.page.$$eval("#sweep-table tbody tr[data-status=optimal]", (rs) => rs.map((r) => Number(r.cells[3].textContent)));
+  assert.ok(rel.length >= 39, `${rel.length} of 41 optimal`);
   assert.equal(rel[0], 1);
-  assert.ok(rel[1] < 1 && rel[2] < rel[1], `relative energies ${rel}`);
+  for (let i = 1; i < rel.length; i++) assert.ok(rel[i] <= rel[i - 1] && rel[i] < 1, `relative energies ${rel}`);
   await h.shot("06-sweep");
 });
 
