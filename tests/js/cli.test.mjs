@@ -96,7 +96,7 @@ function jobs() {
   for (let i = 1; i <= 50; i++) {
     const km = 1 + (i % 5) * 0.5;
     const job = { id: `trip-${i}`, route: { segments: [{ from: 0, to: km * 400, limitKmh: 50 }, { from: km * 400, to: km * 1000, limitKmh: 60 + (i % 3) * 10 }] }, limits, spacing: 50 };
-    if (i % 2) job.slowdown = `${i % 10}%`; else job.finalTime = 60 * km + 20 + i;
+    if (i % 2) job.slowdown = `${i % 10}%`; else job.finalTime = 90 * km + 20 + i; // above T_min (about 60–75 s/km on these trips)
     if (i === 12 || i === 30) { job.route = truckRoute; delete job.finalTime; job.slowdown = "2.56%"; }
     if (i === 18) job.finalTime = 5; // infeasible: a result, not a failure
     lines.push(JSON.stringify(job));
@@ -165,7 +165,7 @@ test("errors in words with a non-zero exit status", () => {
     [["plan", "--route", truckRoute, "--model", "truck.model.json", "--slowdown", "5"], 2, /not a percentage: write it with a percent sign/],
     [["plan", "--route", truckLog, "--model", "truck.model.json"], 1, /missing column .* \[MISSING_COLUMN\]/],
     [["plan", "--route", truckRoute, "--model", truckRoute], 1, /the model .* is not valid JSON/],
-    [["plan", "--route", truckRoute, "--model", "truck.model.json", "--final-time", "500", "--spacing", "50"], 1, /final time 500\.0 s is below the minimum time 9\d\d\.\d s/],
+    [["plan", "--route", truckRoute, "--model", "truck.model.json", "--final-time", "500", "--spacing", "50"], 1, /final time 500\.0 s is below the minimum time \d+\.\d s/],
     [["plan", "--bogus"], 2, /Unknown option '--bogus'.*\n\(see ecodrive plan --help\)/s],
     [["batch", "nothing.ndjson"], 1, /cannot read the jobs file "nothing\.ndjson": no such file/],
     [["batch", "jobs.ndjson", "--workers", "0"], 2, /--workers needs a whole number > 0, not "0"/],

@@ -29,7 +29,9 @@ use crate::{Error, Result};
 pub(crate) fn row_value(row: &Row, ph: &Physics, dx: f64, alpha: f64, e0: f64, e1: f64) -> f64 {
     let tau = duration(dx, e0, e1);
     let n = ph.work(dx, alpha, e0, e1, &tau);
-    row.p * n.v + row.q * tau.v + row.l0 * e0 + row.l1 * e1 + row.r
+    // skip absent terms: at rest on both nodes τ = ∞, and 0·∞ would be NaN
+    let term = |c: f64, v: f64| if c == 0.0 { 0.0 } else { c * v };
+    term(row.p, n.v) + term(row.q, tau.v) + row.l0 * e0 + row.l1 * e1 + row.r
 }
 
 const SLACK: f64 = 1e-12;
@@ -94,10 +96,12 @@ fn bound(
     if ok(best) {
         return Some(best);
     }
-    if !ok(0.0) {
+    // the least speed tried: the segment must move (both nodes at rest take forever)
+    let floor = 1e-12 * best.max(1e-300);
+    if !ok(floor) {
         return None;
     }
-    let (mut lo, mut hi) = (0.0, best);
+    let (mut lo, mut hi) = (floor, best);
     while hi - lo > 1e-14 * best.max(1e-300) {
         let m = 0.5 * (lo + hi);
         if ok(m) {
