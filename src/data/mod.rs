@@ -35,5 +35,5 @@ pub use options::{
     TimeUnit,
 };
 pub use resample::MAX_RESAMPLED_ROWS;
-pub use route::Route;
+pub use route::{Route, TimeWindow};
 pub use route_validate::{MAX_SLOPE, STOP_GAP};
