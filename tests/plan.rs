@@ -1,13 +1,31 @@
-//! Temporal optimisation: every limit, the time budget, the energy trend, the gap to the
-//! global reference, infeasible final times, case B, pseudo-power and bad inputs.
+//! The planner: the default spatial method (structured interior-point solver, issue 17) and
+//! the paper's temporal SQP (`method: "temporal"`).
 //!
-//! The checker here recomputes everything from the returned (x, t) table and the route, not
-//! from the optimiser's numbers.
+//! Two independent checkers recompute everything from the returned plan and the route, not
+//! from the optimiser's numbers:
+//! * [`check_spatial`] (the module `checker`, `tests/checker/mod.rs`, shared with
+//!   `tests/stops.rs`) from (x, node speeds) in the spatial formulation: τ_k, node times,
+//!   a_k, u_k, the wheel work W_k, the energy Σ max(θ7 W, θ8 W), every limit relatively, stops,
+//!   Σ τ ≤ T_f and each time window;
+//! * [`check`] from (x, t) in the paper's temporal discretisation (segment speeds Δx/h,
+//!   finite-difference accelerations), for the tests of the temporal method.
+//!
+//! The spatial must-show tests of issue 17 are the `spatial_*` tests below: the checker on
+//! every limit and window, agreement with Clarabel (`method: "reference"`, the same problem at
+//! the same T_f) within 1e-6 relative energy on the convex cases, an independent dynamic
+//! programme over node speeds, the 64-route property test, the energy's strict decrease with
+//! T_f, time windows (binding, outside, closing before opening, unreachable) and warm starts.
 
+mod checker;
+
+use checker::check_plan as check_spatial;
 use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::data::Route;
+use ecodrive::data::TimeWindow;
 use ecodrive::model::{Efficiency, Model};
-use ecodrive::plan::{self, Limits, Objective, PlanOptions, PlanStatus, SweepOptions};
+use ecodrive::plan::{
+    self, IpmSettings, Limits, Method, Objective, Plan, PlanOptions, PlanStatus, SweepOptions,
+};
 use ecodrive::sim::{CarParams, TruckParams};
 use ecodrive::Error;
 
@@ -42,7 +60,8 @@ fn car_limits() -> Limits {
     }
 }
 
-/// Independent recomputation from (x, t): returns (energy [J], max relative violation).
+/// Independent recomputation of a temporal plan from (x, t) in the paper's discretisation:
+/// returns (energy [J], max relative violation).
 fn check(route: &Route, model: &Model, l: &Limits, tf: f64, x: &[f64], t: &[f64]) -> (f64, f64) {
     let n = x.len() - 1;
     let h: Vec<f64> = (0..n).map(|k| t[k + 1] - t[k]).collect();
@@ -111,9 +130,14 @@ fn check(route: &Route, model: &Model, l: &Limits, tf: f64, x: &[f64], t: &[f64]
 #[test]
 fn case_a_sweep_holds_every_limit_saves_energy_and_is_near_the_reference() {
     let route = cases::case_a_route();
+    // The paper's temporal SQP (its checker recomputes from (x, t) in the temporal
+    // discretisation, and the gap is to the convex reference): method temporal, reference on.
+    // The spatial default's sweep is `spatial_case_a_sweep_...` below.
     let model = truck();
     let opts = SweepOptions {
         limits: truck_limits(),
+        method: Method::Temporal,
+        reference: true,
         ..SweepOptions::default()
     };
     let mut calls = vec![];
@@ -189,6 +213,8 @@ fn final_time_below_minimum_is_infeasible_with_the_minimum_time() {
 
 #[test]
 fn case_b_car_plans_feasibly_within_the_power_window() {
+    // The default (spatial) plan of the car: a power-input model with power limits, the
+    // non-convex case (a local optimum), checked by the spatial checker.
     let route = cases::case_b_route();
     let model = car();
     let l = car_limits();
@@ -202,43 +228,64 @@ fn case_b_car_plans_feasibly_within_the_power_window() {
         &PlanOptions {
             final_time: Some(tf),
             limits: l,
+            reference: true,
             ..PlanOptions::default()
         },
     )
     .unwrap();
-    assert!(
-        matches!(p.status, PlanStatus::Optimal | PlanStatus::IterationLimit),
-        "{:?}",
-        p.status
+    assert_eq!(p.status, PlanStatus::Optimal, "{:?}", p.reason);
+    let c = check_spatial(&route, &model, &l, &p);
+    let mc = check_spatial(&route, &model, &l, &mt.plan);
+    eprintln!(
+        "case B car at 1.1 T_min = {tf:.2} s: E {:.1} J (min-time plan {:.1} J), worst {:.1e} ({}), it {}",
+        c.energy, mc.energy, c.worst, c.worst_what, p.iterations
     );
-    let (e, worst) = check(&route, &model, &l, tf, &p.x, &p.t);
-    assert!(worst <= 1e-6, "violation {worst}");
+    assert!(c.worst <= 1e-6, "violation {} ({})", c.worst, c.worst_what);
     assert!(
-        e > 0.0 && e < mt.plan.energy,
-        "{e} vs min-time {}",
-        mt.plan.energy
+        mc.worst <= 1e-6,
+        "min-time violation {} ({})",
+        mc.worst,
+        mc.worst_what
+    );
+    assert!(
+        c.energy > 0.0 && c.energy < mc.energy,
+        "{} vs min-time {}",
+        c.energy,
+        mc.energy
     );
     assert!(p.reference.is_none()); // power model: no reference formulation
 }
 
 #[test]
 fn pseudo_power_objective_gives_a_feasible_plan() {
+    // Pseudo-power is an objective of the paper's temporal SQP only (section 6.4): method
+    // temporal, its minimum time and the temporal checker; the default method rejects it.
     let route = cases::case_b_route();
     let model = car();
     let l = car_limits();
-    let mt = plan::minimum_time(&route, &model, &l, 10.0).unwrap();
+    let mt = plan::minimum_time_by(&route, &model, &l, 10.0, Method::Temporal).unwrap();
     let tf = 1.1 * mt.time;
-    let p = plan::plan_speed(
-        &route,
-        &model,
-        &PlanOptions {
-            final_time: Some(tf),
-            limits: l,
-            objective: Objective::PseudoPower,
-            ..PlanOptions::default()
-        },
-    )
-    .unwrap();
+    let opts = PlanOptions {
+        final_time: Some(tf),
+        limits: l,
+        objective: Objective::PseudoPower,
+        method: Method::Temporal,
+        ..PlanOptions::default()
+    };
+    for method in [Method::Spatial, Method::Reference] {
+        match plan::plan_speed(
+            &route,
+            &model,
+            &PlanOptions {
+                method,
+                ..opts.clone()
+            },
+        ) {
+            Err(Error::InvalidOption { field, .. }) => assert_eq!(field, "objective"),
+            other => panic!("{method:?} with pseudo-power: {other:?}"),
+        }
+    }
+    let p = plan::plan_speed(&route, &model, &opts).unwrap();
     assert!(
         matches!(p.status, PlanStatus::Optimal | PlanStatus::IterationLimit),
         "{:?}",
@@ -394,24 +441,26 @@ fn every_bad_input_is_a_typed_error() {
 
 #[test]
 fn resampled_plan_is_continuous_within_the_limits_and_reaches_the_end() {
+    // The default (spatial) minimum-time plan of case B, resampled in time: a spatial plan has
+    // constant acceleration between its node speeds, so the resampled trajectory is that
+    // trajectory exactly (it takes T_min, passes every node at its node time and speed).
     let route = cases::case_b_route();
     let model = car();
     let limits = car_limits();
     let mt = plan::minimum_time(&route, &model, &limits, 10.0).unwrap();
     let p = &mt.plan;
+    let c = check_spatial(&route, &model, &limits, p);
+    assert!(c.worst <= 1e-6, "{} ({})", c.worst, c.worst_what);
+    let w = p.node_speed.as_ref().unwrap();
     let dt = 0.1;
     let tp = plan::resample(p, &route, &model, dt).unwrap();
     let n = tp.t.len();
-    // The position ends exactly at the route end; the duration exceeds T_min by at most the
-    // half segments driven from and to rest (h_0/2 + h_{N-1}/2, see plan::resample) plus the
-    // speed the acceleration pass takes away (measured 0.004 s here; 0.5 % of T_min allowed).
     assert!((tp.x[n - 1] - 1000.0).abs() < 1e-6, "{}", tp.x[n - 1]);
-    let h0 = p.t[1] - p.t[0];
-    let hl = p.t[p.t.len() - 1] - p.t[p.t.len() - 2];
-    let extra = tp.t[n - 1] - mt.time;
     assert!(
-        extra > 0.0 && extra <= 0.5 * (h0 + hl) + 0.005 * mt.time,
-        "{extra} {h0} {hl}"
+        (tp.t[n - 1] - mt.time).abs() <= 1e-9 * mt.time,
+        "{} vs {}",
+        tp.t[n - 1],
+        mt.time
     );
     assert!(tp
         .t
@@ -419,11 +468,12 @@ fn resampled_plan_is_continuous_within_the_limits_and_reaches_the_end() {
         .all(|w| w[1] > w[0] && w[1] - w[0] <= dt + 1e-12));
     assert!(tp.x.windows(2).all(|w| w[1] >= w[0] - 1e-9));
     assert!(tp.v[0] == 0.0 && tp.v[n - 1].abs() < 1e-9);
-    // Continuous speed, the acceleration limit everywhere, the speed limit at every sample.
+    // Continuous speed, the acceleration limit everywhere, the speed limit at every sample,
+    // and each sample on its segment's constant-acceleration curve v² = w_k² + 2 a_k (x − x_k).
     let a = limits.accel_max;
     for i in 0..n {
         assert!(
-            tp.vdot[i].abs() <= a + 1e-9,
+            tp.vdot[i].abs() <= a * (1.0 + 1e-9),
             "vdot {} at {}",
             tp.vdot[i],
             tp.t[i]
@@ -443,35 +493,29 @@ fn resampled_plan_is_continuous_within_the_limits_and_reaches_the_end() {
                 tp.t[i]
             );
         }
+        let k =
+            p.x.partition_point(|&x| x <= tp.x[i])
+                .clamp(1, p.x.len() - 1)
+                - 1;
+        let v2 = w[k] * w[k] + 2.0 * c.a[k] * (tp.x[i] - p.x[k]);
+        assert!(
+            (tp.v[i] * tp.v[i] - v2).abs() <= 1e-6 * w.iter().fold(1.0_f64, |m, v| m.max(v * v)),
+            "sample {i} at x = {}: v {} off the segment's curve ({})",
+            tp.x[i],
+            tp.v[i],
+            v2.max(0.0).sqrt()
+        );
     }
-    // At each segment midpoint the speed is the plan's segment speed, lowered only where the
-    // paper's finite difference asked for more than the acceleration limit (a few %).
-    let mut lowered = 0;
-    for k in 0..p.v.len() {
-        let m = 0.5 * (p.x[k] + p.x[k + 1]);
-        let i = tp.x.partition_point(|&x| x < m).min(n - 1);
-        let v = tp.v[i];
-        assert!(v <= p.v[k] + a * dt + 1e-9, "segment {k}: {v} > {}", p.v[k]);
-        assert!(v >= 0.9 * p.v[k] - a * dt, "segment {k}: {v} ≪ {}", p.v[k]);
-        if v < p.v[k] - a * dt {
-            lowered += 1;
-        }
-    }
-    assert!(
-        lowered < p.v.len() / 4,
-        "{lowered} of {} segments lowered",
-        p.v.len()
-    );
     assert!(plan::resample(p, &route, &model, 0.0).is_err());
 }
 
 mod random_routes {
-    //! Random routes for either vehicle, with a fixed proptest seed so that the cases repeat.
-    //! Measured on 120 cases of this generator: every plan optimal but one `iterationLimit`
-    //! (feasible), largest violation 7e-8 by the checker. The gap to the convex reference
-    //! grows with the grid spacing on short routes, where starting and braking are most of
-    //! the trip: on a 377 m route it is 1.2–1.9 % at 5 m, 2.3–3.0 % at 10 m, 4.4–5.2 % at
-    //! 25 m and 8.3–10.5 % at 50 m (slowdowns 0–5 %); hence the bound 2 % + 0.2 %/m.
+    //! Random routes for either vehicle, with a fixed proptest seed so that the cases repeat,
+    //! planned by the default spatial method. Every plan must be `optimal` and keep every limit
+    //! and the time budget by the spatial checker within 1e-6 relative; with the truck (a
+    //! torque model with input limits, sometimes a stop: a convex problem) the Clarabel
+    //! reference of the same problem at the same T_f must agree within 1e-6 relative energy.
+    //! The car (power input, power limits: non-convex) has no reference formulation.
     use super::*;
     use proptest::prelude::*;
     use proptest::test_runner::RngSeed;
@@ -483,11 +527,10 @@ mod random_routes {
             rng_seed: RngSeed::Fixed(20_261_218),
             ..ProptestConfig::default()
         })]
-        /// A plan or `infeasible` below T_min, never an error or a panic; every returned plan
-        /// keeps every limit and the time budget (the independent checker), and is within
-        /// 2 % + 0.2 % per metre of spacing of the convex reference where there is one.
+        /// A plan, never an error (but the typed one of a grade the input cannot hold) or a
+        /// panic; every plan optimal within every limit; the truck's equal to Clarabel's.
         #[test]
-        fn random_routes_give_feasible_plans(
+        fn random_routes_give_optimal_feasible_plans(
             length in 300.0f64..3000.0,
             limits_kmh in proptest::collection::vec(20.0f64..110.0, 1..5),
             amp in 0.0f64..0.04,
@@ -495,6 +538,7 @@ mod random_routes {
             use_car in any::<bool>(),
             spacing in prop_oneof![Just(10.0), Just(25.0), Just(50.0)],
             slowdown in 0.0f64..0.2,
+            stop in proptest::option::of(0.2f64..0.8),
         ) {
             let signs: Vec<(f64, f64)> = limits_kmh
                 .iter()
@@ -502,27 +546,43 @@ mod random_routes {
                 .map(|(i, &l)| (i as f64 * length / limits_kmh.len() as f64, l))
                 .collect();
             let slope = |x: f64| amp * (x / wave * std::f64::consts::TAU).sin();
-            let route = cases::route_from_signs(length, &signs, slope, 10.0);
+            let mut route = cases::route_from_signs(length, &signs, slope, 10.0);
+            route.stops = stop.map(|f| (f * length).round()).into_iter().collect();
             let (model, limits) = if use_car { (car(), car_limits()) } else { (truck(), truck_limits()) };
             let mt = match plan::minimum_time(&route, &model, &limits, spacing) {
                 Ok(m) => m,
                 // a grade steeper than the input limit can hold: a typed error naming it
-                Err(Error::InvalidRoute { .. }) => return Ok(()),
+                Err(Error::InvalidRoute { .. }) => {
+                    eprintln!("skipped: a grade the input cannot hold ({length:.0} m, amp {amp:.3})");
+                    return Ok(());
+                }
                 Err(e) => return Err(TestCaseError::fail(format!("minimum time: {e}"))),
             };
             let tf = (1.0 + slowdown) * mt.time;
-            let opts = PlanOptions { final_time: Some(tf), limits, spacing, ..PlanOptions::default() };
+            let opts = PlanOptions {
+                final_time: Some(tf),
+                limits,
+                spacing,
+                reference: !use_car,
+                ..PlanOptions::default()
+            };
             let p = plan::plan_speed(&route, &model, &opts)
                 .map_err(|e| TestCaseError::fail(e.to_string()))?;
-            prop_assert!(
-                matches!(p.status, PlanStatus::Optimal | PlanStatus::IterationLimit),
-                "status {:?}", p.status
+            prop_assert_eq!(p.status, PlanStatus::Optimal, "{:?}", p.reason);
+            let c = check_spatial(&route, &model, &limits, &p);
+            let gap = p.reference.map(|r| r.gap);
+            eprintln!(
+                "{} {length:.0} m, {} signs, stop {:?}, dx {spacing}, s {slowdown:.3}: it {}, worst {:.1e}, gap {gap:?}",
+                if use_car { "car" } else { "truck" },
+                signs.len(),
+                route.stops,
+                p.iterations,
+                c.worst,
             );
-            prop_assert!(p.energy.is_finite());
-            let (_, worst) = check(&route, &model, &limits, tf, &p.x, &p.t);
-            prop_assert!(worst <= 1e-6, "violation {worst}, status {:?}", p.status);
-            if let Some(r) = p.reference {
-                prop_assert!(r.gap < 0.02 + 0.002 * spacing, "gap {} at {spacing} m", r.gap);
+            prop_assert!(c.worst <= 1e-6, "violation {} ({})", c.worst, c.worst_what);
+            if !use_car {
+                let gap = gap.ok_or_else(|| TestCaseError::fail("no Clarabel reference"))?;
+                prop_assert!(gap.abs() <= 1e-6, "Clarabel gap {gap}");
             }
         }
     }
@@ -541,6 +601,8 @@ fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
         .map(|(i, &l)| (i as f64 * length / 3.0, l))
         .collect();
     let route = cases::route_from_signs(length, &signs, |_| 0.0, 10.0);
+    // These are the temporal discretisation's figures (segment speeds at midpoints): method
+    // temporal for the minimum time and the plans, reference on for the gap.
     let (model, limits) = (truck(), truck_limits());
     let mut last_tmin = f64::INFINITY;
     for (spacing, tmin_expected, gap_lo, gap_hi) in [
@@ -549,7 +611,7 @@ fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
         (25.0, 39.03, 0.044, 0.052),
         (50.0, 37.04, 0.083, 0.105),
     ] {
-        let mt = plan::minimum_time(&route, &model, &limits, spacing).unwrap();
+        let mt = plan::minimum_time_by(&route, &model, &limits, spacing, Method::Temporal).unwrap();
         assert!(
             (mt.time - tmin_expected).abs() < 0.05,
             "{spacing} m: T_min {}",
@@ -562,6 +624,8 @@ fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
                 final_time: Some((1.0 + s) * mt.time),
                 limits,
                 spacing,
+                method: Method::Temporal,
+                reference: true,
                 ..PlanOptions::default()
             };
             let p = plan::plan_speed(&route, &model, &opts).unwrap();
@@ -576,4 +640,963 @@ fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
             );
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// The spatial method (the default plan, issue 17).
+// ---------------------------------------------------------------------------------------
+
+/// Relative difference |a − b|/|b|.
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// The Clarabel plan of the same spatial problem at the same final time.
+fn clarabel(route: &Route, model: &Model, o: &PlanOptions, tf: f64) -> Plan {
+    let r = plan::plan_speed(
+        route,
+        model,
+        &PlanOptions {
+            method: Method::Reference,
+            final_time: Some(tf),
+            warm_start: None,
+            reference: false,
+            ..o.clone()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.status, PlanStatus::Optimal, "Clarabel at T_f {tf}");
+    r
+}
+
+/// Asserts that `p` is the greatest feasible profile: each free node's speed is at its cap or
+/// bound by an active limit of an adjacent segment (1e-7 relative). Any feasible plan faster
+/// at some node would need that node above its cap or a neighbouring segment beyond a limit.
+fn greatest_profile(route: &Route, l: &Limits, p: &Plan, c: &checker::Check) {
+    let w = p.node_speed.as_ref().unwrap();
+    let n = w.len() - 1;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1.0);
+    for j in 1..n {
+        if route.stops.iter().any(|&s| (s - p.x[j]).abs() < 1e-3) {
+            continue;
+        }
+        let cap = route
+            .min_limit_on(p.x[j - 1], p.x[j])
+            .min(route.min_limit_on(p.x[j], p.x[j + 1]));
+        let into =
+            close(c.a[j - 1], l.accel_max) || l.input_max.is_some_and(|m| close(c.u[j - 1], m));
+        let out = close(c.a[j], -l.accel_max) || l.input_min.is_some_and(|m| close(c.u[j], m));
+        // (within one grid step of a sign the planner caps nodes by the lower limit of the
+        // segments around it, more conservatively than the route's own limits)
+        assert!(
+            close(w[j], cap) || into || out || near_sign(route, p.x[j]),
+            "node {j} at {} m: {} m/s is below its cap {cap} with no active limit",
+            p.x[j],
+            w[j]
+        );
+    }
+}
+
+/// Whether a speed-limit sign of `route` is within 25 m of `x`.
+fn near_sign(route: &Route, x: f64) -> bool {
+    (1..route.x.len())
+        .any(|i| route.speed_limit[i] != route.speed_limit[i - 1] && (route.x[i] - x).abs() <= 25.0)
+}
+
+#[test]
+fn spatial_case_a_sweep_holds_every_limit_agrees_with_clarabel_and_energy_falls_with_t_f() {
+    // The case A truck (torque input with its limit, no power limit: convex). The default
+    // sweep (spatial, each row warm-started from the previous one) at several slowdowns and
+    // two spacings: every row optimal, every limit by the checker within 1e-6, the final time
+    // used, the energy equal to a cold plan at the same T_f and to Clarabel's (1e-6).
+    let route = cases::case_a_route();
+    let model = truck();
+    let limits = truck_limits();
+    for (spacing, slowdowns) in [
+        (20.0, vec![0.0, 0.0256, 0.05, 0.077, 0.1, 0.128, 0.2]),
+        (10.0, cases::CASE_A_SLOWDOWNS.to_vec()),
+    ] {
+        let opts = SweepOptions {
+            slowdowns,
+            limits,
+            spacing,
+            ..SweepOptions::default()
+        };
+        let sweep = plan::sweep_final_time(&route, &model, &opts, &mut |_, _| {}).unwrap();
+        let mut last = f64::INFINITY;
+        for row in &sweep.rows {
+            let p = &row.plan;
+            assert_eq!(p.method, Method::Spatial);
+            assert_eq!(p.status, PlanStatus::Optimal, "row {}", row.slowdown);
+            let c = check_spatial(&route, &model, &limits, p);
+            assert!(
+                c.worst <= 1e-6,
+                "row {}: {} ({})",
+                row.slowdown,
+                c.worst,
+                c.worst_what
+            );
+            let tn = c.t[c.t.len() - 1];
+            assert!(
+                rel(tn, row.final_time) <= 1e-6,
+                "Σ τ {tn} vs T_f {}",
+                row.final_time
+            );
+            let o = PlanOptions {
+                final_time: Some(row.final_time),
+                limits,
+                spacing,
+                ..PlanOptions::default()
+            };
+            let cold = plan::plan_speed(&route, &model, &o).unwrap();
+            let r = clarabel(&route, &model, &o, row.final_time);
+            let rc = check_spatial(&route, &model, &limits, &r);
+            eprintln!(
+                "case A dx {spacing} s {:.4}: T_f {:.2} s, E {:.6} kWh (cold {:.2e}, Clarabel {:.2e} rel), it {} (cold {}), worst {:.1e}, Clarabel worst {:.1e}",
+                row.slowdown,
+                row.final_time,
+                c.energy / 3.6e6,
+                rel(cold.energy, c.energy),
+                rel(c.energy, r.energy),
+                p.iterations,
+                cold.iterations,
+                c.worst,
+                rc.worst
+            );
+            assert!(rel(cold.energy, c.energy) <= 1e-6, "warm vs cold");
+            if row.slowdown == 0.0 {
+                // At T_f = T_min the only feasible plan is the greatest profile, which the
+                // spatial method returns exactly; an interior-point solver such as Clarabel
+                // can only approach it (measured at 10 m: 3.7e-6 relative energy with a
+                // violation of 7e-7), so it is checked as the greatest profile instead: every
+                // free node at its speed cap, or held down by an active acceleration or input
+                // limit of a neighbouring segment (accelerating into it, braking out of it).
+                greatest_profile(&route, &limits, p, &c);
+                continue;
+            }
+            assert!(
+                rc.worst <= 1e-6,
+                "Clarabel: {} ({})",
+                rc.worst,
+                rc.worst_what
+            );
+            assert!(rel(c.energy, r.energy) <= 1e-6, "spatial vs Clarabel");
+            assert!(
+                c.energy < last,
+                "energy must fall with T_f: {} after {last}",
+                c.energy
+            );
+            last = c.energy;
+        }
+    }
+}
+
+#[test]
+fn spatial_energy_strictly_decreases_with_the_final_time() {
+    // A fine sweep of case A at 20 m: each step of 1 % in T_f lowers the energy, by far more
+    // than the solver's tolerance (1e-8 relative).
+    let route = cases::case_a_route();
+    let model = truck();
+    let limits = truck_limits();
+    let opts = SweepOptions {
+        slowdowns: (0..=30).map(|i| 0.01 * i as f64).collect(),
+        limits,
+        spacing: 20.0,
+        ..SweepOptions::default()
+    };
+    let sweep = plan::sweep_final_time(&route, &model, &opts, &mut |_, _| {}).unwrap();
+    let mut last = f64::INFINITY;
+    let mut least_drop = f64::INFINITY;
+    for row in &sweep.rows {
+        assert_eq!(row.plan.status, PlanStatus::Optimal, "row {}", row.slowdown);
+        let c = check_spatial(&route, &model, &limits, &row.plan);
+        assert!(c.worst <= 1e-6, "row {}: {}", row.slowdown, c.worst);
+        if last.is_finite() {
+            let drop = (last - c.energy) / last;
+            least_drop = least_drop.min(drop);
+            assert!(
+                drop > 1e-6,
+                "row {}: energy {} after {last}",
+                row.slowdown,
+                c.energy
+            );
+        }
+        last = c.energy;
+    }
+    eprintln!(
+        "case A 20 m, 31 final times (1.00 … 1.30 T_min): the least relative drop per 1 % of T_f is {least_drop:.2e}"
+    );
+}
+
+mod dp {
+    //! An independent dynamic programme over node speeds, for the spatial problem on small
+    //! routes (a few hundred metres, a dozen nodes).
+    //!
+    //! A segment between two node speeds is an edge when it keeps every limit exactly
+    //! (|a| ≤ v̇_lim, input and mean power in their windows; node speeds in [0, cap_j] with
+    //! cap_j the lower limit in force on the node's two segments, `Route::min_limit_on`; ends
+    //! and stops fixed), with the checker's own [`Segments`](super::checker::Segments)
+    //! physics: the same spatial energy and limits as the solver, by independent code. The
+    //! final time enters through a Lagrange multiplier λ [J/s]: the DP minimises
+    //! L = Σ e_k + λ Σ τ_k exactly over its speed grids (forward recursion over every edge),
+    //! which gives the grid-optimal plan for its own time T(λ).
+    //!
+    //! Grids: first a uniform grid of step δ₀ on [0, cap_j] at every free node (the global
+    //! search), then iterative refinement: the grid of each node is re-centred on the previous
+    //! grid-optimal path with ±`HALF` steps of a step 4× smaller, down to a step of 1e-7 m/s.
+    //! The global grid converges slowly (the efficiency step makes coasting arcs, u = 0, cost
+    //! first order in the rounding, and an acceleration or input limit cannot be followed
+    //! exactly on a grid), the refined grids converge geometrically; the grid error of the
+    //! last level is estimated as the rest of the geometric series of the decrements
+    //! d_K = L_{K−1} − L_K with their measured ratio r = d_{K−1}/d_K (the refined grids are
+    //! nested around the path, so L never increases): L_K − L* ≈ d_K/(r − 1), with r ≥ 1.2
+    //! required.
+    //!
+    //! Bounds against the solver at T_f = T(λ) (E_s its energy):
+    //! * the DP plan is feasible at T(λ), so on a convex problem E_dp ≥ E_s: "the DP never
+    //!   beats the solver" (by more than 0.5 % on the non-convex car, where E_s is local);
+    //! * the continuous Lagrangian minimum L* ≤ E_s + λ T(λ), so E_dp − E_s ≤ L_K − L*, the
+    //!   DP's grid error: "the solver never beats the DP by more than its grid error".
+    use super::checker::Segments;
+    use ecodrive::data::Route;
+    use ecodrive::model::Model;
+    use ecodrive::plan::Limits;
+
+    /// Steps either side of the previous path in a refined grid.
+    pub const HALF: usize = 40;
+
+    /// A grid-optimal plan.
+    #[derive(Debug, Clone)]
+    pub struct Path {
+        /// Node speeds [m/s].
+        pub w: Vec<f64>,
+        /// Σ e_k [J].
+        pub energy: f64,
+        /// Σ τ_k [s].
+        pub time: f64,
+        /// energy + λ time [J].
+        pub lagrangian: f64,
+    }
+
+    fn within(v: f64, lo: Option<f64>, hi: Option<f64>) -> bool {
+        lo.is_none_or(|l| v >= l) && hi.is_none_or(|h| v <= h)
+    }
+
+    /// (fixed speed or None, cap) of every node.
+    fn nodes(route: &Route, x: &[f64]) -> Vec<(Option<f64>, f64)> {
+        let n = x.len() - 1;
+        (0..=n)
+            .map(|j| {
+                if j == 0 {
+                    return (Some(route.start_speed), route.start_speed);
+                }
+                if j == n {
+                    return (Some(route.end_speed), route.end_speed);
+                }
+                if route.stops.iter().any(|&s| (s - x[j]).abs() < 1e-3) {
+                    return (Some(0.0), 0.0);
+                }
+                let cap = route
+                    .min_limit_on(x[j - 1], x[j])
+                    .min(route.min_limit_on(x[j], x[j + 1]));
+                (None, cap)
+            })
+            .collect()
+    }
+
+    /// The exact minimum of L over the given (sorted) speed grids.
+    fn over(
+        route: &Route,
+        model: &Model,
+        l: &Limits,
+        x: &[f64],
+        speeds: &[Vec<f64>],
+        lambda: f64,
+    ) -> Path {
+        let sp = Segments::of(model);
+        let n = x.len() - 1;
+        let mut value: Vec<f64> = vec![0.0];
+        let mut pred: Vec<Vec<usize>> = vec![vec![0]];
+        for k in 0..n {
+            let dx = x[k + 1] - x[k];
+            let al = route.slope_at(0.5 * (x[k] + x[k + 1]));
+            let (from, to) = (&speeds[k], &speeds[k + 1]);
+            let mut next = vec![f64::INFINITY; to.len()];
+            let mut arg = vec![usize::MAX; to.len()];
+            let reach = 2.0 * l.accel_max * dx;
+            for (i, &w0) in from.iter().enumerate() {
+                if !value[i].is_finite() {
+                    continue;
+                }
+                let lo = (w0 * w0 - reach).max(0.0).sqrt();
+                let hi = (w0 * w0 + reach).sqrt();
+                let start = to.partition_point(|&w| w < lo);
+                for (m, &w1) in to.iter().enumerate().skip(start) {
+                    if w1 > hi {
+                        break;
+                    }
+                    if w0 + w1 <= 0.0 {
+                        continue;
+                    }
+                    let s = sp.seg(dx, al, w0, w1);
+                    if s.a.abs() > l.accel_max
+                        || !within(s.u, l.input_min, l.input_max)
+                        || !within(s.power, l.power_min, l.power_max)
+                    {
+                        continue;
+                    }
+                    let v = value[i] + s.energy + lambda * s.tau;
+                    if v < next[m] {
+                        next[m] = v;
+                        arg[m] = i;
+                    }
+                }
+            }
+            value = next;
+            pred.push(arg);
+        }
+        assert!(value[0].is_finite(), "no grid path");
+        let mut idx = vec![0usize; n + 1];
+        for j in (1..=n).rev() {
+            idx[j - 1] = pred[j][idx[j]];
+        }
+        let w: Vec<f64> = (0..=n).map(|j| speeds[j][idx[j]]).collect();
+        let (mut energy, mut time) = (0.0, 0.0);
+        for k in 0..n {
+            let dx = x[k + 1] - x[k];
+            let s = sp.seg(dx, route.slope_at(0.5 * (x[k] + x[k + 1])), w[k], w[k + 1]);
+            energy += s.energy;
+            time += s.tau;
+        }
+        Path {
+            w,
+            energy,
+            time,
+            lagrangian: value[0],
+        }
+    }
+
+    /// The global DP on a uniform grid of step `dw`.
+    pub fn global(
+        route: &Route,
+        model: &Model,
+        l: &Limits,
+        x: &[f64],
+        dw: f64,
+        lambda: f64,
+    ) -> Path {
+        let speeds: Vec<Vec<f64>> = nodes(route, x)
+            .into_iter()
+            .map(|(fixed, cap)| match fixed {
+                Some(v) => vec![v],
+                None => {
+                    let mut v: Vec<f64> = (0..)
+                        .map(|i| i as f64 * dw)
+                        .take_while(|&w| w < cap - 1e-12)
+                        .collect();
+                    v.push(cap);
+                    v
+                }
+            })
+            .collect();
+        over(route, model, l, x, &speeds, lambda)
+    }
+
+    /// The global DP at step `dw`, then refinements down to a step of 1e-7 m/s: every
+    /// level's path (the last is the DP's answer).
+    pub fn refined(
+        route: &Route,
+        model: &Model,
+        l: &Limits,
+        x: &[f64],
+        dw: f64,
+        lambda: f64,
+    ) -> Vec<Path> {
+        let nodes = nodes(route, x);
+        let mut levels = vec![global(route, model, l, x, dw, lambda)];
+        let mut step = dw;
+        while step > 1e-7 {
+            step /= 4.0;
+            let prev = &levels[levels.len() - 1].w;
+            let speeds: Vec<Vec<f64>> = nodes
+                .iter()
+                .zip(prev)
+                .map(|(&(fixed, cap), &c)| match fixed {
+                    Some(v) => vec![v],
+                    None => {
+                        // nested: the previous path's speed is a point of the new grid
+                        let mut v: Vec<f64> = (0..=2 * HALF)
+                            .map(|i| c + (i as f64 - HALF as f64) * step)
+                            .filter(|&w| (0.0..=cap).contains(&w))
+                            .collect();
+                        if c + HALF as f64 * step > cap && !v.contains(&cap) {
+                            v.push(cap);
+                        }
+                        v
+                    }
+                })
+                .collect();
+            levels.push(over(route, model, l, x, &speeds, lambda));
+        }
+        levels
+    }
+
+    /// λ for which the global DP at step `dw` takes about `target` seconds (bisection on
+    /// log λ: T(λ) falls as λ grows).
+    pub fn lambda_for(
+        route: &Route,
+        model: &Model,
+        l: &Limits,
+        x: &[f64],
+        dw: f64,
+        target: f64,
+    ) -> f64 {
+        let (mut lo, mut hi) = (1.0f64.ln(), 1e8f64.ln());
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if global(route, model, l, x, dw, mid.exp()).time > target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (0.5 * (lo + hi)).exp()
+    }
+}
+
+#[test]
+fn spatial_plans_match_an_independent_dynamic_programme() {
+    // Small routes (see the module `dp` for the method and the bounds): the truck on a hill
+    // where the torque limit binds uphill, the truck with a stop and a downhill (regeneration),
+    // and the car with its power limits (non-convex: the solver's optimum is local).
+    let hill = |x: f64| 0.03 * (x / 400.0 * std::f64::consts::TAU).sin();
+    let mut stop = cases::route_from_signs(300.0, &[(0.0, 40.0)], |x| -0.02 + 1e-5 * x, 10.0);
+    stop.stops = vec![150.0];
+    let cases: [(&str, Route, Model, Limits, f64); 3] = [
+        (
+            "truck, hill",
+            cases::route_from_signs(400.0, &[(0.0, 50.0)], hill, 10.0),
+            truck(),
+            truck_limits(),
+            0.01,
+        ),
+        ("truck, stop", stop, truck(), truck_limits(), 0.01),
+        (
+            "car, power limits",
+            // 80 km/h: the traction power limit binds above 17 m/s, regeneration's when braking
+            cases::route_from_signs(400.0, &[(0.0, 80.0)], |_| 0.0, 10.0),
+            car(),
+            car_limits(),
+            0.01,
+        ),
+    ];
+    let spacing = 25.0;
+    for (name, route, model, limits, dw) in cases {
+        let convex = name.starts_with("truck");
+        let mt = plan::minimum_time(&route, &model, &limits, spacing).unwrap();
+        let x = mt.plan.x.clone();
+        let steps = (route.length() / spacing).round() as usize;
+        assert_eq!(x.len(), steps + 1, "{name}: a node every {spacing} m");
+        for s in [0.05, 0.15, 0.3] {
+            let lambda = dp::lambda_for(&route, &model, &limits, &x, 0.1, (1.0 + s) * mt.time);
+            let levels = dp::refined(&route, &model, &limits, &x, dw, lambda);
+            let k = levels.len();
+            let fine = &levels[k - 1];
+            let eps = levels[k - 2].lagrangian - fine.lagrangian;
+            let ratio =
+                (levels[k - 3].lagrangian - levels[k - 2].lagrangian) / eps.max(f64::MIN_POSITIVE);
+            // the rest of a geometric series of decrements with that ratio: the grid error
+            let grid = eps / (ratio - 1.0);
+            let global_above = levels[0].lagrangian - fine.lagrangian;
+            // the DP plan keeps every limit by the checker (it is a feasible plan)
+            let c = checker::check(&route, &model, &limits, fine.time, &x, &fine.w);
+            assert!(
+                c.worst <= 1e-12,
+                "{name}: DP plan {} ({})",
+                c.worst,
+                c.worst_what
+            );
+            let p = plan::plan_speed(
+                &route,
+                &model,
+                &PlanOptions {
+                    final_time: Some(fine.time),
+                    limits,
+                    spacing,
+                    ..PlanOptions::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(p.status, PlanStatus::Optimal, "{name}");
+            assert_eq!(p.x, x);
+            let sc = check_spatial(&route, &model, &limits, &p);
+            assert!(sc.worst <= 1e-6, "{name}: {} ({})", sc.worst, sc.worst_what);
+            let es = sc.energy;
+            let above = (fine.energy - es) / es.abs();
+            eprintln!(
+                "{name}, T(λ) = {:.3} s = {:.3} T_min (λ {lambda:.0} J/s): solver {es:.1} J, DP {:.1} J: DP − solver {above:.2e} rel; grid error {:.2e} rel (last decrement {:.2e}, the one before {ratio:.2}×; the global grid δ₀ = {dw} m/s was {:.2e} rel above); solver worst {:.1e}, {} iterations",
+                fine.time,
+                fine.time / mt.time,
+                fine.energy,
+                grid / es.abs(),
+                eps / es.abs(),
+                global_above / es.abs(),
+                sc.worst,
+                p.iterations
+            );
+            // (plus the solver's tolerance: its duality gap is 1e-8 of the scaled objective, of
+            // the order of the gross energy Σ|e_k|; 10× that is allowed)
+            assert!(
+                fine.energy - es <= grid + 1e-7 * sc.gross,
+                "{name}: the solver beats the DP by more than its grid error {grid}"
+            );
+            let beat = if convex { 1e-6 } else { 5e-3 };
+            assert!(
+                es - fine.energy <= beat * sc.gross,
+                "{name}: the DP beats the solver by {:.2e}",
+                -above
+            );
+            // the comparison has teeth: the grid error is small against the energy, and the
+            // refinement converged (each level's decrement well below the previous one's)
+            assert!(grid <= 1e-5 * es.abs(), "{name}: grid error {grid}");
+            assert!(ratio >= 1.2, "{name}: refinement not converging ({ratio})");
+        }
+    }
+}
+
+/// A 3 km truck route (50 then 80 km/h, the case A slope) and its plan at 1.2 T_min.
+fn window_route() -> (Route, Model, Limits, f64) {
+    let route = cases::route_from_signs(
+        3000.0,
+        &[(0.0, 50.0), (1000.0, 80.0)],
+        cases::case_a_slope,
+        10.0,
+    );
+    let (model, limits) = (truck(), truck_limits());
+    let tmin = plan::minimum_time(&route, &model, &limits, 10.0)
+        .unwrap()
+        .time;
+    (route, model, limits, 1.2 * tmin)
+}
+
+fn plan_at(route: &Route, model: &Model, limits: Limits, tf: f64) -> Plan {
+    plan::plan_speed(
+        route,
+        model,
+        &PlanOptions {
+            final_time: Some(tf),
+            limits,
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+/// The range of feasible passing times at `at` for final time `tf`: the earliest (the
+/// minimum-time plan's passing time) and T_f minus the least time from there to the end,
+/// both from the minimum-time plan's node speeds by the checker.
+fn passing_range(route: &Route, model: &Model, l: &Limits, tf: f64, at: f64) -> (f64, f64) {
+    let mt = plan::minimum_time(route, model, l, 10.0).unwrap();
+    let c = check_spatial(route, model, l, &mt.plan);
+    let j = checker::node_of(&mt.plan.x, at).unwrap();
+    (c.t[j], tf - (mt.time - c.t[j]))
+}
+
+#[test]
+fn spatial_time_windows_that_bind_are_met() {
+    // A window at 1 500 m that the free plan misses (latest 10 s before, or earliest 10 s
+    // after, the free plan passes there): the windowed plan passes exactly at the bound
+    // (a convex problem: a constraint the free optimum violates is active at the constrained
+    // one), keeps every limit and costs at least the free plan's energy. A window around the
+    // free passing time changes nothing.
+    let (free_route, model, limits, tf) = window_route();
+    let free = plan_at(&free_route, &model, limits, tf);
+    let fc = check_spatial(&free_route, &model, &limits, &free);
+    let at = 1500.0;
+    let j = checker::node_of(&free.x, at).expect("a node at 1500 m");
+    let t0 = fc.t[j];
+    // the feasible passing times at 1500 m: [earliest possible, T_f − least time to the end]
+    let (first, last) = passing_range(&free_route, &model, &limits, tf, at);
+    let (before, after) = (t0 - 0.5 * (t0 - first), t0 + 0.5 * (last - t0));
+    for (earliest, latest, bound) in [
+        (None, Some(before), before),
+        (Some(after), None, after),
+        // (a window closed on both sides that binds: see `spatial_known_bug_a_binding_window_...`)
+        (Some(t0 - 1.0), Some(t0 + 1.0), t0),
+    ] {
+        let mut route = free_route.clone();
+        route.time_windows = vec![TimeWindow {
+            x: at,
+            earliest,
+            latest,
+        }];
+        let p = plan_at(&route, &model, limits, tf);
+        assert_eq!(
+            p.status,
+            PlanStatus::Optimal,
+            "{earliest:?}..{latest:?}: {:?}",
+            p.reason
+        );
+        let c = check_spatial(&route, &model, &limits, &p);
+        let k = checker::node_of(&p.x, at).unwrap();
+        eprintln!(
+            "window [{earliest:.2?}, {latest:.2?}] at {at} m (free plan passes at {t0:.2} s): passed at {:.4} s, E {:.5} kWh vs free {:.5} kWh, worst {:.1e}, it {}",
+            c.t[k],
+            c.energy / 3.6e6,
+            fc.energy / 3.6e6,
+            c.worst,
+            p.iterations
+        );
+        assert!(c.worst <= 1e-6, "{} ({})", c.worst, c.worst_what);
+        assert!(
+            (c.t[k] - bound).abs() <= 1e-6 * tf,
+            "passed at {} s, bound {bound} s",
+            c.t[k]
+        );
+        if bound == t0 {
+            assert!(
+                rel(c.energy, fc.energy) <= 1e-6,
+                "an inactive window changed the plan"
+            );
+        } else {
+            assert!(
+                c.energy > fc.energy * (1.0 + 1e-6),
+                "a binding window costs energy"
+            );
+        }
+    }
+    // two windows, both binding, in a plan with a stop between them
+    let mut route = free_route.clone();
+    route.stops = vec![2000.0];
+    let stop_free = plan_at(&route, &model, limits, tf);
+    let sc = check_spatial(&route, &model, &limits, &stop_free);
+    let (a, b) = (
+        checker::node_of(&stop_free.x, 800.0).unwrap(),
+        checker::node_of(&stop_free.x, 2500.0).unwrap(),
+    );
+    let (first_a, _) = passing_range(&route, &model, &limits, tf, 800.0);
+    let (_, last_b) = passing_range(&route, &model, &limits, tf, 2500.0);
+    let (la, eb) = (
+        sc.t[a] - 0.3 * (sc.t[a] - first_a),
+        sc.t[b] + 0.3 * (last_b - sc.t[b]),
+    );
+    route.time_windows = vec![
+        TimeWindow {
+            x: 2500.0,
+            earliest: Some(eb),
+            latest: None,
+        },
+        TimeWindow {
+            x: 800.0,
+            earliest: None,
+            latest: Some(la),
+        },
+    ];
+    let p = plan_at(&route, &model, limits, tf);
+    assert_eq!(p.status, PlanStatus::Optimal, "{:?}", p.reason);
+    let c = check_spatial(&route, &model, &limits, &p);
+    let (ta, tb) = (
+        c.t[checker::node_of(&p.x, 800.0).unwrap()],
+        c.t[checker::node_of(&p.x, 2500.0).unwrap()],
+    );
+    eprintln!(
+        "two windows with a stop: 800 m at {ta:.4} s (latest {la:.4}), 2500 m at {tb:.4} s (earliest {eb:.4}), worst {:.1e}",
+        c.worst
+    );
+    assert!(c.worst <= 1e-6, "{} ({})", c.worst, c.worst_what);
+    assert!((ta - la).abs() <= 1e-6 * tf);
+    assert!((tb - eb).abs() <= 1e-6 * tf);
+}
+
+#[test]
+fn spatial_time_windows_that_cannot_be_met_are_infeasible_with_a_reason() {
+    let (free_route, model, limits, tf) = window_route();
+    let mt = plan::minimum_time(&free_route, &model, &limits, 10.0).unwrap();
+    let tmin = mt.time;
+    // the earliest passing time at 1500 m and the least time from there to the end, from the
+    // minimum-time plan's node speeds by the checker
+    let mc = check_spatial(&free_route, &model, &limits, &mt.plan);
+    let j = checker::node_of(&mt.plan.x, 1500.0).unwrap();
+    let (first, rest) = (mc.t[j], tmin - mc.t[j]);
+    assert_eq!(
+        passing_range(&free_route, &model, &limits, tf, 1500.0),
+        (first, tf - rest)
+    );
+    let window = |x: f64, earliest: Option<f64>, latest: Option<f64>| {
+        let mut r = free_route.clone();
+        r.time_windows = vec![TimeWindow {
+            x,
+            earliest,
+            latest,
+        }];
+        r
+    };
+    for (route, words, least) in [
+        (window(-10.0, None, Some(100.0)), "outside the route", tmin),
+        (window(3100.0, Some(10.0), None), "outside the route", tmin),
+        (
+            window(1500.0, Some(120.0), Some(100.0)),
+            "before it opens",
+            tmin,
+        ),
+        // latest before the vehicle can get there
+        (window(1500.0, None, Some(0.9 * first)), "earliest", tmin),
+        // earliest so late that the rest of the route cannot be driven within T_f
+        (
+            window(1500.0, Some(tf - 0.5 * rest), None),
+            "need at least",
+            tf + 0.5 * rest,
+        ),
+    ] {
+        let p = plan_at(&route, &model, limits, tf);
+        let reason = p.reason.clone().unwrap_or_default();
+        eprintln!(
+            "{:?}: {:?}, min time {:?} (expected {least:.3}), reason: {reason}",
+            route.time_windows[0], p.status, p.min_time
+        );
+        assert_eq!(p.status, PlanStatus::Infeasible);
+        assert!(reason.contains(words), "{reason}");
+        let m = p.min_time.expect("min time");
+        assert!(rel(m, least) <= 1e-6, "min time {m} vs {least}");
+        assert!(p.t.is_empty() && p.node_speed.is_none());
+    }
+    // (the least final time itself, and just above it: see `spatial_known_bug_final_time_...`)
+    // a final time below the minimum time: infeasible with T_min and the reason
+    let p = plan_at(&free_route, &model, limits, 0.95 * tmin);
+    assert_eq!(p.status, PlanStatus::Infeasible);
+    assert!(rel(p.min_time.unwrap(), tmin) <= 1e-12);
+    assert!(p.reason.unwrap().contains("minimum time"));
+}
+
+#[test]
+fn spatial_warm_start_gives_the_same_plan_in_fewer_iterations() {
+    // Re-planning case A for a nearby final time (+1 %) from the previous plan's node speeds.
+    let route = cases::case_a_route();
+    let (model, limits) = (truck(), truck_limits());
+    let tmin = plan::minimum_time(&route, &model, &limits, 20.0)
+        .unwrap()
+        .time;
+    let o = |tf: f64, warm: Option<Vec<f64>>| PlanOptions {
+        final_time: Some(tf),
+        limits,
+        spacing: 20.0,
+        warm_start: warm,
+        ..PlanOptions::default()
+    };
+    for s in [0.05] {
+        let tf = (1.0 + s) * tmin;
+        let first = plan::plan_speed(&route, &model, &o(tf, None)).unwrap();
+        let next_tf = 1.01 * tf;
+        let cold = plan::plan_speed(&route, &model, &o(next_tf, None)).unwrap();
+        let warm = plan::plan_speed(&route, &model, &o(next_tf, first.node_speed.clone())).unwrap();
+        // a warm start of the wrong length is ignored
+        let wrong = plan::plan_speed(&route, &model, &o(next_tf, Some(vec![10.0; 7]))).unwrap();
+        eprintln!(
+            "case A 20 m, T_f {:.1} → {:.1} s: cold {} iterations, warm {}, energies differ by {:.2e} rel",
+            tf,
+            next_tf,
+            cold.iterations,
+            warm.iterations,
+            rel(warm.energy, cold.energy)
+        );
+        for p in [&cold, &warm, &wrong] {
+            assert_eq!(p.status, PlanStatus::Optimal);
+            let c = check_spatial(&route, &model, &limits, p);
+            assert!(c.worst <= 1e-6, "{} ({})", c.worst, c.worst_what);
+        }
+        assert!(rel(warm.energy, cold.energy) <= 1e-6);
+        assert!(
+            warm.iterations < cold.iterations,
+            "{} vs {}",
+            warm.iterations,
+            cold.iterations
+        );
+        assert_eq!(wrong.iterations, cold.iterations);
+        assert_eq!(wrong.energy, cold.energy);
+    }
+}
+
+#[test]
+fn spatial_bad_options_are_typed_errors() {
+    let route = cases::case_b_route();
+    let model = car();
+    let opts = PlanOptions {
+        limits: car_limits(),
+        ..PlanOptions::default()
+    };
+    let field_err = |o: PlanOptions, f: &str| match plan::plan_speed(&route, &model, &o) {
+        Err(Error::InvalidOption { field, .. }) => assert_eq!(field, f),
+        other => panic!("expected InvalidOption({f}), got {other:?}"),
+    };
+    let ipm = |f: fn(&mut IpmSettings)| {
+        let mut o = opts.clone();
+        f(&mut o.ipm);
+        o
+    };
+    field_err(ipm(|s| s.max_iterations = 0), "ipm.maxIterations");
+    field_err(ipm(|s| s.tolerance = 0.0), "ipm.tolerance");
+    field_err(ipm(|s| s.tolerance = f64::NAN), "ipm.tolerance");
+    field_err(ipm(|s| s.tolerance_dual = 1.0), "ipm.toleranceDual");
+    field_err(ipm(|s| s.step_fraction = 1.5), "ipm.stepFraction");
+    field_err(ipm(|s| s.tolerance_reduced = -1.0), "ipm.toleranceReduced");
+    // Clarabel does not take time windows, nor a power-input model
+    let mut windowed = cases::case_a_route();
+    windowed.time_windows = vec![TimeWindow {
+        x: 100.0,
+        earliest: None,
+        latest: None,
+    }];
+    let reference = PlanOptions {
+        method: Method::Reference,
+        limits: truck_limits(),
+        ..PlanOptions::default()
+    };
+    match plan::plan_speed(&windowed, &truck(), &reference) {
+        Err(Error::InvalidOption { field, .. }) => assert_eq!(field, "method"),
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        plan::plan_speed(
+            &route,
+            &model,
+            &PlanOptions {
+                method: Method::Reference,
+                ..opts.clone()
+            }
+        ),
+        Err(Error::InvalidModel { .. })
+    ));
+    // an iteration limit of 1 is a status, not an error
+    let p = plan::plan_speed(
+        &route,
+        &model,
+        &PlanOptions {
+            final_time: Some(80.0),
+            ..ipm(|s| s.max_iterations = 1)
+        },
+    )
+    .unwrap();
+    assert_eq!(p.status, PlanStatus::IterationLimit);
+    assert!(p.energy.is_finite());
+    // options from JSON: the new fields by their camelCase names, unknown ones rejected
+    let o: PlanOptions = serde_json::from_str(
+        r#"{"method": "temporal", "ipm": {"maxIterations": 50}, "warmStart": [0, 1, 0]}"#,
+    )
+    .unwrap();
+    assert_eq!((o.method, o.ipm.max_iterations), (Method::Temporal, 50));
+    assert_eq!(o.warm_start, Some(vec![0.0, 1.0, 0.0]));
+    assert!(serde_json::from_str::<PlanOptions>(r#"{"ipm": {"tol": 1}}"#).is_err());
+    assert_eq!(PlanOptions::default().method, Method::Spatial);
+    assert!(!PlanOptions::default().reference);
+}
+
+// ---------------------------------------------------------------------------------------
+// Solver findings (issue 17): minimal failing cases, left failing on purpose until the
+// spatial solver (src/plan/spatial/, not this file's to change) is fixed.
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn spatial_known_bug_final_time_equal_to_the_windows_least_time_is_a_numerical_error() {
+    // SOLVER BUG (reported): a window whose earliest time makes the least feasible final
+    // time `least` > T_min; planning at exactly T_f = least (the `minTime` an infeasible plan
+    // reports) gives `numericalError` instead of the plan (the only feasible tail after the
+    // window is the greatest profile, so the feasible set has no interior; T_f = T_min without
+    // windows is special-cased to the greatest profile, this case is not).
+    let (route, model, limits, tf) = window_route();
+    let (_, last) = passing_range(&route, &model, &limits, tf, 1500.0);
+    let rest = tf - last;
+    let mut r = route.clone();
+    r.time_windows = vec![TimeWindow {
+        x: 1500.0,
+        earliest: Some(tf - 0.5 * rest),
+        latest: None,
+    }];
+    // (measured: numericalError at T_f = least and at least × (1 + 1e-3) as well)
+    let least = plan_at(&r, &model, limits, tf).min_time.unwrap();
+    for f in [1.0, 1.0 + 1e-3] {
+        let p = plan_at(&r, &model, limits, f * least);
+        eprintln!(
+            "T_f = {f} × least {least:.3} s: {:?}, {:?}",
+            p.status, p.reason
+        );
+        assert_eq!(p.status, PlanStatus::Optimal, "{:?}", p.reason);
+        let c = check_spatial(&r, &model, &limits, &p);
+        assert!(c.worst <= 1e-6, "{} ({})", c.worst, c.worst_what);
+        let k = checker::node_of(&p.x, 1500.0).unwrap();
+        assert!(
+            (c.t[k] - (tf - 0.5 * rest)).abs() <= 1e-6 * tf,
+            "passed at {}",
+            c.t[k]
+        );
+    }
+}
+
+#[test]
+fn spatial_known_bug_a_binding_window_closed_on_both_sides_is_a_numerical_error() {
+    // SOLVER BUG (reported): the 3 km route of `window_route` at T_f = 1.2 T_min, a window at
+    // 1500 m of [t_e, t_e + 1 s] with t_e halfway between the free plan's passing time
+    // (114.50 s) and the latest feasible one: the same window with only its earliest bound
+    // is met (passed at t_e, 34 iterations), with both bounds the solver stops with
+    // `numericalError`.
+    let (free_route, model, limits, tf) = window_route();
+    let free = plan_at(&free_route, &model, limits, tf);
+    let fc = check_spatial(&free_route, &model, &limits, &free);
+    let t0 = fc.t[checker::node_of(&free.x, 1500.0).unwrap()];
+    let (_, last) = passing_range(&free_route, &model, &limits, tf, 1500.0);
+    let te = t0 + 0.5 * (last - t0);
+    let mut route = free_route.clone();
+    route.time_windows = vec![TimeWindow {
+        x: 1500.0,
+        earliest: Some(te),
+        latest: Some(te + 1.0),
+    }];
+    let p = plan_at(&route, &model, limits, tf);
+    eprintln!(
+        "window [{te:.3}, {:.3}] at 1500 m: {:?}, it {}",
+        te + 1.0,
+        p.status,
+        p.iterations
+    );
+    assert_eq!(p.status, PlanStatus::Optimal, "{:?}", p.reason);
+    let c = check_spatial(&route, &model, &limits, &p);
+    assert!(c.worst <= 1e-6, "{} ({})", c.worst, c.worst_what);
+    let k = checker::node_of(&p.x, 1500.0).unwrap();
+    assert!((c.t[k] - te).abs() <= 1e-6 * tf, "passed at {}", c.t[k]);
+}
+
+#[test]
+fn spatial_known_bug_warm_start_takes_more_iterations_than_a_cold_start() {
+    // SOLVER BUG (reported): case A at 20 m, planned at 1.128 T_min, then re-planned at
+    // 1.01 × that final time from the first plan's node speeds takes more interior-point
+    // iterations than the cold start (measured: 19 warm against 16 cold; the sweep's
+    // warm-started rows likewise take 20–22 against 17–18 cold). `Ipm::start` keeps the warm
+    // node energies but resets every slack to at least 0.1 and every multiplier to μ₀/σ, so
+    // the warm point's active rows start far from complementarity.
+    let route = cases::case_a_route();
+    let (model, limits) = (truck(), truck_limits());
+    let tmin = plan::minimum_time(&route, &model, &limits, 20.0)
+        .unwrap()
+        .time;
+    let o = |tf: f64, warm: Option<Vec<f64>>| PlanOptions {
+        final_time: Some(tf),
+        limits,
+        spacing: 20.0,
+        warm_start: warm,
+        ..PlanOptions::default()
+    };
+    let tf = (1.0 + 0.128) * tmin;
+    let first = plan::plan_speed(&route, &model, &o(tf, None)).unwrap();
+    let cold = plan::plan_speed(&route, &model, &o(1.01 * tf, None)).unwrap();
+    let warm = plan::plan_speed(&route, &model, &o(1.01 * tf, first.node_speed)).unwrap();
+    eprintln!(
+        "cold {} iterations, warm {}",
+        cold.iterations, warm.iterations
+    );
+    assert!(rel(warm.energy, cold.energy) <= 1e-6);
+    assert!(
+        warm.iterations < cold.iterations,
+        "{} vs {}",
+        warm.iterations,
+        cold.iterations
+    );
 }
