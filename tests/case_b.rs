@@ -21,7 +21,11 @@ fn fit(samples: usize, seed: u64) -> Model {
 /// Plan at `tf`, track on the truth plant: the closed-loop metrics.
 fn closed_loop(model: &Model, tf: f64) -> sim::Metrics {
     let route = cases::case_b_route();
-    let opts = cases::case_b_plan_options(tf);
+    // The paper's comparison (section 7.2) is of its temporal SQP: method temporal.
+    let opts = plan::PlanOptions {
+        method: plan::Method::Temporal,
+        ..cases::case_b_plan_options(tf)
+    };
     let p = plan::plan_speed(&route, model, &opts).unwrap();
     assert_eq!(p.status, plan::PlanStatus::Optimal, "T_f = {tf}");
     let copts = control::ControllerOptions {

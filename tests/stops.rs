@@ -1,5 +1,8 @@
 //! Route stops: interior positions where the vehicle must come to rest (bus stops, stop
-//! signs). Checked from the returned (x, t) table by this file's own recomputation.
+//! signs). The default (spatial) plans are checked from their node speeds by the independent
+//! spatial checker of `tests/checker/mod.rs` (rest at every stop, every limit, Σ τ ≤ T_f).
+
+mod checker;
 
 use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::control::{design_controller, ControllerOptions, Reference};
@@ -31,38 +34,6 @@ fn route(stops: Vec<f64>) -> Route {
     r
 }
 
-/// Largest relative violation of the speed, acceleration and input limits and of Σh ≤ T_f,
-/// with the speed 0 at every node of `rest`, recomputed from (x, t).
-fn violation(route: &Route, model: &Model, l: &Limits, tf: f64, x: &[f64], t: &[f64]) -> f64 {
-    let n = x.len() - 1;
-    let v: Vec<f64> = (0..n)
-        .map(|k| (x[k + 1] - x[k]) / (t[k + 1] - t[k]))
-        .collect();
-    let at_rest = |k: usize| route.stops.iter().any(|&s| (x[k] - s).abs() < 1e-9);
-    let us = l.input_max.unwrap().abs();
-    let mut worst: f64 = t[n] / tf - 1.0;
-    for k in 0..n {
-        let h = t[k + 1] - t[k];
-        let alpha = route.slope_at(0.5 * (x[k] + x[k + 1]));
-        let next = if k + 1 == n || at_rest(k + 1) {
-            0.0
-        } else {
-            v[k + 1]
-        };
-        let mut accels = vec![(next - v[k]) / h];
-        if k == 0 || at_rest(k) {
-            accels.push(v[k] / h); // from rest
-        }
-        for a in accels {
-            worst = worst.max(a.abs() / l.accel_max - 1.0);
-            let u = model.inverse(v[k], a, alpha);
-            worst = worst.max(u.abs() / us - 1.0);
-        }
-        worst = worst.max(v[k] / route.min_limit_on(x[k], x[k + 1]) - 1.0);
-    }
-    worst
-}
-
 #[test]
 fn a_stop_brings_the_plan_to_rest_and_costs_time_and_energy() {
     let model = truck();
@@ -83,6 +54,7 @@ fn a_stop_brings_the_plan_to_rest_and_costs_time_and_energy() {
     let opts = PlanOptions {
         final_time: Some(tf),
         limits: l,
+        reference: true,
         ..PlanOptions::default()
     };
     let p = plan::plan_speed(&stopping, &model, &opts).unwrap();
@@ -91,27 +63,32 @@ fn a_stop_brings_the_plan_to_rest_and_costs_time_and_energy() {
         p.x.iter()
             .position(|&x| x == STOP)
             .expect("the stop is a node");
-    let worst = violation(&stopping, &model, &l, tf, &p.x, &p.t);
-    assert!(worst <= 1e-6, "violation {worst}");
-    assert!((p.t[p.t.len() - 1] / tf - 1.0).abs() < 1e-6, "Σh = T_f");
-    // the segments next to the stop are slow enough to stop and start within 0.8 m/s²
-    let dx = p.x[k] - p.x[k - 1];
-    let reach = (CASE_A_ACCEL_MAX * dx).sqrt() * (1.0 + 1e-6);
-    assert!(
-        p.v[k - 1] <= reach && p.v[k] <= reach,
-        "{} {}",
-        p.v[k - 1],
-        p.v[k]
-    );
+    let c = checker::check_plan(&stopping, &model, &l, &p);
+    assert!(c.worst <= 1e-6, "violation {} ({})", c.worst, c.worst_what);
+    assert!((c.t[c.t.len() - 1] / tf - 1.0).abs() < 1e-6, "Σ τ = T_f");
+    // at rest at the stop, and the nodes next to it within reach of rest at 0.8 m/s²
+    // (constant acceleration over Δx from 0: w ≤ √(2 v̇_lim Δx))
+    let w = p.node_speed.as_ref().unwrap();
+    assert_eq!(w[k], 0.0);
+    for j in [k - 1, k + 1] {
+        let dx = (p.x[j] - p.x[k]).abs();
+        let reach = (2.0 * CASE_A_ACCEL_MAX * dx).sqrt() * (1.0 + 1e-6);
+        assert!(w[j] <= reach, "node {j}: {} > {reach}", w[j]);
+    }
     // the stop costs energy against the same final time without it (and with more slack)
     let q = plan::plan_speed(&free, &model, &opts).unwrap();
     assert_eq!(q.status, PlanStatus::Optimal);
-    assert!(p.energy > 1.02 * q.energy, "{} vs {}", p.energy, q.energy);
-    // the independent evaluation agrees, and the global reference is within 1 %
-    let ev = plan::evaluate(&stopping, &model, &l, Some(tf), &p.x, &p.t).unwrap();
-    assert!((ev.energy - p.energy).abs() <= 1e-9 * p.energy.abs());
+    let qc = checker::check_plan(&free, &model, &l, &q);
+    eprintln!(
+        "T_min {t_free:.2} s free, {t_stop:.2} s with the stop; at T_f {tf:.2} s: E {:.4} kWh with the stop, {:.4} kWh without, gap to Clarabel {:?}",
+        c.energy / 3.6e6,
+        qc.energy / 3.6e6,
+        p.reference.map(|r| r.gap)
+    );
+    assert!(c.energy > 1.02 * qc.energy, "{} vs {}", c.energy, qc.energy);
+    // the stop is part of the convex problem: Clarabel on the same grid and T_f agrees
     let gap = p.reference.expect("reference").gap;
-    assert!(gap.abs() <= 0.01, "gap {gap}");
+    assert!(gap.abs() <= 1e-6, "gap {gap}");
     // resampled in time, the speed passes through 0 at the stop and stays continuous
     let tp = plan::resample(&p, &stopping, &model, 0.1).unwrap();
     let near: Vec<f64> =
@@ -149,8 +126,14 @@ fn two_stops_hold_in_the_sweep() {
         for s in [1500.0, 3000.0] {
             assert!(p.x.contains(&s));
         }
-        let worst = violation(&r, &model, &limits(), row.final_time, &p.x, &p.t);
-        assert!(worst <= 1e-6, "row {}: violation {worst}", row.slowdown);
+        let c = checker::check_plan(&r, &model, &limits(), p);
+        assert!(
+            c.worst <= 1e-6,
+            "row {}: {} ({})",
+            row.slowdown,
+            c.worst,
+            c.worst_what
+        );
         assert!(p.energy < last, "energy must fall with T_f");
         last = p.energy;
     }

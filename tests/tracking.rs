@@ -233,8 +233,9 @@ fn the_planners_reference_is_tracked_within_the_papers_targets() {
         assert!(m.max_limit_excess < 1.0 / 3.6, "{}", m.max_limit_excess);
         assert!(m.feedback_share < 0.10, "{}", m.feedback_share);
         assert!((m.distance - 20_000.0).abs() < 20.0, "{}", m.distance);
-        // The resampled reference drives the first and last half segments from and to rest:
-        // about h_0/2 + h_{N-1}/2 ≈ 5 s more than T_f on a 20 m grid (see plan::resample).
+        // The default (spatial) plan resampled takes exactly T_f (constant acceleration between
+        // node speeds, see plan::resample); the closed loop arrives later by its tracking lag
+        // and the final stop (the bound of 8 s is the one kept from the temporal plans).
         assert!(
             m.final_time > tf && m.final_time < tf + 8.0,
             "{} vs {tf}",
