@@ -676,6 +676,7 @@ fn greatest_profile(route: &Route, l: &Limits, p: &Plan, c: &checker::Check) {
     let w = p.node_speed.as_ref().unwrap();
     let n = w.len() - 1;
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1.0);
+    #[allow(clippy::needless_range_loop)] // j indexes w, x, a and u alike
     for j in 1..n {
         if route.stops.iter().any(|&s| (s - p.x[j]).abs() < 1e-3) {
             continue;
