@@ -38,6 +38,6 @@ pub use options::{
     SpeedUnit, TimeUnit,
 };
 pub use resample::MAX_RESAMPLED_ROWS;
-pub use route::Route;
+pub use route::{Route, TimeWindow};
 pub use route_import::{ImportedRoute, LimitSign, RouteWarning, TrackSummary, WarningCode};
 pub use route_validate::{MAX_SLOPE, STOP_GAP};
