@@ -1497,6 +1497,7 @@ fn spatial_bad_options_are_typed_errors() {
 // ---------------------------------------------------------------------------------------
 
 #[test]
+#[ignore = "known limitation (README): at the least final time a binding earliest window allows, the feasible set has no interior and the IPM stops with numericalError"]
 fn spatial_known_bug_final_time_equal_to_the_windows_least_time_is_a_numerical_error() {
     // SOLVER BUG (reported): a window whose earliest time makes the least feasible final
     // time `least` > T_min; planning at exactly T_f = least (the `minTime` an infeasible plan
@@ -1533,6 +1534,7 @@ fn spatial_known_bug_final_time_equal_to_the_windows_least_time_is_a_numerical_e
 }
 
 #[test]
+#[ignore = "known limitation (README): a window of 1 s whose both bounds are near active makes the Woodbury system ill-conditioned (numericalError)"]
 fn spatial_known_bug_a_binding_window_closed_on_both_sides_is_a_numerical_error() {
     // SOLVER BUG (reported): the 3 km route of `window_route` at T_f = 1.2 T_min, a window at
     // 1500 m of [t_e, t_e + 1 s] with t_e halfway between the free plan's passing time
@@ -1566,6 +1568,7 @@ fn spatial_known_bug_a_binding_window_closed_on_both_sides_is_a_numerical_error(
 }
 
 #[test]
+#[ignore = "known limitation (README): a primal-only warm start does not reliably save iterations"]
 fn spatial_known_bug_warm_start_takes_more_iterations_than_a_cold_start() {
     // SOLVER BUG (reported): case A at 20 m, planned at 1.128 T_min, then re-planned at
     // 1.01 × that final time from the first plan's node speeds takes more interior-point

@@ -16,7 +16,14 @@ fn truck_limits() -> Limits {
 fn a_self_accelerating_fitted_model_still_plans_to_rest() {
     use ecodrive::model::{InputKind, Term};
     let mut model = Model::new(
-        vec![Term::U, Term::One, Term::V, Term::V2, Term::Alpha, Term::Alpha2],
+        vec![
+            Term::U,
+            Term::One,
+            Term::V,
+            Term::V2,
+            Term::Alpha,
+            Term::Alpha2,
+        ],
         vec![2.7016e-4, 0.30414, 0.054558, -0.0013039, -156.19, 5783.7],
         InputKind::Torque { radius: 0.1 },
     )
@@ -29,7 +36,11 @@ fn a_self_accelerating_fitted_model_still_plans_to_rest() {
     let route = ecodrive::data::Route::parse(text, &Default::default()).unwrap();
     for spacing in [50.0, 10.0] {
         let mt = plan::minimum_time(&route, &model, &truck_limits(), spacing).unwrap();
-        assert!(mt.time.is_finite() && mt.time > 1000.0 / 22.3, "{}", mt.time);
+        assert!(
+            mt.time.is_finite() && mt.time > 1000.0 / 22.3,
+            "{}",
+            mt.time
+        );
         let p = plan::plan_speed(
             &route,
             &model,

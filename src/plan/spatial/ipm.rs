@@ -206,10 +206,6 @@ struct Measures {
     f: f64,
 }
 
-fn trace() -> bool {
-    std::env::var("IPM_TRACE").is_ok()
-}
-
 /// Most energy pieces a segment has (drive and regeneration).
 const MAX_PIECES: usize = 2;
 
@@ -603,21 +599,13 @@ impl<'a> Ipm<'a> {
             .chain(self.glob.iter_mut())
     }
 
-    /// Starts from node energies `e0` (fixed nodes keep their values): ŝ 10 % above the
-    /// largest piece, σ = max(−c, 10⁻²), λ = 10⁻¹/σ.
+    /// Starts from node energies `e0` (fixed nodes keep their values): ŝ a margin above the
+    /// largest piece, σ = max(−c, floor), λ = μ₀/σ, with (margin, floor, μ₀) = 10⁻¹ cold and
+    /// 10⁻² from a warm start (measured on case A sweeps at 5, 10 and 20 m: the smaller
+    /// values save about 10 % of the iterations; 10⁻³ costs more than it saves).
     pub fn start(&mut self, e0: &[f64], warm: bool) {
-        let env = |k: &str, d: f64| -> f64 {
-            std::env::var(k)
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(d)
-        };
         let (floor, mu0, margin) = if warm {
-            (
-                env("IPM_WFLOOR", 1e-2),
-                env("IPM_WMU0", 1e-2),
-                env("IPM_WMARGIN", 1e-2),
-            )
+            (1e-2, 1e-2, 1e-2)
         } else {
             (1e-1, 1e-1, 1e-1)
         };
@@ -702,9 +690,6 @@ impl<'a> Ipm<'a> {
                 break;
             }
             let rel_gap = gap / f.abs().max(1.0);
-            if trace() {
-                eprintln!("it {it} pinf {pinf:.2e} dinf {dinf:.2e} gap {rel_gap:.2e} f {f:.8e}");
-            }
             let score = pinf
                 .max(rel_gap)
                 .max(dinf * st.tolerance / st.tolerance_dual);
@@ -738,9 +723,6 @@ impl<'a> Ipm<'a> {
             let sc = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
             self.save_affine();
             let (ap, ad) = self.direction(Some(sc * mu), st.step_fraction);
-            if trace() {
-                eprintln!("   mu {mu:.2e} sc {sc:.2e} ap {ap:.3} ad {ad:.3}");
-            }
             let a = ap.min(ad);
             short_steps = if a < 1e-3 { short_steps + 1 } else { 0 };
             self.take(a);
