@@ -66,5 +66,12 @@ cat > pkg/package.json <<JSON
   "license": "MIT OR Apache-2.0"
 }
 JSON
-cp README.md pkg/README.md
+# The package's README: the repository README's introduction and its JavaScript and command-line
+# sections (the whole README, with the paper's tables, would be 12 KB of the 450 KB download).
+awk '
+  NR == 1 || (!seen_h2 && !/^## /) { print; next }
+  /^## / { seen_h2 = 1; keep = ($0 ~ /^## (From JavaScript|Command line)/) }
+  keep { print }
+' README.md > pkg/README.md
+echo "The full README, with the paper reproduction and benchmarks, is in the ecodrive repository." >> pkg/README.md
 echo "pkg/ built: $(du -k pkg/ecodrive_bg.wasm | cut -f1) KiB wasm" >&2

@@ -29,6 +29,7 @@ pub(crate) struct ConicSolution {
     /// Primal solution x.
     pub x: Vec<f64>,
     /// Dual variables z, one per row (≥ 0 on nonnegative rows).
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))] // the temporal SQP's (not in wasm)
     pub z: Vec<f64>,
 }
 
@@ -72,6 +73,7 @@ impl Conic {
     }
 
     /// Adds `v` to P[i, j] (and its mirror); only the upper triangle is stored.
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))] // the temporal SQP's (not in wasm)
     pub fn add_p(&mut self, i: usize, j: usize, v: f64) {
         if v == 0.0 {
             return;

@@ -271,6 +271,7 @@ impl Grid {
     }
 
     /// The fixed speed before segment k, if any: the start speed for k = 0, 0 after a stop.
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))] // the temporal SQP's (not in wasm)
     pub(crate) fn prev_fixed(&self, k: usize) -> Option<f64> {
         if k == 0 {
             Some(self.start_speed)
@@ -280,6 +281,7 @@ impl Grid {
     }
 
     /// The fixed speed after segment k, if any: the end speed for the last, 0 before a stop.
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))] // the temporal SQP's (not in wasm)
     pub(crate) fn next_fixed(&self, k: usize) -> Option<f64> {
         if k + 1 == self.segments() {
             Some(self.end_speed)

@@ -119,6 +119,7 @@ impl Limits {
     }
 
     /// Scale of the power window, as [`Limits::input_scale`].
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))] // the temporal SQP's (not in wasm)
     pub(crate) fn power_scale(&self) -> Option<f64> {
         let s = self
             .power_min

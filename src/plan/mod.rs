@@ -1,5 +1,10 @@
 //! Speed planning by temporal optimisation (paper section 6).
 //!
+//! The temporal SQP (and its minimum time and evaluation) is not compiled into the npm
+//! package: it reproduces the paper natively (`cargo run --example paper`), and leaving it out
+//! keeps the package within its size budget; `method: "temporal"` in JS is an
+//! `INVALID_OPTION` saying so.
+//!
 //! * [`Grid`]: the route discretised into N segments (fixed positions, paper section 6.3);
 //! * [`plan_speed`]: by default the spatial formulation with exact kinetic energy and
 //!   efficiency step, solved by a structured interior-point method ([`spatial`]); for the
@@ -12,10 +17,13 @@
 //! * [`evaluate()`]: an independent checker that recomputes every quantity from (x, t).
 
 mod conic;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod discretise;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod evaluate;
 pub mod grid;
 pub mod limits;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod min_time;
 pub mod options;
 mod planner;
@@ -23,8 +31,10 @@ pub mod reference;
 pub mod resample;
 pub mod spatial;
 pub mod sweep;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod temporal;
 
+#[cfg(not(target_arch = "wasm32"))]
 pub use evaluate::{evaluate, Evaluation, Violations};
 pub use grid::{validate_route, Grid};
 pub use limits::Limits;

@@ -1,10 +1,14 @@
 //! The planner's entry points and result type.
 
+#[cfg(not(target_arch = "wasm32"))]
 use super::evaluate::evaluate;
 use super::grid::Grid;
+#[cfg(not(target_arch = "wasm32"))]
+use super::min_time;
 use super::options::{Method, Objective, PlanOptions};
+#[cfg(not(target_arch = "wasm32"))]
 use super::temporal::{default_gamma, Goal, Problem, SqpResult, SqpStatus};
-use super::{min_time, reference, spatial, Limits};
+use super::{reference, spatial, Limits};
 use crate::data::Route;
 use crate::model::Model;
 use crate::{Error, Result};
@@ -99,6 +103,7 @@ pub(crate) fn check_common(model: &Model, limits: &Limits) -> Result<()> {
     limits.validate()
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 fn status_of(s: SqpStatus) -> PlanStatus {
     match s {
         SqpStatus::Optimal => PlanStatus::Optimal,
@@ -107,6 +112,7 @@ fn status_of(s: SqpStatus) -> PlanStatus {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 /// Builds a [`Plan`] from segment speeds, recomputing everything from (x, t).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn assemble(
@@ -144,6 +150,7 @@ pub(crate) fn assemble(
     })
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn times_of(grid: &Grid, v: &[f64]) -> Vec<f64> {
     let mut t = Vec::with_capacity(v.len() + 1);
     t.push(0.0);
@@ -283,12 +290,24 @@ pub fn minimum_time_by(
             plan,
         });
     }
-    let r = min_time::solve(&grid, model, limits, 1e-6, 100)?;
-    let t = times_of(&grid, &r.v);
+    temporal_minimum_time(route, &grid, model, limits, started)
+}
+
+/// The temporal method's minimum time ([`super::min_time`]: passes and an SQP refinement).
+#[cfg(not(target_arch = "wasm32"))]
+fn temporal_minimum_time(
+    route: &Route,
+    grid: &Grid,
+    model: &Model,
+    limits: &Limits,
+    started: Instant,
+) -> Result<MinTime> {
+    let r = min_time::solve(grid, model, limits, 1e-6, 100)?;
+    let t = times_of(grid, &r.v);
     let tmin = t[t.len() - 1];
     let plan = assemble(
         route,
-        &grid,
+        grid,
         model,
         limits,
         tmin,
@@ -299,6 +318,27 @@ pub fn minimum_time_by(
         started,
     )?;
     Ok(MinTime { time: tmin, plan })
+}
+
+#[cfg(target_arch = "wasm32")]
+fn temporal_minimum_time(
+    _: &Route,
+    _: &Grid,
+    _: &Model,
+    _: &Limits,
+    _: Instant,
+) -> Result<MinTime> {
+    Err(temporal_unavailable())
+}
+
+/// `method: "temporal"` is not compiled into the npm package (see [`super`]).
+#[cfg(target_arch = "wasm32")]
+pub(crate) fn temporal_unavailable() -> Error {
+    Error::option(
+        "method",
+        "\"temporal\" (the paper's SQP) is not in the npm package: it reproduces the paper in \
+         Rust (cargo run --example paper); use \"spatial\" (the default) or \"reference\"",
+    )
 }
 
 /// Plans an energy-optimal speed profile (paper eq. TO; see [`super::temporal`]).
@@ -321,7 +361,10 @@ pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Pl
             plan_spatial(route, &grid, model, &setup, opts)
         }
         Method::Reference => plan_reference(route, &grid, model, opts),
+        #[cfg(not(target_arch = "wasm32"))]
         Method::Temporal => plan_on_grid(route, &grid, model, opts, None, None),
+        #[cfg(target_arch = "wasm32")]
+        Method::Temporal => Err(temporal_unavailable()),
     }
 }
 
@@ -395,6 +438,7 @@ pub(crate) fn plan_spatial(
     Ok(plan)
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 /// [`plan_speed`] on a prepared grid, optionally with a known minimum-time solution and a
 /// warm start, and the reference's minimum time when already solved (used by the sweep: one
 /// minimum-time SOCP for all rows).

@@ -37,6 +37,7 @@ pub(crate) struct RefSolution {
     /// Σ τ_k [s].
     pub time: f64,
     /// Segment durations τ_k [s].
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))] // the temporal SQP's (not in wasm)
     pub tau: Vec<f64>,
     /// Node kinetic energies per mass E_j [m²/s²].
     pub e: Vec<f64>,

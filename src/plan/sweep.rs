@@ -1,12 +1,19 @@
 //! Final-time sweep (paper table TruckEnergy): plans at T_f = (1 + s_i) T_min.
 
 use super::grid::Grid;
-use super::options::{Method, Objective, PlanOptions, SweepOptions};
+#[cfg(not(target_arch = "wasm32"))]
+use super::options::Objective;
+use super::options::{Method, PlanOptions, SweepOptions};
+#[cfg(not(target_arch = "wasm32"))]
+use super::planner::plan_on_grid;
 use super::planner::{
-    check_common, check_objective, plan_on_grid, plan_reference, plan_spatial, Plan, PlanStatus,
+    check_common, check_objective, plan_reference, plan_spatial, Plan, PlanStatus,
 };
+use super::spatial;
+#[cfg(not(target_arch = "wasm32"))]
 use super::temporal::SqpResult;
-use super::{min_time, reference, spatial};
+#[cfg(not(target_arch = "wasm32"))]
+use super::{min_time, reference};
 use crate::data::Route;
 use crate::model::Model;
 use crate::{Error, Result};
@@ -131,6 +138,7 @@ enum RowSolver<'a> {
         setup: spatial::Setup,
         warm: Option<Vec<f64>>,
     },
+    #[cfg(not(target_arch = "wasm32"))]
     Temporal {
         route: &'a Route,
         grid: &'a Grid,
@@ -149,6 +157,11 @@ impl<'a> RowSolver<'a> {
         model: &'a Model,
         base: &'a PlanOptions,
     ) -> Result<(RowSolver<'a>, f64)> {
+        #[cfg(target_arch = "wasm32")]
+        if base.method == Method::Temporal {
+            return Err(super::planner::temporal_unavailable());
+        }
+        #[cfg(not(target_arch = "wasm32"))]
         if base.method == Method::Temporal {
             let mt = min_time::solve(
                 grid,
@@ -210,6 +223,7 @@ impl<'a> RowSolver<'a> {
                 *warm = p.node_speed.clone();
                 Ok(p)
             }
+            #[cfg(not(target_arch = "wasm32"))]
             RowSolver::Temporal {
                 route,
                 grid,
