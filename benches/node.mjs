@@ -1,6 +1,6 @@
 // The wasm half of the benchmark pair: the same calls as examples/bench_pair.rs, through the
 // built package in Node. Usage: node benches/node.mjs <native.json>; prints JSON with the
-// wasm/native ratios and the gzipped size of pkg/ecodrive_bg.wasm (targets: ratio ≤ 2, < 400 KB).
+// wasm/native ratios and the gzipped size of pkg/ecodrive_bg.wasm (targets: ratio ≤ 2, < 450 KB).
 import { readFileSync } from "node:fs";
 import { gzipSync } from "node:zlib";
 
