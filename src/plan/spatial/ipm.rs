@@ -20,9 +20,11 @@
 //!
 //! **Mehrotra predictor–corrector.** The affine direction (t = 0) gives the longest steps
 //! α_p, α_d to the boundary and μ_aff; the centring σ_c = (μ_aff/μ)³; the corrector uses
-//! t_i = σ_c μ − Δσ_aff,i Δλ_aff,i on the same factorisation. Primal and dual steps are
-//! taken separately, each a fraction [`IpmSettings::step_fraction`] of the way to the
-//! boundary. Non-convex rows (power limits, a `v` term) can make H indefinite: a failed
+//! t_i = σ_c μ − Δσ_aff,i Δλ_aff,i on the same factorisation. One step length serves the
+//! primal and the dual variables (separate ones left the dual residual of this nonlinear
+//! problem stuck near 10⁻⁷): a fraction [`IpmSettings::step_fraction`] of the way to the
+//! boundary of σ, λ and of E > 0 (kept by the step, not by a row: a node near rest only costs
+//! time, so no optimum sits there). Non-convex rows (power limits, a `v` term) can make H indefinite: a failed
 //! factorisation is retried with δ·I added (δ from 10⁻¹⁰ of the largest diagonal, ×100 per
 //! retry, eight retries).
 //!

@@ -20,7 +20,8 @@
 //!   input's power, in the same multiplied-through form (non-convex: τ enters with the sign
 //!   that makes the row concave).
 //!
-//! **Node rows** (free nodes only): 0 ≤ E_j/E_lim,j ≤ 1, E_lim,j = ½ min(v_lim,k−1, v_lim,k)².
+//! **Node rows** (free nodes only, in [`super::ipm`]): E_j/E_lim,j ≤ 1,
+//! E_lim,j = ½ min(v_lim,k−1, v_lim,k)²; E_j > 0 is kept by the interior-point step.
 //!
 //! **Global rows** (dense in E): the final time (Σ τ_k − T_f)/T_f ≤ 0 and each time window
 //! at node m, (Σ_{k<m} τ_k − latest)/T_f ≤ 0, (earliest − Σ_{k<m} τ_k)/T_f ≤ 0.
