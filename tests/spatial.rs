@@ -56,3 +56,31 @@ fn a_self_accelerating_fitted_model_still_plans_to_rest() {
         assert!(p.constraint_violation < 1e-6);
     }
 }
+
+/// A plan stopped by the iteration limit says so in words (the result is data, not an error).
+#[test]
+fn a_plan_stopped_at_the_iteration_limit_gives_the_reason() {
+    let route = ecodrive::cases::case_a_route();
+    let model = ecodrive::sim::TruckParams::default().true_model();
+    let tmin = plan::minimum_time(&route, &model, &truck_limits(), 50.0)
+        .unwrap()
+        .time;
+    let p = plan::plan_speed(
+        &route,
+        &model,
+        &PlanOptions {
+            final_time: Some(1.05 * tmin),
+            limits: truck_limits(),
+            spacing: 50.0,
+            ipm: plan::IpmSettings {
+                max_iterations: 2,
+                ..Default::default()
+            },
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(p.status, PlanStatus::IterationLimit);
+    let reason = p.reason.unwrap_or_default();
+    assert!(reason.contains("iteration limit (2)"), "{reason}");
+}

@@ -400,7 +400,7 @@ pub(crate) fn plan_reference(
     } else {
         PlanStatus::NumericalError
     };
-    let mut p = spatial::assemble_energies(route, grid, model, limits, &r.e, tf, tmin, status)?;
+    let mut p = spatial::assemble_energies(grid, model, limits, &r.e, tf, tmin, status)?;
     p.method = Method::Reference;
     p.solve_time_ms = started.elapsed().as_secs_f64() * 1e3;
     Ok(p)

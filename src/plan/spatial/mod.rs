@@ -207,7 +207,9 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
     let rows = Rows::new(grid, &setup.ph, req.limits, tf, &wins);
     if wins.is_empty() && tf <= tmin * (1.0 + 1e-9) {
         let (e, st) = (&setup.emax, PlanStatus::Optimal);
-        return Ok(assemble(grid, setup, &rows, e, tf, tmin, st, 0, started));
+        return Ok(assemble(
+            grid, &setup.ph, &rows, e, tf, tmin, st, 0, started,
+        ));
     }
     let mut ipm = Ipm::new(
         grid,
@@ -240,17 +242,22 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         p.status = PlanStatus::NumericalError;
         return Ok(p);
     }
-    Ok(assemble(
-        grid,
-        setup,
-        &rows,
-        &r.e,
-        tf,
-        least,
-        status,
-        r.iterations,
-        started,
-    ))
+    let (e, it) = (&r.e, r.iterations);
+    let mut plan = assemble(grid, &setup.ph, &rows, e, tf, least, status, it, started);
+    plan.reason = match status {
+        PlanStatus::IterationLimit => Some(format!(
+            "the interior-point method stopped at its iteration limit ({}) before its \
+             tolerance; the plan is its last iterate (largest violation {:.1e})",
+            req.settings.max_iterations, plan.constraint_violation
+        )),
+        PlanStatus::NumericalError => Some(format!(
+            "the interior-point method stalled above its reduced tolerance ({:.0e}); the plan \
+             is its best iterate (largest violation {:.1e})",
+            req.settings.tolerance_reduced, plan.constraint_violation
+        )),
+        _ => None,
+    };
+    Ok(plan)
 }
 
 /// Largest row value max(0, c_i(E)) over every row but the energy pieces: the relative
@@ -276,10 +283,9 @@ fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64]) -> f64 {
 }
 
 /// The plan of given node energies (the Clarabel reference's), assembled and checked like a
-/// spatial plan at final time `tf`.
+/// spatial plan at final time `tf` (the reference takes no time windows, so none are checked).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn assemble_energies(
-    route: &Route,
     grid: &Grid,
     model: &Model,
     limits: &Limits,
@@ -288,12 +294,11 @@ pub(crate) fn assemble_energies(
     tmin: f64,
     status: PlanStatus,
 ) -> Result<Plan> {
-    let setup = Setup::new(grid, model, limits)?;
-    let (wins, _) = windows(route, grid, &setup).unwrap_or_default();
-    let rows = Rows::new(grid, &setup.ph, limits, tf, &wins);
+    let ph = Physics::of(model)?;
+    let rows = Rows::new(grid, &ph, limits, tf, &[]);
     Ok(assemble(
         grid,
-        &setup,
+        &ph,
         &rows,
         e,
         tf,
@@ -308,7 +313,7 @@ pub(crate) fn assemble_energies(
 #[allow(clippy::too_many_arguments)]
 fn assemble(
     grid: &Grid,
-    setup: &Setup,
+    ph: &Physics,
     rows: &Rows,
     e: &[f64],
     final_time: f64,
@@ -317,7 +322,6 @@ fn assemble(
     iterations: usize,
     started: Instant,
 ) -> Plan {
-    let ph = &setup.ph;
     let n = grid.segments();
     let t = node_times(grid, e);
     let node_speed: Vec<f64> = e.iter().map(|&v| speed(v)).collect();
