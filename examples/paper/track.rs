@@ -28,13 +28,11 @@ fn closed_loop(
         Ok(c) => c,
         Err(e) => return json!({ "error": e.to_string() }),
     };
-    let reference = match plan::resample(p, route, m, ctrl.h)
-        .and_then(|r| control::Reference::from(r).smoothed(SMOOTHING, Some(route)))
-    {
+    let reference = match control::Reference::from_plan(p, route, m, ctrl.h, Some(SMOOTHING)) {
         Ok(r) => r,
         Err(e) => return json!({ "error": e.to_string() }),
     };
-    let mut req = sim::SimRequest::new(*plant, m.clone(), ctrl, reference);
+    let mut req = sim::SimRequest::new(plant.clone(), m.clone(), ctrl, reference);
     req.route = Some(route.clone());
     req.seed = 1;
     req.noise_speed = 0.05;

@@ -13,4 +13,6 @@ pub use design::{design_controller, design_point, zoh, Controller, GainPoint, Po
 pub use feedforward::{feedforward, invert_input_lag};
 pub use options::ControllerOptions;
 pub use pi::{PiOutput, PiState};
-pub use reference::{Reference, ReferencePoint, MAX_ACCEL, MAX_POSITION, MAX_SLOPE, MAX_SPEED};
+pub use reference::{
+    Reference, ReferencePoint, DEFAULT_SMOOTHING, MAX_ACCEL, MAX_POSITION, MAX_SLOPE, MAX_SPEED,
+};

@@ -318,7 +318,28 @@ impl From<crate::plan::TimePlan> for Reference {
     }
 }
 
+/// Default window [s] of the reference smoothing of [`Reference::from_plan`]: 2 s removes the
+/// input spikes of the planner's segment-wise speed steps (see [`Reference::smoothed`]) at a
+/// cost of a few metres of position.
+pub const DEFAULT_SMOOTHING: f64 = 2.0;
+
 impl Reference {
+    /// The reference a closed loop tracks to drive `plan` on `route`: the plan resampled every
+    /// `dt` seconds ([`crate::plan::resample`], paper end of section 6.3) and smoothed over
+    /// `smoothing` seconds ([`Reference::smoothed`]; `None`: [`DEFAULT_SMOOTHING`], 0: none).
+    /// `dt` is normally the controller's step h. Errors: those of both steps (a plan that is
+    /// not a speed profile, a route that is not the plan's, dt ≤ 0, a bad window).
+    pub fn from_plan(
+        plan: &crate::plan::Plan,
+        route: &Route,
+        model: &Model,
+        dt: f64,
+        smoothing: Option<f64>,
+    ) -> Result<Reference> {
+        let r: Reference = crate::plan::resample(plan, route, model, dt)?.into();
+        r.smoothed(smoothing.unwrap_or(DEFAULT_SMOOTHING), Some(route))
+    }
+
     /// A smoothed copy for tracking: the speed averaged over a centred window of `window`
     /// seconds (a zero-phase moving average, shrinking at the ends and at the sample nearest
     /// each of the route's stops, so the stops stay at rest), capped at the limit in

@@ -109,6 +109,7 @@ impl Limits {
 
     /// Scale of the input used to normalise input constraints and the efficiency smoothing:
     /// max(|inputMin|, |inputMax|), or `None` without input limits.
+    #[cfg(not(target_arch = "wasm32"))]
     pub(crate) fn input_scale(&self) -> Option<f64> {
         let s = self
             .input_min

@@ -16,6 +16,7 @@
 //! * [`reference`]: the convex space-domain SOCP used as a global reference;
 //! * [`evaluate()`]: an independent checker that recomputes every quantity from (x, t).
 
+#[cfg(not(target_arch = "wasm32"))]
 mod conic;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod discretise;
@@ -23,10 +24,12 @@ pub mod discretise;
 pub mod evaluate;
 pub mod grid;
 pub mod limits;
+mod losses;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod min_time;
 pub mod options;
 mod planner;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod reference;
 pub mod resample;
 pub mod spatial;

@@ -7,8 +7,10 @@ use super::grid::Grid;
 use super::min_time;
 use super::options::{Method, Objective, PlanOptions};
 #[cfg(not(target_arch = "wasm32"))]
+use super::reference;
+#[cfg(not(target_arch = "wasm32"))]
 use super::temporal::{default_gamma, Goal, Problem, SqpResult, SqpStatus};
-use super::{reference, spatial, Limits};
+use super::{spatial, Limits};
 use crate::data::Route;
 use crate::model::Model;
 use crate::{Error, Result};
@@ -72,8 +74,14 @@ pub struct Plan {
     pub u: Vec<f64>,
     /// Segment battery power η(P) P [W] (exact efficiency step).
     pub power: Vec<f64>,
-    /// Battery energy Σ η(P) P h [J].
+    /// Battery energy Σ η(P) P h [J], with the drive-train losses of an EV preset model
+    /// (see `loss_energy`).
     pub energy: f64,
+    /// The part of `energy` [J] that the drive-train losses of a split-power model
+    /// (`model.losses`: regeneration fade, ohmic loss) add; they are booked after the
+    /// optimisation, which minimises the lossless energy. `None`: the model has no losses.
+    #[serde(default)]
+    pub loss_energy: Option<f64>,
     /// Largest battery power [W].
     pub peak_power: f64,
     /// SQP iterations (QPs solved), including the minimum-time refinement.
@@ -146,6 +154,7 @@ pub(crate) fn assemble(
         constraint_violation: ev.max_violation,
         solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
         reference: None,
+        loss_energy: None,
         reason: None,
     })
 }
@@ -198,6 +207,7 @@ fn infeasible(final_time: f64, min_time: f64, iterations: usize, started: Instan
         constraint_violation: 0.0,
         solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
         reference: None,
+        loss_energy: None,
         reason: Some(format!(
             "the final time {final_time} s is below the minimum time {min_time:.3} s"
         )),
@@ -224,6 +234,10 @@ fn check_options(o: &PlanOptions) -> Result<()> {
     }
     o.ipm.validate()?;
     check_objective(o)?;
+    #[cfg(target_arch = "wasm32")]
+    if o.reference {
+        return Err(reference_unavailable("reference"));
+    }
     if let Some(g) = o.gamma {
         if !(g.is_finite() && g > 0.0) {
             return Err(Error::option(
@@ -368,8 +382,26 @@ pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Pl
     }
 }
 
+/// `method: "reference"` and `reference: true` (the Clarabel certificate) are not compiled
+/// into the npm package (see [`super`]).
+#[cfg(target_arch = "wasm32")]
+pub(crate) fn reference_unavailable(field: &str) -> Error {
+    Error::option(
+        field,
+        "the Clarabel certificate (method \"reference\", reference: true) is not in the npm \
+         package, to keep it small: the spatial planner's agreement with it is tested in Rust \
+         (cargo test); use method \"spatial\" (the default)",
+    )
+}
+
+#[cfg(target_arch = "wasm32")]
+pub(crate) fn plan_reference(_: &Route, _: &Grid, _: &Model, _: &PlanOptions) -> Result<Plan> {
+    Err(reference_unavailable("method"))
+}
+
 /// The spatial problem as a conic program on Clarabel (`method: "reference"`): T_f as given
 /// (its own minimum time when none), the plan assembled like a spatial one.
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn plan_reference(
     route: &Route,
     grid: &Grid,
@@ -423,6 +455,8 @@ pub(crate) fn plan_spatial(
         warm: opts.warm_start.as_deref(),
     };
     let mut plan = spatial::plan(grid, setup, &req)?;
+    super::losses::book_drive_losses(&mut plan, model, &grid.slope);
+    #[cfg(not(target_arch = "wasm32"))]
     if opts.reference && plan.status != PlanStatus::Infeasible && route.time_windows.is_empty() {
         if let Some(r) = reference::solve(grid, model, &opts.limits, Some(plan.final_time))
             .filter(|r| r.status == super::conic::ConicStatus::Solved && r.energy != 0.0)

@@ -92,6 +92,10 @@ pub fn sweep_final_time(
         ..PlanOptions::default()
     };
     check_objective(&base)?;
+    #[cfg(target_arch = "wasm32")]
+    if base.reference {
+        return Err(super::planner::reference_unavailable("reference"));
+    }
     let mut rows: Vec<SweepRow> = Vec::with_capacity(opts.slowdowns.len());
     let (mut solver, tmin) = RowSolver::new(route, &grid, model, &base)?;
     progress(1, total);

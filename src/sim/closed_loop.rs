@@ -5,7 +5,7 @@ use super::{PlantState, TruthPlant};
 use crate::control::{feedforward, invert_input_lag, Controller, PiState, Reference};
 use crate::data::Route;
 use crate::error::finite_nonneg;
-use crate::model::{Efficiency, Model};
+use crate::model::Model;
 use crate::{Error, Result};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -160,8 +160,9 @@ pub struct Trace {
     pub du: Vec<f64>,
     /// Unsaturated controller output u = u^r + Δu_PI.
     pub u_unsat: Vec<f64>,
-    /// Battery power [W] at t_k: η(P)·P with P the mechanical power of the input the motor
-    /// delivers (u_m after the lag) and η 1.1 drive / 0.9 regen.
+    /// Battery power [W] at t_k of the input the motor delivers (u_m after the lag):
+    /// [`TruthPlant::battery_power`] (the truck and the car: η(P)·P with η 1.1 drive / 0.9
+    /// regen; a model plant: the model's energy model).
     pub power: Vec<f64>,
     /// Cumulative battery energy [J] up to t_k (trapezoid rule over each control step).
     pub energy: Vec<f64>,
@@ -329,29 +330,16 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     }
     let n_max = n_max as usize;
 
-    let plant = match req.plant {
-        TruthPlant::Truck(mut p) => {
-            p.mass *= d.mass_factor;
-            p.motor_lag += d.extra_motor_lag;
-            TruthPlant::Truck(p)
-        }
-        TruthPlant::Car(mut p) => {
-            p.mass *= d.mass_factor;
-            p.motor_lag += d.extra_motor_lag;
-            TruthPlant::Car(p)
-        }
-    };
+    let plant = req.plant.disturbed(d.mass_factor, d.extra_motor_lag);
     let lagged = plant.motor_lag() > 0.0;
-    let kind = plant.input_kind();
-    let eta = Efficiency::default();
     // A vehicle at rest on its brakes regenerates nothing: with power input the plant's force
     // cap u/max(v, 1 m/s) would otherwise credit η·u of "regeneration" while standing still.
-    let batt = |u: f64, v: f64| {
-        let p = kind.mech_power(u, v);
+    let batt = |u: f64, v: f64, alpha: f64| {
+        let p = plant.battery_power(u, v, alpha, plant.accel(u, v, alpha));
         if p < 0.0 && v <= REST_SPEED {
             return 0.0;
         }
-        eta.exact(p) * p
+        p
     };
     let cursor = req.route.as_ref().map(RouteCursor::new);
     let slope = |p: f64| cursor.as_ref().map_or(0.0, |c| c.slope(p));
@@ -440,7 +428,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
         let out = pi.step(e, kp, ki, u_ref, u_min, u_max, ctl.anti_windup);
         let du = out.u_sat - u_ref;
         let delivered0 = if lagged { state.um } else { out.u_sat };
-        let p0 = batt(delivered0, state.v);
+        let p0 = batt(delivered0, state.v, slope(state.x));
         let excess = cursor.as_ref().map_or(0.0, |c| state.v - c.limit(state.x));
         let err = state.v - r.v;
         if !(out.u_unsat.is_finite() && du.is_finite() && p0.is_finite() && excess.is_finite()) {
@@ -482,7 +470,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
             break;
         }
         let delivered1 = if lagged { next.um } else { out.u_sat };
-        energy += 0.5 * (p0 + batt(delivered1, next.v)) * dt;
+        energy += 0.5 * (p0 + batt(delivered1, next.v, slope(next.x))) * dt;
         state = next;
     }
     let n = tr.t.len();

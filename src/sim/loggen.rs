@@ -25,7 +25,6 @@
 use crate::cases::{case_a_slope, CASE_A_INPUT_MAX, CASE_B_POWER};
 use crate::data::Log;
 use crate::error::finite_nonneg;
-use crate::model::Efficiency;
 use crate::sim::{PlantState, TruthPlant};
 use crate::{Error, Result};
 use rand::rngs::StdRng;
@@ -228,11 +227,15 @@ fn cycle_speed(c: &CustomCycle, t: f64) -> f64 {
     c.v[i - 1] + w * (c.v[i] - c.v[i - 1])
 }
 
-/// Input limits of a truth plant: the truck ±4000 N·m (case A), the car [−50, 75] kW (case B).
+/// Input limits of a truth plant: the truck ±4000 N·m (case A), the car [−50, 75] kW (case B),
+/// a model plant its `inputLimits` (none: unlimited).
 pub fn plant_input_limits(plant: &TruthPlant) -> (f64, f64) {
     match plant {
         TruthPlant::Truck(_) => (-CASE_A_INPUT_MAX, CASE_A_INPUT_MAX),
         TruthPlant::Car(_) => CASE_B_POWER,
+        TruthPlant::Model(p) => p
+            .input_limits
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |[lo, hi]| (lo, hi)),
     }
 }
 
@@ -311,7 +314,6 @@ pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
     let ki = kp * kp / 4.0;
     let slope = |x: f64| opts.slope.at(x);
     let vr = |t: f64| opts.speed_scale * cycle_speed(&cycle, t);
-    let eta = Efficiency::default();
     let mut rng = StdRng::seed_from_u64(opts.seed);
     let std_normal = Normal::new(0.0, 1.0).map_err(|e| Error::option("seed", e.to_string()))?;
 
@@ -356,8 +358,7 @@ pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
             s.um = applied;
         }
         let um = if lag > 0.0 { s.um } else { applied };
-        let p_mech = plant.input_kind().mech_power(um, s.v);
-        let p = eta.exact(p_mech) * p_mech;
+        let p = plant.battery_power(um, s.v, al, plant.accel(um, s.v, al));
         log.t.push(t);
         log.v.push((s.v + opts.noise_speed * noise()).max(0.0));
         log.u.push(un);

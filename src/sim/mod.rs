@@ -16,4 +16,4 @@ pub use loggen::{
     drive_cycle, generate_log, plant_input_limits, CustomCycle, InputNoise, LogGenOptions,
     SlopeProfile, CYCLE_NAMES,
 };
-pub use plant::{CarParams, PlantState, TruckParams, TruthPlant};
+pub use plant::{CarParams, ModelPlant, PlantState, TruckParams, TruthPlant};

@@ -1,4 +1,5 @@
-//! The truck of case A and the BMW i3 of case B (paper section 7).
+//! The simulated vehicle: the truck of case A, the BMW i3 of case B (paper section 7), or a
+//! fitted model standing in for the user's own vehicle.
 
 use crate::error::finite_nonneg;
 use crate::model::{InputKind, Model, Term, POWER_INPUT_MIN_SPEED};
@@ -142,14 +143,42 @@ impl CarParams {
     }
 }
 
+/// A fitted model used as the simulated vehicle: the user's own vehicle as far as the log
+/// describes it (`{kind: "model", model, inputLimits?}`).
+///
+/// ```text
+/// v̇ = f(u_m, v, α; θ)    (the model's forward equation, [`Model::accel`])
+/// T u̇_m = u − u_m        (T = the model's `inputLag`, none: u_m = u)
+/// ```
+///
+/// Its battery power is the model's own energy model: for the split power input of the EV
+/// preset the battery power the model needs for the motion it makes
+/// ([`crate::estimate::energy::battery_power_for_motion`], with its regeneration fade and ohmic
+/// loss), else η(P)·P with the model's efficiency on the mechanical power of u_m. A closed
+/// loop on it shows how well the controller follows a plan on the vehicle the fit describes;
+/// the disturbances of [`crate::sim::Disturbance`] stand for what the fit may have missed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct ModelPlant {
+    /// The model (terms, θ, input kind, input lag, efficiency, losses).
+    pub model: Model,
+    /// [u_min, u_max] of the input when the plant drives a drive cycle (`generateLog`), in the
+    /// model's input unit; default none (unlimited). The closed loop saturates at the
+    /// controller's limits either way.
+    #[serde(default)]
+    pub input_limits: Option<[f64; 2]>,
+}
+
 /// A truth plant: what the simulated vehicle really is.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", tag = "kind", deny_unknown_fields)]
 pub enum TruthPlant {
     /// The truck of case A (input: wheel torque [N·m]).
     Truck(TruckParams),
     /// The BMW i3 of case B (input: power [W]).
     Car(CarParams),
+    /// A fitted model as the vehicle (input: the model's).
+    Model(ModelPlant),
 }
 
 /// State of a truth plant: position x [m], speed v [m/s], delivered input u_m.
@@ -179,6 +208,7 @@ impl TruthPlant {
         match self {
             TruthPlant::Truck(p) => InputKind::Torque { radius: p.radius },
             TruthPlant::Car(_) => InputKind::Power,
+            TruthPlant::Model(p) => p.model.input,
         }
     }
 
@@ -187,21 +217,74 @@ impl TruthPlant {
         match self {
             TruthPlant::Truck(p) => p.motor_lag,
             TruthPlant::Car(p) => p.motor_lag,
+            TruthPlant::Model(p) => p.model.input_lag.unwrap_or(0.0),
         }
     }
 
-    /// Mass [kg].
-    pub fn mass(&self) -> f64 {
-        match self {
-            TruthPlant::Truck(p) => p.mass,
-            TruthPlant::Car(p) => p.mass,
+    /// The plant with the disturbances of the closed loop applied: the mass × `massFactor` and
+    /// the motor lag + `extraMotorLag`. For a model plant the mass factor f divides the
+    /// coefficients that are inversely proportional to mass (the input terms, `v`, `v2`, `1/v`:
+    /// forces and powers per unit mass) and keeps `1`, `alpha`, `alpha2` (rolling resistance
+    /// and grade per unit mass do not depend on it).
+    pub fn disturbed(&self, mass_factor: f64, extra_lag: f64) -> TruthPlant {
+        match self.clone() {
+            TruthPlant::Truck(mut p) => {
+                p.mass *= mass_factor;
+                p.motor_lag += extra_lag;
+                TruthPlant::Truck(p)
+            }
+            TruthPlant::Car(mut p) => {
+                p.mass *= mass_factor;
+                p.motor_lag += extra_lag;
+                TruthPlant::Car(p)
+            }
+            TruthPlant::Model(mut p) => {
+                let m = &mut p.model;
+                for (t, th) in m.terms.iter().zip(m.theta.iter_mut()) {
+                    if !matches!(t, Term::One | Term::Alpha | Term::Alpha2) {
+                        *th /= mass_factor;
+                    }
+                }
+                let lag = m.input_lag.unwrap_or(0.0) + extra_lag;
+                m.input_lag = (lag > 0.0).then_some(lag);
+                TruthPlant::Model(p)
+            }
         }
+    }
+
+    /// Battery power [W] of the plant delivering u_m at speed v on slope α with acceleration
+    /// `accel`: η(P)·P on the mechanical power P of u_m with the paper's η (1.1 drive, 0.9
+    /// regen) for the truck and the car; the model's own energy model for a model plant (see
+    /// [`ModelPlant`]).
+    pub fn battery_power(&self, um: f64, v: f64, alpha: f64, accel: f64) -> f64 {
+        match self {
+            TruthPlant::Model(p) if p.model.is_split_power() => {
+                crate::estimate::energy::battery_power_for_motion(&p.model, v, accel, alpha)
+            }
+            TruthPlant::Model(p) => p.model.battery_power(um, v),
+            _ => {
+                let pm = self.input_kind().mech_power(um, v);
+                crate::model::Efficiency::default().exact(pm) * pm
+            }
+        }
+    }
+
+    /// Acceleration [m/s²] with delivered input u_m at speed v on slope α (before the
+    /// standstill rule of [`TruthPlant::derivative`]).
+    pub fn accel(&self, um: f64, v: f64, alpha: f64) -> f64 {
+        self.motion().raw_accel(um, v, alpha)
     }
 
     /// Checks the parameters: mass and (truck) radius finite and > 0; motor lag, air density,
     /// drag coefficient, frontal area, gravity and rolling resistance finite and ≥ 0; and a
     /// model with finite coefficients. Errors name the field (`plant.mass`, …).
+    ///
+    /// A model plant: a valid model ([`Model::validate`]), a finite lag ≥ 0 and input limits
+    /// finite with u_min < u_max.
     pub fn validate(&self) -> Result<()> {
+        if let TruthPlant::Model(p) = self {
+            return validate_model_plant(p);
+        }
         let (mass, lag, loads) = self.common();
         finite_nonneg("plant.mass", mass, false)?;
         if let TruthPlant::Truck(q) = self {
@@ -221,6 +304,7 @@ impl TruthPlant {
         let model = match self {
             TruthPlant::Truck(p) => p.model(),
             TruthPlant::Car(p) => p.model(),
+            TruthPlant::Model(p) => Ok(p.model.clone()),
         };
         model.map(|_| ()).map_err(|e| {
             Error::option(
@@ -230,17 +314,21 @@ impl TruthPlant {
         })
     }
 
-    /// The model the plant implies (see [`TruckParams::true_model`], [`CarParams::true_model`]).
+    /// The model the plant implies (see [`TruckParams::true_model`], [`CarParams::true_model`];
+    /// a model plant's own model).
     pub fn true_model(&self) -> Model {
         match self {
             TruthPlant::Truck(p) => p.true_model(),
             TruthPlant::Car(p) => p.true_model(),
+            TruthPlant::Model(p) => p.model.clone(),
         }
     }
 
-    /// (mass, motor lag, [ρ_a, c_d, A_f, g, c_r]): the parameters both plants have.
+    /// (mass, motor lag, [ρ_a, c_d, A_f, g, c_r]): the parameters both physical plants have
+    /// (zeros for a model plant, which has none of them).
     fn common(&self) -> (f64, f64, [f64; 5]) {
         match self {
+            TruthPlant::Model(_) => (0.0, 0.0, [0.0; 5]),
             TruthPlant::Truck(q) => (
                 q.mass,
                 q.motor_lag,
@@ -267,20 +355,31 @@ impl TruthPlant {
     }
 
     /// The equation of motion with its constant factors folded ([`Motion`]).
-    fn motion(&self) -> Motion {
-        let (m, lag, [air, cd, area, g, cr]) = self.common();
+    fn motion(&self) -> Motion<'_> {
+        let lag = self.motor_lag();
+        let inv_lag = if lag > 0.0 { 1.0 / lag } else { 0.0 };
+        let (m, _, [air, cd, area, g, cr]) = self.common();
         let (gain, power) = match self {
             TruthPlant::Truck(p) => (1.0 / (p.radius * p.mass), false),
             TruthPlant::Car(p) => (1.0 / p.mass, true),
+            TruthPlant::Model(p) => {
+                return Motion {
+                    law: Law::Model(&p.model),
+                    lag,
+                    inv_lag,
+                }
+            }
         };
         Motion {
-            gain,
-            power,
-            drag: 0.5 * air * cd * area / m,
-            gravity: g,
-            rolling: cr,
+            law: Law::Folded {
+                gain,
+                power,
+                drag: 0.5 * air * cd * area / m,
+                gravity: g,
+                rolling: cr,
+            },
             lag,
-            inv_lag: if lag > 0.0 { 1.0 / lag } else { 0.0 },
+            inv_lag,
         }
     }
 
@@ -332,31 +431,52 @@ impl TruthPlant {
 /// k_u = 1/(R m) (truck) or 1/m (car),   k_d = ½ ρ_a c_d A_f / m,   u̇_m = (u − u_m)/T_m
 /// ```
 ///
-/// the equations of [`TruckParams`] and [`CarParams`] divided through by m.
+/// the equations of [`TruckParams`] and [`CarParams`] divided through by m; or a model
+/// plant's forward model.
 #[derive(Debug, Clone, Copy)]
-struct Motion {
-    gain: f64,
-    power: bool,
-    drag: f64,
-    gravity: f64,
-    rolling: f64,
+struct Motion<'a> {
+    law: Law<'a>,
     lag: f64,
     inv_lag: f64,
 }
 
-impl Motion {
+/// The acceleration law of a [`Motion`].
+#[derive(Debug, Clone, Copy)]
+enum Law<'a> {
+    /// A physical plant, constants folded.
+    Folded {
+        gain: f64,
+        power: bool,
+        drag: f64,
+        gravity: f64,
+        rolling: f64,
+    },
+    /// A model plant: [`Model::accel`].
+    Model(&'a Model),
+}
+
+impl Motion<'_> {
     /// Acceleration [m/s²] with delivered input u_m at speed v on slope α, before the
     /// standstill rule.
     #[inline]
     fn raw_accel(&self, um: f64, v: f64, alpha: f64) -> f64 {
-        let drive = if self.power {
-            um * self.gain / v.max(POWER_INPUT_MIN_SPEED)
-        } else {
-            um * self.gain
-        };
-        drive
-            - self.drag * v * v
-            - self.gravity * (libm::sin(alpha) + self.rolling * libm::cos(alpha))
+        match self.law {
+            Law::Folded {
+                gain,
+                power,
+                drag,
+                gravity,
+                rolling,
+            } => {
+                let drive = if power {
+                    um * gain / v.max(POWER_INPUT_MIN_SPEED)
+                } else {
+                    um * gain
+                };
+                drive - drag * v * v - gravity * (libm::sin(alpha) + rolling * libm::cos(alpha))
+            }
+            Law::Model(m) => m.accel(um, v.max(0.0), alpha),
+        }
     }
 
     /// See [`TruthPlant::derivative`].
@@ -401,6 +521,23 @@ impl Motion {
         }
         n
     }
+}
+
+/// See [`TruthPlant::validate`].
+fn validate_model_plant(p: &ModelPlant) -> Result<()> {
+    p.model.validate()?;
+    if let Some(lag) = p.model.input_lag {
+        finite_nonneg("plant.model.inputLag", lag, true)?;
+    }
+    if let Some([lo, hi]) = p.input_limits {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(Error::option(
+                "plant.inputLimits",
+                format!("must be two finite numbers [min, max] with min < max, got [{lo}, {hi}]"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -219,7 +219,8 @@ struct SimulateArgs {
     seed: u64,
     #[serde(default)]
     disturbance: crate::sim::Disturbance,
-    /// Window [s] of the reference smoothing applied to a `plan` (default 2 s; 0 = none).
+    /// Window [s] of the reference smoothing applied to a `plan` (default
+    /// [`crate::control::DEFAULT_SMOOTHING`]; 0 = none).
     #[serde(default)]
     smoothing: Option<f64>,
 }
@@ -239,10 +240,7 @@ pub fn simulate(
                 ))
             })?;
             let dt = a.dt.unwrap_or(a.controller.h);
-            let r: crate::control::Reference = crate::plan::resample(&plan, route, &a.model, dt)
-                .map_err(js_error)?
-                .into();
-            r.smoothed(a.smoothing.unwrap_or(2.0), Some(route))
+            crate::control::Reference::from_plan(&plan, route, &a.model, dt, a.smoothing)
                 .map_err(js_error)?
         }
         (None, Some(r)) => r,

@@ -144,8 +144,15 @@ export interface CarParams {
   mass: number; airDensity: number; dragCoefficient: number; frontalArea: number;
   gravity: number; rollingResistance: number; motorLag: number;
 }
-/** A truth plant. */
-export type TruthPlant = ({ kind: "truck" } & TruckParams) | ({ kind: "car" } & CarParams);
+/**
+ * A fitted model as the simulated vehicle: the model's forward equation and input lag, its own
+ * energy model for the battery power; `inputLimits` [min, max] bound `generateLog`'s input
+ * (default none). The closed loop's disturbances divide the mass-proportional coefficients.
+ */
+export interface ModelPlant { model: Model; inputLimits?: [number, number] | null; }
+/** A truth plant: the truck of case A, the car of case B, or a fitted model. */
+export type TruthPlant = ({ kind: "truck" } & TruckParams) | ({ kind: "car" } & CarParams)
+  | ({ kind: "model" } & ModelPlant);
 
 /** What the paper reports for a case (absent: the paper gives none). */
 export interface PaperFigures {
@@ -311,7 +318,9 @@ export interface Plan {
   /** Node speeds [m/s] (N + 1) of a spatial plan: constant acceleration between them; null for the temporal method. */ nodeSpeed: Series | null;
   /** T_min [s] (always given when `status` is "infeasible"). */ minTime: number | null;
   x: Series; t: Series; v: Series; vdot: Series; u: Series; power: Series;
-  /** Battery energy [J] */ energy: number; /** [W] */ peakPower: number;
+  /** Battery energy [J], with an EV model's drive-train losses */ energy: number; /** [W] */ peakPower: number;
+  /** The part of `energy` [J] the drive-train losses add (booked after the optimisation, which minimises the lossless energy); null: the model has none. */
+  lossEnergy: number | null;
   iterations: number; constraintViolation: number; solveTimeMs: number;
   reference: { energy: number; finalTime: number; gap: number } | null;
 }

@@ -89,3 +89,36 @@ test("a stop on the route: the plan comes to rest there, through parseRoute and 
   const again = eco.planSpeed({ ...route, stops: [1500] }, model, { finalTime: 1.05 * tmin, limits, spacing: 20 });
   assert.ok(Math.abs(again.energy / plan.energy - 1) < 1e-9);
 });
+
+test("the fitted model as the simulated vehicle: { kind: 'model' } follows its plan within 5 %", () => {
+  // A truck that is not case A's (heavier, more drag, a 0.5 s lag): the user's vehicle is known
+  // only through its log; the closed loop runs on the model fitted to that log.
+  const other = { ...truck.plant, mass: 28000, dragCoefficient: 0.62, motorLag: 0.5 };
+  const fit = eco.fitModel(eco.generateLog(other, { cycle: "us06", duration: 300, seed: 11 }), { inputLag: true });
+  const tmin = eco.minimumTime(route, fit.model, limits, 20).time;
+  const plan = eco.planSpeed(route, fit.model, { finalTime: tmin * 1.1, limits, spacing: 20 });
+  assert.equal(plan.status, "optimal");
+  const controller = eco.designController(fit.model, { inputMin: limits.inputMin, inputMax: limits.inputMax });
+  const plant = { kind: "model", model: fit.model };
+  const mine = eco.simulate({ plant, model: fit.model, controller, plan, route });
+  assert.equal(mine.status, "completed");
+  assert.ok(Math.abs(mine.metrics.energy / plan.energy - 1) < 0.05, `${mine.metrics.energy} vs ${plan.energy}`);
+  // Case A's truck is another vehicle: its realised energy is far from this plan's.
+  const wrong = eco.simulate({ plant: truck.plant, model: fit.model, controller, plan, route });
+  assert.ok(Math.abs(wrong.metrics.energy / plan.energy - 1) > 0.1, `${wrong.metrics.energy} vs ${plan.energy}`);
+  // A disturbance acts on the model plant: 20 % more mass costs energy.
+  const heavy = eco.simulate({ plant, model: fit.model, controller, plan, route, disturbance: { massFactor: 1.2 } });
+  assert.ok(heavy.metrics.energy > 1.05 * mine.metrics.energy);
+  assert.throws(() => eco.simulate({ plant: { kind: "model", model: fit.model, inputLimits: [1, -1] }, model: fit.model, controller, plan, route }),
+    (e) => e.code === "INVALID_OPTION" && /plant\.inputLimits/.test(e.message));
+});
+
+test("the Clarabel certificate is native only: reference requests are errors that say so", () => {
+  const model = eco.fitModel(eco.generateLog(truck.plant, { cycle: "us06", duration: 120, seed: 5 }), { inputLag: true }).model;
+  for (const o of [{ reference: true }, { method: "reference" }]) {
+    assert.throws(() => eco.planSpeed(route, model, { limits, spacing: 20, ...o }),
+      (e) => e.code === "INVALID_OPTION" && /not in the npm package/.test(e.message), JSON.stringify(o));
+  }
+  assert.throws(() => eco.sweepFinalTime(route, model, { limits, spacing: 20, slowdowns: [0.1], reference: true }),
+    (e) => e.code === "INVALID_OPTION" && /not in the npm package/.test(e.message));
+});

@@ -285,6 +285,7 @@ fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64]) -> f64 {
 /// The plan of given node energies (the Clarabel reference's), assembled and checked like a
 /// spatial plan at final time `tf` (the reference takes no time windows, so none are checked).
 #[allow(clippy::too_many_arguments)]
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn assemble_energies(
     grid: &Grid,
     model: &Model,
@@ -365,6 +366,7 @@ fn assemble(
         constraint_violation: violation(grid, ph, rows, e),
         solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
         reference: None,
+        loss_energy: None,
         reason: None,
     }
 }
