@@ -1041,3 +1041,79 @@ proptest! {
         let _ = Route::parse(&text, &RouteOptions::default());
     }
 }
+
+/// The inspection finds the columns of the shipped real logs (written by other tools, with
+/// their own header names) and suggests options the reader then reads them with.
+#[test]
+fn inspect_log_guesses_the_real_logs_columns_and_options() {
+    use ecodrive::data::{inspect_log, Log, LogOptions, VehicleKind};
+    let read = |p: &str| std::fs::read_to_string(p).unwrap();
+    let bev = read("data/logs/bev_motives_road_001_urban_2hz.csv");
+    let i = inspect_log(&bev, &LogOptions::default()).unwrap();
+    assert_eq!(i.kind, VehicleKind::Electric);
+    assert_eq!(i.columns.power.as_deref(), Some("batt_power_W"));
+    assert_eq!(i.columns.speed.as_deref(), Some("speed_kmh"));
+    assert_eq!(i.columns.time.as_deref(), Some("t_s"));
+    assert_eq!(i.delimiter.as_deref(), Some(","));
+    assert!(i.suggested.slope_from_elevation && !i.decimal_comma);
+    assert_eq!(i.preview.len(), 5);
+    assert_eq!(i.preview[0].len(), i.headers.len());
+    let log = Log::parse(&bev, &i.suggested).unwrap();
+    assert_eq!(log.len(), i.rows);
+    assert!(log.power.is_some() && log.alpha.is_some());
+    // The battery power the suggestion reads is the file's column, in W.
+    let col = i.headers.iter().position(|h| h == "batt_power_W").unwrap();
+    let first: f64 = bev
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(col)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((log.power.as_ref().unwrap()[0] - first).abs() < 1e-9 * first.abs().max(1.0));
+
+    let truck = read("data/logs/truck_isuzu_class4_road_5hz.csv");
+    let i = inspect_log(&truck, &LogOptions::default()).unwrap();
+    assert_eq!(i.kind, VehicleKind::Road);
+    assert_eq!(i.columns.speed.as_deref(), Some("wheel_speed_kmh"));
+    assert_eq!(i.columns.input.as_deref(), Some("eng_torque_actual_Nm"));
+    assert_eq!(i.columns.elevation.as_deref(), Some("gps_alt_m"));
+    assert!(i.notes.iter().any(|n| n.contains("radius")));
+    // A torque needs its effective radius, which no column gives: the reader asks for it.
+    let e = Log::parse(&truck, &i.suggested).unwrap_err().to_string();
+    assert!(e.contains("radius"), "{e}");
+    let mut o = i.suggested.clone();
+    o.input_kind = Some(ecodrive::model::InputKind::Torque { radius: 0.5 });
+    let log = Log::parse(&truck, &o).unwrap();
+    assert!(
+        log.v.iter().cloned().fold(0.0, f64::max) < 40.0,
+        "km/h read as m/s"
+    );
+}
+
+/// A European spreadsheet export: `;`-separated with decimal commas, read to the same numbers
+/// as the `,`/`.` file.
+#[test]
+fn a_semicolon_file_with_decimal_commas_reads_like_the_plain_one() {
+    use ecodrive::data::{inspect_log, Log, LogOptions};
+    let plain = "t_s,speed_kmh,force_N\n0,0.0,1500.5\n0.5,1.8,1490.25\n1,3.6,-20.75\n";
+    let euro = "t_s;speed_kmh;force_N\n0;0,0;1500,5\n0,5;1,8;1490,25\n1;3,6;-20,75\n";
+    let i = inspect_log(euro, &LogOptions::default()).unwrap();
+    assert!(i.decimal_comma);
+    assert_eq!(i.delimiter.as_deref(), Some(";"));
+    let a = Log::parse(plain, &LogOptions::default()).unwrap();
+    let b = Log::parse(euro, &LogOptions::default()).unwrap();
+    assert_eq!(a.t, b.t);
+    assert_eq!(a.v, b.v);
+    assert_eq!(a.u, b.u);
+    // Forced off, the comma is an error naming the row and column.
+    let off = LogOptions {
+        decimal_comma: Some(false),
+        ..Default::default()
+    };
+    let e = Log::parse(euro, &off).unwrap_err().to_string();
+    assert!(e.contains("speed_kmh") || e.contains("t_s"), "{e}");
+}

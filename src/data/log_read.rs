@@ -27,8 +27,8 @@ use super::Log;
 use crate::model::InputKind;
 use crate::{Error, Result};
 
-const TIME: &[&str] = &["t", "t_s", "time", "time_s", "t_ms", "time_ms"];
-const SPEED: &[&str] = &[
+pub(super) const TIME: &[&str] = &["t", "t_s", "time", "time_s", "t_ms", "time_ms"];
+pub(super) const SPEED: &[&str] = &[
     "v",
     "v_mps",
     "speed",
@@ -38,7 +38,7 @@ const SPEED: &[&str] = &[
     "v_mph",
     "speed_mph",
 ];
-const INPUT: &[&str] = &[
+pub(super) const INPUT: &[&str] = &[
     "u",
     "input",
     "force",
@@ -50,7 +50,7 @@ const INPUT: &[&str] = &[
     "u_W",
     "u_kW",
 ];
-const ALPHA: &[&str] = &[
+pub(super) const ALPHA: &[&str] = &[
     "alpha",
     "alpha_rad",
     "slope",
@@ -63,7 +63,7 @@ const ALPHA: &[&str] = &[
     "slope_deg",
     "alpha_deg",
 ];
-const POWER: &[&str] = &[
+pub(super) const POWER: &[&str] = &[
     "power",
     "P",
     "power_W",
@@ -72,9 +72,9 @@ const POWER: &[&str] = &[
     "batt_power_kW",
     "battery_power_W",
 ];
-const VOLTAGE: &[&str] = &["voltage", "V", "voltage_V", "batt_voltage_V"];
-const CURRENT: &[&str] = &["current", "I", "current_A", "batt_current_A"];
-const ELEVATION: &[&str] = &[
+pub(super) const VOLTAGE: &[&str] = &["voltage", "V", "voltage_V", "batt_voltage_V"];
+pub(super) const CURRENT: &[&str] = &["current", "I", "current_A", "batt_current_A"];
+pub(super) const ELEVATION: &[&str] = &[
     "elevation",
     "elevation_m",
     "altitude",
@@ -94,7 +94,10 @@ impl Log {
     /// Reads a log from CSV or JSON text (`options.format`, auto-detected by default) and
     /// converts it to SI units. See the module documentation for the checks and their errors.
     pub fn parse(text: &str, options: &LogOptions) -> Result<Log> {
-        let table = Table::read(text, options.format, "log")?;
+        let mut table = Table::read(text, options.format, "log")?;
+        if let Some(dc) = options.decimal_comma {
+            table.decimal_comma = dc;
+        }
         Log::from_table(&table, options)
     }
 
@@ -103,7 +106,11 @@ impl Log {
         if text.trim().is_empty() {
             return Err(Error::Empty { what: "log".into() });
         }
-        Log::from_table(&Table::from_csv(text, "log")?, options)
+        let mut table = Table::from_csv(text, "log")?;
+        if let Some(dc) = options.decimal_comma {
+            table.decimal_comma = dc;
+        }
+        Log::from_table(&table, options)
     }
 
     /// Reads a JSON log: `{ "t": [...], "v": [...], "u": [...], "alpha"?: [...],

@@ -20,6 +20,7 @@
 mod elevation;
 mod log;
 mod log_checks;
+mod log_inspect;
 mod log_read;
 mod options;
 mod resample;
@@ -32,6 +33,7 @@ mod table;
 
 pub use log::Log;
 pub use log_checks::{HELD_SHARE, MAX_GAP, MIN_PLAUSIBLE_POWER, MOVING_SPEED};
+pub use log_inspect::{inspect_log, LogInspection, VehicleKind, PREVIEW_ROWS};
 pub use log_read::{SPEED_MAX, SPEED_MIN, STANDSTILL_SPEED};
 pub use options::{
     Format, LogColumns, LogOptions, PowerUnit, RouteColumns, RouteFormat, RouteOptions, SlopeUnit,

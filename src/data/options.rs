@@ -173,7 +173,7 @@ pub struct LogColumns {
 /// s, m/s, rad, W, force (power when the input header names power), scale 1 (1000 for `_kW`);
 /// `powerFromVoltageCurrent`: false; `currentSign`: −1; `slopeFromElevation`: false;
 /// `elevationWindow`: 200 m; `mergeDuplicateTimes`: false; `resampleHz`: none;
-/// `trimStandstill`: false; `format`: auto.
+/// `trimStandstill`: false; `decimalComma`: none (detected); `format`: auto.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct LogOptions {
@@ -213,6 +213,10 @@ pub struct LogOptions {
     /// Drop the leading and trailing standstill (v < 0.1 m/s), keeping one standstill sample
     /// next to the motion at each end.
     pub trim_standstill: bool,
+    /// Text numbers use a decimal comma (`3,5`): `None` detects it for CSV separated by `;` or
+    /// a tab (digits, comma, digits, and no decimal point in the first 50 rows); `true` or
+    /// `false` decides.
+    pub decimal_comma: Option<bool>,
     /// Reader: `auto`, `csv` or `json`.
     pub format: Format,
 }
@@ -234,6 +238,7 @@ impl Default for LogOptions {
             merge_duplicate_times: false,
             resample_hz: None,
             trim_standstill: false,
+            decimal_comma: None,
             format: Format::Auto,
         }
     }

@@ -20,6 +20,11 @@ pub(crate) struct Table {
     pub columns: Vec<Vec<Cell>>,
     /// Scalar members of a JSON object (e.g. `startSpeed`, `input`).
     pub scalars: Vec<(String, Value)>,
+    /// The CSV field separator (`None` for JSON).
+    pub delimiter: Option<u8>,
+    /// Text cells use a decimal comma (`3,5` = 3.5): detected for `;`- or tab-separated CSV
+    /// (see [`looks_like_decimal_comma`]), or set by the reader's option.
+    pub decimal_comma: bool,
 }
 
 impl Table {
@@ -87,10 +92,13 @@ impl Table {
         if columns.first().is_none_or(Vec::is_empty) {
             return Err(Error::Empty { what: what.into() });
         }
+        let decimal_comma = delimiter != b',' && looks_like_decimal_comma(&columns);
         Ok(Table {
             headers,
             columns,
             scalars: Vec::new(),
+            delimiter: Some(delimiter),
+            decimal_comma,
         })
     }
 
@@ -244,6 +252,13 @@ impl Table {
             .map(|(i, cell)| {
                 let x = match cell {
                     Cell::Num(x) => *x,
+                    Cell::Text(s) if self.decimal_comma && s.contains(',') => {
+                        parse_number(&s.replace(',', ".")).ok_or_else(|| Error::NonNumeric {
+                            row: i + 1,
+                            column: column.clone(),
+                            value: s.clone(),
+                        })?
+                    }
                     Cell::Text(s) => parse_number(s).ok_or_else(|| Error::NonNumeric {
                         row: i + 1,
                         column: column.clone(),
@@ -266,6 +281,31 @@ impl Table {
     pub fn scalar(&self, name: &str) -> Option<&Value> {
         self.scalars.iter().find(|(k, _)| k == name).map(|(_, v)| v)
     }
+}
+
+/// Rows looked at by [`looks_like_decimal_comma`].
+const DECIMAL_COMMA_ROWS: usize = 50;
+
+/// Whether the cells of the first [`DECIMAL_COMMA_ROWS`] rows write decimals with a comma
+/// (`-12,5`, the European spreadsheet export): at least one cell is digits, one comma, digits,
+/// and no cell has a decimal point. Only asked for CSV separated by `;` or a tab, where a
+/// comma cannot be the separator.
+pub(crate) fn looks_like_decimal_comma(columns: &[Vec<Cell>]) -> bool {
+    let mut comma = false;
+    for col in columns {
+        for cell in col.iter().take(DECIMAL_COMMA_ROWS) {
+            let Cell::Text(s) = cell else { continue };
+            let body = s.strip_prefix('-').unwrap_or(s);
+            if body.contains('.') && body.bytes().all(|b| b.is_ascii_digit() || b == b'.') {
+                return false;
+            }
+            if let Some((a, b)) = body.split_once(',') {
+                let digits = |x: &str| !x.is_empty() && x.bytes().all(|c| c.is_ascii_digit());
+                comma |= digits(a) && digits(b);
+            }
+        }
+    }
+    comma
 }
 
 /// Whether the text looks like JSON (first non-blank character `{` or `[`).

@@ -33,6 +33,19 @@ pub fn parse_log(
     to_js(&crate::data::Log::parse(&text, &opts).map_err(js_error)?)
 }
 
+/// Inspects a log file before it is read: format, separator, decimal comma, headers, a preview,
+/// the header each column resolves to, the vehicle kind and suggested reader options; see
+/// `LogInspection`.
+#[wasm_bindgen(js_name = inspectLog, unchecked_return_type = "LogInspection")]
+pub fn inspect_log(
+    #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "LogOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let text = text_arg(&text, "text")?;
+    let opts: crate::data::LogOptions = from_js(options, "options", true)?;
+    to_js(&crate::data::inspect_log(&text, &opts).map_err(js_error)?)
+}
+
 /// Reads a route into SI units: CSV or JSON (table or segment form), a GPX track or route, or
 /// GeoJSON lines (format detected or `options.format`), with `lat`/`lon`/`elevation` per node,
 /// `warnings` and the `track` figures; see `RouteOptions` and `ImportedRoute`.

@@ -72,7 +72,22 @@ export interface LogOptions {
   mergeDuplicateTimes?: boolean;
   /** Resample to this rate with an anti-alias filter. */ resampleHz?: number;
   /** Drop leading and trailing standstill (default false). */ trimStandstill?: boolean;
+  /** Numbers written with a decimal comma ("3,5"); omitted/null: detected for ";"- or tab-separated CSV. */ decimalComma?: boolean | null;
   format?: "auto" | "csv" | "json";
+}
+
+/** What `inspectLog` finds in a log file before it is read. */
+export interface LogInspection {
+  format: "csv" | "json";
+  /** CSV separator ("," ";" or a tab); null for JSON. */ delimiter: string | null;
+  decimalComma: boolean;
+  headers: string[];
+  /** Data rows. */ rows: number;
+  /** The first 5 rows as text, one entry per header. */ preview: string[][];
+  /** The header each field resolves to with the reader's candidates (and a loose match by name), null where none. */ columns: { [K in keyof LogColumns]-?: string | null };
+  /** "electric" when a battery power column, or voltage and current, exist (fit with the EV preset). */ kind: "electric" | "road";
+  /** Reader options for this file (the columns found, power input and V·I or elevation slope where they apply). */ suggested: LogOptions;
+  /** Each suggestion and what is missing, in words. */ notes: string[];
 }
 
 /** Route in SI units: speedLimit[i] [m/s] applies from x[i] on; slope [rad] at x[i]. */

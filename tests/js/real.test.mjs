@@ -106,3 +106,21 @@ test("every new error code from bad input", () => {
   throwsCode(assert, () => eco.crossValidate([{ name: "a", log: udds }, { name: "b", log: udds }], {}, { lag: 1 }), "INVALID_OPTION", /lag/);
   throwsCode(assert, () => eco.crossValidate([{ name: "a", lg: udds }], {}, {}), "INVALID_OPTION", /logs/);
 });
+
+test("inspectLog reads the user's BEV log as it comes: battery power found, options suggested", () => {
+  // data/logs/ (not a page example): the urban log 001, with no option given.
+  const text = readFileSync(new URL("../../data/logs/bev_motives_road_001_urban_2hz.csv", import.meta.url), "utf8");
+  const i = eco.inspectLog(text);
+  assert.equal(i.kind, "electric");
+  assert.equal(i.columns.power, "batt_power_W");
+  assert.equal(i.columns.elevation, "elevation_m");
+  assert.equal(i.suggested.slopeFromElevation, true);
+  assert.equal(i.suggested.inputKind.kind, "power");
+  assert.equal(i.headers.length, i.preview[0].length);
+  const log = eco.parseLog(text, i.suggested);
+  assert.equal(log.t.length, i.rows);
+  const ev = eco.fitEv(log, carReal.evPreset);
+  assert.ok(ev.report.fitPercent > 70, `fit ${ev.report.fitPercent}`);
+  // An explicit column that is absent is an error listing the headers.
+  throwsCode(assert, () => eco.inspectLog(text, { columns: { power: "P_batt" } }), "MISSING_COLUMN", /batt_power_W/);
+});
