@@ -11,6 +11,8 @@ setup:
 	@bash scripts/setup.sh
 
 lint: setup
+	python3 scripts/check_layers.py --self-test
+	python3 scripts/check_layers.py src
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
 	cargo clippy --target wasm32-unknown-unknown --lib -- -D warnings

@@ -2,7 +2,7 @@
 //! `benches/node.mjs`, which times the same calls through `pkg/` in Node).
 //! Cases: fit of a 10 000-sample truck log (WLTC 3b, automatic selection) and a case A plan on
 //! a 100 m grid (N = 200) at 1.05 T_min. Prints JSON with median milliseconds.
-use ecodrive::{cases, estimate, plan, sim};
+use ecodrive::{estimate, plan, presets, sim};
 use std::time::Instant;
 
 /// Calls per benchmark (the median is reported; `benches/node.mjs` makes as many, after one
@@ -33,8 +33,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         model = Some(f.model);
     }
     let model = model.ok_or("no fit")?;
-    let route = cases::case_a_route();
-    let limits = plan::Limits::symmetric(cases::CASE_A_ACCEL_MAX, cases::CASE_A_INPUT_MAX);
+    let route = presets::case_a_route();
+    let limits = plan::Limits::symmetric(presets::CASE_A_ACCEL_MAX, presets::CASE_A_INPUT_MAX);
     let tmin = plan::minimum_time(&route, &model, &limits, 100.0)?.time;
     let mut plan_ms = vec![];
     for _ in 0..RUNS {

@@ -18,7 +18,7 @@
 use ecodrive::data::{Log, Route, RouteOptions};
 use ecodrive::model::Model;
 use ecodrive::plan::{self, Limits, PlanOptions, SweepOptions};
-use ecodrive::{cases, estimate};
+use ecodrive::{estimate, presets};
 use serde_json::{json, Value};
 use std::time::Instant;
 
@@ -104,9 +104,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let inputs_path = std::env::args()
         .nth(1)
         .unwrap_or("target/bench/plan_inputs.json".into());
-    let truck = cases::case_a_truck().true_model();
-    let truck_limits = Limits::symmetric(cases::CASE_A_ACCEL_MAX, cases::CASE_A_INPUT_MAX);
-    let case_a = cases::case_a_route();
+    let truck = presets::case_a_truck().true_model();
+    let truck_limits = Limits::symmetric(presets::CASE_A_ACCEL_MAX, presets::CASE_A_INPUT_MAX);
+    let case_a = presets::case_a_route();
     let mut plans = vec![];
     let mut inputs = vec![];
     let (p, i) = plan_case("caseA20", &case_a, &truck, truck_limits, 20.0, 0.05)?;
@@ -135,10 +135,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The carReal EV: the preset fitted on expressway 027, on the carReal route at 10 m.
     let road = Log::parse(
         &read("data/logs/bev_motives_road_027_expressway_2hz.csv")?,
-        &cases::car_log_options(false),
+        &presets::car_log_options(false),
     )?;
-    let ev = estimate::fit_ev(&road, &cases::car_real_preset())?.model;
-    let car = cases::all()
+    let ev = estimate::fit_ev(&road, &presets::car_real_preset())?.model;
+    let car = presets::all()
         .into_iter()
         .find(|c| c.id == "carReal")
         .ok_or("no carReal case")?;

@@ -1,7 +1,7 @@
 //! Writes the page's built-in example data (`www/examples/`): a truck log generated from the
 //! case A truth plant (motor lag 1 s, σ_v = 0.05 m/s, σ_u = 1 %, 10 Hz, US06 cycle, case A
 //! slope) and the case A route. Run: `cargo run --release --example export_case`.
-use ecodrive::{cases, sim};
+use ecodrive::{presets, sim};
 use std::fmt::Write;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     std::fs::create_dir_all("www/examples")?;
     std::fs::write("www/examples/truck_log.csv", csv)?;
-    let r = cases::case_a_route();
+    let r = presets::case_a_route();
     let mut csv = String::from("x_m,speed_limit_kmh,slope_rad\n");
     for i in 0..r.x.len() {
         writeln!(

@@ -8,9 +8,9 @@
 //!
 //! Usage: `cargo run --release --example peer_case_a [-- RUNS]` (RUNS ≥ 9, default 9).
 
-use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::model::Efficiency;
 use ecodrive::plan::{self, Grid, Limits, Method, PlanOptions};
+use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use serde_json::{json, Value};
 use std::time::Instant;
 
@@ -65,8 +65,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(a) => a.parse::<usize>()?.max(RUNS),
         None => RUNS,
     };
-    let route = cases::case_a_route();
-    let mut model = cases::case_a_truck().true_model();
+    let route = presets::case_a_route();
+    let mut model = presets::case_a_truck().true_model();
     model.efficiency = Efficiency {
         drive: 1.1,
         regen: 0.9,

@@ -27,7 +27,7 @@
 //!    with the default `Efficiency`, the paper's θ7/θ8).
 //!
 //! It starts at rest at x = 0 and stops after the first step that ends at x ≥ 1000 m (the track
-//! length of `cases::case_b_route`) or when the commands run out.
+//! length of `presets::case_b_route`) or when the commands run out.
 //!
 //! Output: `{"t": [...], "x": [...], "v": [...], "u": [...], "energyJ": E}` where t, x [m] and
 //! v [m/s] include the initial state (one more entry than steps taken), u [W] is the power
@@ -36,8 +36,8 @@
 //! Failure modes: unreadable input, a value that is not a JSON array of numbers, or a non-finite
 //! number make it print the reason on stderr and exit with status 2; nothing panics.
 
-use ecodrive::cases::{case_b_car, case_b_route, CASE_B_ACCEL_MAX, CASE_B_POWER};
 use ecodrive::model::POWER_INPUT_MIN_SPEED;
+use ecodrive::presets::{case_b_car, case_b_route, CASE_B_ACCEL_MAX, CASE_B_POWER};
 use ecodrive::sim::{PlantState, TruthPlant};
 use std::io::Read;
 

@@ -15,13 +15,13 @@
 //! `wasm32`) converts JS values to core types and back.
 #![warn(missing_docs)]
 
-pub mod cases;
 pub mod control;
 pub mod data;
 pub mod error;
 pub mod estimate;
 pub mod model;
 pub mod plan;
+pub mod presets;
 pub mod robust;
 pub mod sim;
 #[cfg(target_arch = "wasm32")]

@@ -6,12 +6,12 @@
 //! fitted from a short generated log, planned and tracked in the closed loop, beats the best
 //! committed TD3 policy at that policy's final time by the margin, and that it needs
 //! far less experience than the DRL runs to settle.
-use ecodrive::{cases, control, estimate, model::Model, plan, sim};
+use ecodrive::{control, estimate, model::Model, plan, presets, sim};
 use serde_json::Value;
 
-/// A fit from the case B log of `samples` samples ([`cases::case_b_log_options`]).
+/// A fit from the case B log of `samples` samples ([`presets::case_b_log_options`]).
 fn fit(samples: usize, seed: u64) -> Model {
-    let opts = cases::case_b_log_options(samples, seed);
+    let opts = presets::case_b_log_options(samples, seed);
     let log = sim::generate_log(&sim::TruthPlant::car(), &opts).unwrap();
     estimate::fit(&log, &estimate::FitSpec::default())
         .unwrap()
@@ -20,17 +20,17 @@ fn fit(samples: usize, seed: u64) -> Model {
 
 /// Plan at `tf`, track on the truth plant: the closed-loop metrics.
 fn closed_loop(model: &Model, tf: f64) -> sim::Metrics {
-    let route = cases::case_b_route();
+    let route = presets::case_b_route();
     // The paper's comparison (section 7.2) is of its temporal SQP: method temporal.
     let opts = plan::PlanOptions {
         method: plan::Method::Temporal,
-        ..cases::case_b_plan_options(tf)
+        ..presets::case_b_plan_options(tf)
     };
     let p = plan::plan_speed(&route, model, &opts).unwrap();
     assert_eq!(p.status, plan::PlanStatus::Optimal, "T_f = {tf}");
     let copts = control::ControllerOptions {
-        input_min: Some(cases::CASE_B_POWER.0),
-        input_max: Some(cases::CASE_B_POWER.1),
+        input_min: Some(presets::CASE_B_POWER.0),
+        input_max: Some(presets::CASE_B_POWER.1),
         ..Default::default()
     };
     let ctrl = control::design_controller(model, &copts).unwrap();

@@ -512,7 +512,7 @@ fn serialized_log_and_route_read_back() {
     let log = parse("t,v,u,alpha\n0,0,1,0.01\n1,1,2,0.02\n2,2,3,0\n").unwrap();
     let back = parse(&serde_json::to_string(&log).unwrap()).unwrap();
     assert_eq!(back, log);
-    let r = ecodrive::cases::case_b_route();
+    let r = ecodrive::presets::case_b_route();
     let back = Route::parse(
         &serde_json::to_string(&r).unwrap(),
         &RouteOptions::default(),
@@ -864,8 +864,8 @@ fn route_validation_errors() {
 
 #[test]
 fn case_routes_validate() {
-    ecodrive::cases::case_a_route().validate().unwrap();
-    ecodrive::cases::case_b_route().validate().unwrap();
+    ecodrive::presets::case_a_route().validate().unwrap();
+    ecodrive::presets::case_b_route().validate().unwrap();
 }
 
 // ---------------------------------------------------------------- no panics

@@ -1,18 +1,18 @@
 //! A fitted model as the simulated vehicle (`TruthPlant::Model`): the closed loop on the vehicle
 //! the user's log describes, not on a built-in truth plant.
 
-use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::{Log, Route};
 use ecodrive::estimate::fit_ev;
 use ecodrive::model::Model;
 use ecodrive::plan::{minimum_time, plan_speed, Limits, PlanOptions, PlanStatus};
+use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::sim::{simulate, ModelPlant, SimRequest, Trace, TruckParams, TruthPlant};
 
 /// Case A's route with its slope removed: the truck's physics (sin α, c_r cos α) and its
 /// small-angle model agree exactly only on the flat.
 fn flat_route() -> Route {
-    let mut r = cases::case_a_route();
+    let mut r = presets::case_a_route();
     r.slope.iter_mut().for_each(|a| *a = 0.0);
     r
 }
@@ -90,13 +90,13 @@ fn the_trucks_model_as_plant_drives_like_the_truck() {
 fn a_fitted_ev_as_plant_realises_its_plan() {
     let text =
         std::fs::read_to_string("data/logs/bev_motives_road_027_expressway_2hz.csv").unwrap();
-    let log = Log::parse(&text, &cases::car_log_options(false)).unwrap();
-    let fit = fit_ev(&log, &cases::car_real_preset()).unwrap();
+    let log = Log::parse(&text, &presets::car_log_options(false)).unwrap();
+    let fit = fit_ev(&log, &presets::car_real_preset()).unwrap();
     let model = fit.model;
-    let route = cases::case_real_route();
-    let (pmin, pmax) = cases::CASE_REAL_POWER;
+    let route = presets::case_real_route();
+    let (pmin, pmax) = presets::CASE_REAL_POWER;
     let limits = Limits {
-        accel_max: cases::CASE_B_ACCEL_MAX,
+        accel_max: presets::CASE_B_ACCEL_MAX,
         input_min: Some(pmin),
         input_max: Some(pmax),
         power_min: Some(pmin),

@@ -19,13 +19,13 @@
 mod checker;
 
 use checker::check_plan as check_spatial;
-use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::data::Route;
 use ecodrive::data::TimeWindow;
 use ecodrive::model::{Efficiency, Model};
 use ecodrive::plan::{
     self, IpmSettings, Limits, Method, Objective, Plan, PlanOptions, PlanStatus, SweepOptions,
 };
+use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::sim::{CarParams, TruckParams};
 use ecodrive::Error;
 
@@ -53,9 +53,9 @@ fn truck_limits() -> Limits {
 
 fn car_limits() -> Limits {
     Limits {
-        accel_max: cases::CASE_B_ACCEL_MAX,
-        power_min: Some(cases::CASE_B_POWER.0),
-        power_max: Some(cases::CASE_B_POWER.1),
+        accel_max: presets::CASE_B_ACCEL_MAX,
+        power_min: Some(presets::CASE_B_POWER.0),
+        power_max: Some(presets::CASE_B_POWER.1),
         ..Limits::default()
     }
 }
@@ -129,7 +129,7 @@ fn check(route: &Route, model: &Model, l: &Limits, tf: f64, x: &[f64], t: &[f64]
 
 #[test]
 fn case_a_sweep_holds_every_limit_saves_energy_and_is_near_the_reference() {
-    let route = cases::case_a_route();
+    let route = presets::case_a_route();
     // The paper's temporal SQP (its checker recomputes from (x, t) in the temporal
     // discretisation, and the gap is to the convex reference): method temporal, reference on.
     // The spatial default's sweep is `spatial_case_a_sweep_...` below.
@@ -193,7 +193,7 @@ fn case_a_sweep_holds_every_limit_saves_energy_and_is_near_the_reference() {
 
 #[test]
 fn final_time_below_minimum_is_infeasible_with_the_minimum_time() {
-    let route = cases::case_b_route();
+    let route = presets::case_b_route();
     let model = car();
     let mt = plan::minimum_time(&route, &model, &car_limits(), 10.0).unwrap();
     let p = plan::plan_speed(
@@ -215,7 +215,7 @@ fn final_time_below_minimum_is_infeasible_with_the_minimum_time() {
 fn case_b_car_plans_feasibly_within_the_power_window() {
     // The default (spatial) plan of the car: a power-input model with power limits, the
     // non-convex case (a local optimum), checked by the spatial checker.
-    let route = cases::case_b_route();
+    let route = presets::case_b_route();
     let model = car();
     let l = car_limits();
     let mt = plan::minimum_time(&route, &model, &l, 10.0).unwrap();
@@ -260,7 +260,7 @@ fn case_b_car_plans_feasibly_within_the_power_window() {
 fn pseudo_power_objective_gives_a_feasible_plan() {
     // Pseudo-power is an objective of the paper's temporal SQP only (section 6.4): method
     // temporal, its minimum time and the temporal checker; the default method rejects it.
-    let route = cases::case_b_route();
+    let route = presets::case_b_route();
     let model = car();
     let l = car_limits();
     let mt = plan::minimum_time_by(&route, &model, &l, 10.0, Method::Temporal).unwrap();
@@ -299,14 +299,18 @@ fn pseudo_power_objective_gives_a_feasible_plan() {
 #[test]
 fn every_bad_input_is_a_typed_error() {
     let model = car();
-    let good = cases::case_b_route();
+    let good = presets::case_b_route();
     let opts = PlanOptions {
         limits: car_limits(),
         ..PlanOptions::default()
     };
     let run = |r: &Route, o: &PlanOptions| plan::plan_speed(r, &model, o);
+    // The one route check (`Route::validate`): a bad point is `InvalidRoute`, a slope or an end
+    // speed out of its range `OutOfRange` naming the column.
     let route_err = |r: Route| match run(&r, &opts) {
         Err(Error::InvalidRoute { .. }) | Err(Error::Empty { .. }) => {}
+        Err(Error::OutOfRange { column, .. })
+            if ["slope", "startSpeed", "endSpeed"].contains(&column.as_str()) => {}
         other => panic!("expected a route error, got {other:?}"),
     };
     let field_err = |o: PlanOptions, f: &str| match run(&good, &o) {
@@ -425,7 +429,7 @@ fn every_bad_input_is_a_typed_error() {
         Err(Error::InvalidOption { .. })
     ));
     // limits no profile can meet: a 20 % grade with 100 N·m
-    let mut steep = cases::case_b_route();
+    let mut steep = presets::case_b_route();
     steep.slope = vec![0.2; steep.x.len()];
     let t = TruckParams::default().true_model();
     let r = plan::plan_speed(
@@ -444,7 +448,7 @@ fn resampled_plan_is_continuous_within_the_limits_and_reaches_the_end() {
     // The default (spatial) minimum-time plan of case B, resampled in time: a spatial plan has
     // constant acceleration between its node speeds, so the resampled trajectory is that
     // trajectory exactly (it takes T_min, passes every node at its node time and speed).
-    let route = cases::case_b_route();
+    let route = presets::case_b_route();
     let model = car();
     let limits = car_limits();
     let mt = plan::minimum_time(&route, &model, &limits, 10.0).unwrap();
@@ -546,7 +550,7 @@ mod random_routes {
                 .map(|(i, &l)| (i as f64 * length / limits_kmh.len() as f64, l))
                 .collect();
             let slope = |x: f64| amp * (x / wave * std::f64::consts::TAU).sin();
-            let mut route = cases::route_from_signs(length, &signs, slope, 10.0);
+            let mut route = presets::route_from_signs(length, &signs, slope, 10.0);
             route.stops = stop.map(|f| (f * length).round()).into_iter().collect();
             let (model, limits) = if use_car { (car(), car_limits()) } else { (truck(), truck_limits()) };
             let mt = match plan::minimum_time(&route, &model, &limits, spacing) {
@@ -600,7 +604,7 @@ fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
         .enumerate()
         .map(|(i, &l)| (i as f64 * length / 3.0, l))
         .collect();
-    let route = cases::route_from_signs(length, &signs, |_| 0.0, 10.0);
+    let route = presets::route_from_signs(length, &signs, |_| 0.0, 10.0);
     // These are the temporal discretisation's figures (segment speeds at midpoints): method
     // temporal for the minimum time and the plans, reference on for the gap.
     let (model, limits) = (truck(), truck_limits());
@@ -710,12 +714,12 @@ fn spatial_case_a_sweep_holds_every_limit_agrees_with_clarabel_and_energy_falls_
     // sweep (spatial, each row warm-started from the previous one) at several slowdowns and
     // two spacings: every row optimal, every limit by the checker within 1e-6, the final time
     // used, the energy equal to a cold plan at the same T_f and to Clarabel's (1e-6).
-    let route = cases::case_a_route();
+    let route = presets::case_a_route();
     let model = truck();
     let limits = truck_limits();
     for (spacing, slowdowns) in [
         (20.0, vec![0.0, 0.0256, 0.05, 0.077, 0.1, 0.128, 0.2]),
-        (10.0, cases::CASE_A_SLOWDOWNS.to_vec()),
+        (10.0, presets::CASE_A_SLOWDOWNS.to_vec()),
     ] {
         let opts = SweepOptions {
             slowdowns,
@@ -796,7 +800,7 @@ fn spatial_case_a_sweep_holds_every_limit_agrees_with_clarabel_and_energy_falls_
 fn spatial_energy_strictly_decreases_with_the_final_time() {
     // A fine sweep of case A at 20 m: each step of 1 % in T_f lowers the energy, by far more
     // than the solver's tolerance (1e-8 relative).
-    let route = cases::case_a_route();
+    let route = presets::case_a_route();
     let model = truck();
     let limits = truck_limits();
     let opts = SweepOptions {
@@ -1071,12 +1075,12 @@ fn spatial_plans_match_an_independent_dynamic_programme() {
     // where the torque limit binds uphill, the truck with a stop and a downhill (regeneration),
     // and the car with its power limits (non-convex: the solver's optimum is local).
     let hill = |x: f64| 0.03 * (x / 400.0 * std::f64::consts::TAU).sin();
-    let mut stop = cases::route_from_signs(300.0, &[(0.0, 40.0)], |x| -0.02 + 1e-5 * x, 10.0);
+    let mut stop = presets::route_from_signs(300.0, &[(0.0, 40.0)], |x| -0.02 + 1e-5 * x, 10.0);
     stop.stops = vec![150.0];
     let cases: [(&str, Route, Model, Limits, f64); 3] = [
         (
             "truck, hill",
-            cases::route_from_signs(400.0, &[(0.0, 50.0)], hill, 10.0),
+            presets::route_from_signs(400.0, &[(0.0, 50.0)], hill, 10.0),
             truck(),
             truck_limits(),
             0.01,
@@ -1085,7 +1089,7 @@ fn spatial_plans_match_an_independent_dynamic_programme() {
         (
             "car, power limits",
             // 80 km/h: the traction power limit binds above 17 m/s, regeneration's when braking
-            cases::route_from_signs(400.0, &[(0.0, 80.0)], |_| 0.0, 10.0),
+            presets::route_from_signs(400.0, &[(0.0, 80.0)], |_| 0.0, 10.0),
             car(),
             car_limits(),
             0.01,
@@ -1167,10 +1171,10 @@ fn spatial_plans_match_an_independent_dynamic_programme() {
 
 /// A 3 km truck route (50 then 80 km/h, the case A slope) and its plan at 1.2 T_min.
 fn window_route() -> (Route, Model, Limits, f64) {
-    let route = cases::route_from_signs(
+    let route = presets::route_from_signs(
         3000.0,
         &[(0.0, 50.0), (1000.0, 80.0)],
-        cases::case_a_slope,
+        presets::case_a_slope,
         10.0,
     );
     let (model, limits) = (truck(), truck_limits());
@@ -1372,7 +1376,7 @@ fn spatial_time_windows_that_cannot_be_met_are_infeasible_with_a_reason() {
 #[test]
 fn spatial_warm_start_gives_the_same_plan_in_fewer_iterations() {
     // Re-planning case A for a nearby final time (+1 %) from the previous plan's node speeds.
-    let route = cases::case_a_route();
+    let route = presets::case_a_route();
     let (model, limits) = (truck(), truck_limits());
     let tmin = plan::minimum_time(&route, &model, &limits, 20.0)
         .unwrap()
@@ -1419,7 +1423,7 @@ fn spatial_warm_start_gives_the_same_plan_in_fewer_iterations() {
 
 #[test]
 fn spatial_bad_options_are_typed_errors() {
-    let route = cases::case_b_route();
+    let route = presets::case_b_route();
     let model = car();
     let opts = PlanOptions {
         limits: car_limits(),
@@ -1441,7 +1445,7 @@ fn spatial_bad_options_are_typed_errors() {
     field_err(ipm(|s| s.step_fraction = 1.5), "ipm.stepFraction");
     field_err(ipm(|s| s.tolerance_reduced = -1.0), "ipm.toleranceReduced");
     // Clarabel does not take time windows, nor a power-input model
-    let mut windowed = cases::case_a_route();
+    let mut windowed = presets::case_a_route();
     windowed.time_windows = vec![TimeWindow {
         x: 100.0,
         earliest: None,
@@ -1576,7 +1580,7 @@ fn spatial_known_bug_warm_start_takes_more_iterations_than_a_cold_start() {
     // warm-started rows likewise take 20–22 against 17–18 cold). `Ipm::start` keeps the warm
     // node energies but resets every slack to at least 0.1 and every multiplier to μ₀/σ, so
     // the warm point's active rows start far from complementarity.
-    let route = cases::case_a_route();
+    let route = presets::case_a_route();
     let (model, limits) = (truck(), truck_limits());
     let tmin = plan::minimum_time(&route, &model, &limits, 20.0)
         .unwrap()

@@ -3,13 +3,13 @@
 //! The tolerances record what was measured (see the final report of the `real` branch) with a
 //! margin, so a regression in the fit, the energy model or the readers shows.
 
-use ecodrive::cases;
 use ecodrive::data::{Log, LogOptions};
 use ecodrive::estimate::{
     cross_validate, fit, fit_ev, validate, CrossValidation, EvPresetOptions, FitSpec, NamedLog,
     ValidationOptions,
 };
 use ecodrive::model::{InputKind, Term};
+use ecodrive::presets;
 use ecodrive::Error;
 
 fn read(path: &str) -> String {
@@ -20,7 +20,7 @@ fn read(path: &str) -> String {
 fn car_log(file: &str, dyno: bool) -> Log {
     Log::parse(
         &read(&format!("data/logs/{file}")),
-        &cases::car_log_options(dyno),
+        &presets::car_log_options(dyno),
     )
     .unwrap()
 }
@@ -47,7 +47,7 @@ fn car_logs() -> Vec<NamedLog> {
 fn table() -> CrossValidation {
     cross_validate(
         &car_logs(),
-        &ecodrive::cases::car_real_preset(),
+        &ecodrive::presets::car_real_preset(),
         &ValidationOptions::default(),
     )
     .unwrap()
@@ -164,7 +164,7 @@ fn the_urban_outliers_come_from_its_elevation() {
         ("bev_motives_dyno_udds_2hz.csv", -20.53, -0.55),
         ("bev_motives_dyno_hwfet_2hz.csv", -15.42, 4.43),
     ] {
-        let f = fit_ev(&car_log(file, true), &ecodrive::cases::car_real_preset()).unwrap();
+        let f = fit_ev(&car_log(file, true), &ecodrive::presets::car_real_preset()).unwrap();
         let e = |l: &Log| {
             log_energy(&f.model, l, f.derivative_window)
                 .unwrap()
@@ -184,7 +184,7 @@ fn the_grade_check_tells_an_elevation_the_motion_shows_from_one_it_does_not() {
     // in time (same values, no longer where the car climbs or descends) 0, the lower bound.
     let opts = EvPresetOptions {
         fit_grade: true,
-        ..cases::car_real_preset()
+        ..presets::car_real_preset()
     };
     let share = |log: &Log| fit_ev(log, &opts).unwrap().physics.grade_share.unwrap();
     let urban = car_log("bev_motives_road_001_urban_2hz.csv", false);
@@ -199,7 +199,7 @@ fn the_grade_check_tells_an_elevation_the_motion_shows_from_one_it_does_not() {
     let ss = share(&scrambled);
     assert!(ss < 0.2, "scrambled {ss}");
     // fixed by default, and nothing to check on a flat log
-    let fixed = fit_ev(&urban, &cases::car_real_preset()).unwrap();
+    let fixed = fit_ev(&urban, &presets::car_real_preset()).unwrap();
     assert!(fixed.physics.grade_share.is_none());
     let dyno = fit_ev(&car_log("bev_motives_dyno_udds_2hz.csv", true), &opts).unwrap();
     assert!(dyno.physics.grade_share.is_none());
@@ -249,7 +249,7 @@ fn implied_physics_is_plausible_for_a_1_9_t_car_and_stable() {
 fn validation_reports_residual_tests_with_their_bands() {
     let udds = car_log("bev_motives_dyno_udds_2hz.csv", true);
     let hwfet = car_log("bev_motives_dyno_hwfet_2hz.csv", true);
-    let f = fit_ev(&udds, &ecodrive::cases::car_real_preset()).unwrap();
+    let f = fit_ev(&udds, &ecodrive::presets::car_real_preset()).unwrap();
     assert!(f.model.is_split_power());
     assert!(
         f.aux_power_source.contains("standstill"),
@@ -279,7 +279,7 @@ fn validation_reports_residual_tests_with_their_bands() {
 fn truck_log() -> Log {
     Log::parse(
         &read("data/logs/truck_isuzu_class4_road_5hz.csv"),
-        &cases::truck_log_options(),
+        &presets::truck_log_options(),
     )
     .unwrap()
 }
@@ -351,7 +351,7 @@ fn bad_real_input_errors_or_carries_a_warning_into_the_fit() {
     );
     // A gap of five minutes: warned with its row, and carried into the report.
     let log = Log::parse(&urban_text("power_W", 1.0, Some(1000)), &power_opts()).unwrap();
-    let f = fit_ev(&log, &ecodrive::cases::car_real_preset()).unwrap();
+    let f = fit_ev(&log, &ecodrive::presets::car_real_preset()).unwrap();
     assert!(
         f.report
             .warnings
@@ -377,7 +377,7 @@ fn bad_real_input_errors_or_carries_a_warning_into_the_fit() {
     );
     assert!(cross_validate(
         &car_logs()[..1],
-        &ecodrive::cases::car_real_preset(),
+        &ecodrive::presets::car_real_preset(),
         &ValidationOptions::default()
     )
     .is_err());
@@ -386,14 +386,14 @@ fn bad_real_input_errors_or_carries_a_warning_into_the_fit() {
 #[test]
 fn a_plan_on_the_real_car_case_uses_the_same_power_model() {
     use ecodrive::estimate::{plan_energy, trace_energy};
-    let case = ecodrive::cases::all()
+    let case = ecodrive::presets::all()
         .into_iter()
         .find(|c| c.id == "carReal")
         .unwrap();
     let route = &case.route;
     let f = fit_ev(
         &car_log("bev_motives_dyno_udds_2hz.csv", true),
-        &ecodrive::cases::car_real_preset(),
+        &ecodrive::presets::car_real_preset(),
     )
     .unwrap();
     // A plan on the route's fixed positions: 1 m/s² up to 0.9 × the limit, 1 m/s² down to 0.
@@ -448,7 +448,7 @@ fn a_plan_on_the_real_car_case_uses_the_same_power_model() {
 
 /// The plan at `spacing` and +2.56 % on the carReal route with its power limits.
 fn ev_plan(model: &ecodrive::model::Model, spacing: f64) -> ecodrive::plan::Plan {
-    let c = cases::all()
+    let c = presets::all()
         .into_iter()
         .find(|c| c.id == "carReal")
         .unwrap();
@@ -482,7 +482,7 @@ fn a_plan_with_the_fitted_ev_model_converges_on_the_pages_grid() {
     // With the split inverse's kink at R = 0 unsmoothed the SQP ended at its iteration limit
     // (100) with 1.1 % more energy; smoothed over 0.01 m/s² (plan::discretise) it converges.
     let log = car_log("bev_motives_road_027_expressway_2hz.csv", false);
-    let fit = fit_ev(&log, &cases::car_real_preset()).unwrap();
+    let fit = fit_ev(&log, &presets::car_real_preset()).unwrap();
     let p = ev_plan(&fit.model, 50.0);
     assert_eq!(
         p.status,
@@ -492,13 +492,18 @@ fn a_plan_with_the_fitted_ev_model_converges_on_the_pages_grid() {
     );
     assert!(p.constraint_violation <= 1e-6, "{}", p.constraint_violation);
     let fine = ev_plan(&fit.model, 20.0);
-    // The finer grid's plan is within 1 % of the coarse one (the grids differ slightly).
+    // The finer grid's plan is within 1 % of the coarse one in the energy the planner
+    // minimises (the grids differ slightly). The drive-train losses booked on top are not in
+    // the objective, so they follow the grid's accelerations: 4 % apart on these two grids
+    // (README, known limitations).
+    let lossless = |q: &ecodrive::plan::Plan| q.energy - q.loss_energy.unwrap_or(0.0);
     assert!(
-        (fine.energy - p.energy).abs() <= 0.01 * p.energy,
+        (lossless(&fine) - lossless(&p)).abs() <= 0.01 * lossless(&p),
         "{} vs {}",
-        fine.energy,
-        p.energy
+        lossless(&fine),
+        lossless(&p)
     );
+    assert!(p.loss_energy.unwrap() > 0.0 && fine.loss_energy.unwrap() > 0.0);
 }
 
 #[test]

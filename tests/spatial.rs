@@ -1,8 +1,8 @@
 //! The spatial planner on a badly fitted model (the rest of its tests are in tests/plan.rs).
 
-use ecodrive::cases::{CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::model::{Efficiency, Model};
 use ecodrive::plan::{self, Limits, PlanOptions, PlanStatus};
+use ecodrive::presets::{CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 
 fn truck_limits() -> Limits {
     Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX)
@@ -60,7 +60,7 @@ fn a_self_accelerating_fitted_model_still_plans_to_rest() {
 /// A plan stopped by the iteration limit says so in words (the result is data, not an error).
 #[test]
 fn a_plan_stopped_at_the_iteration_limit_gives_the_reason() {
-    let route = ecodrive::cases::case_a_route();
+    let route = ecodrive::presets::case_a_route();
     let model = ecodrive::sim::TruckParams::default().true_model();
     let tmin = plan::minimum_time(&route, &model, &truck_limits(), 50.0)
         .unwrap()

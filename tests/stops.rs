@@ -4,11 +4,11 @@
 
 mod checker;
 
-use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::Route;
 use ecodrive::model::Model;
 use ecodrive::plan::{self, Limits, PlanOptions, PlanStatus};
+use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::sim::{simulate, SimRequest, TruckParams, TruthPlant};
 use ecodrive::Error;
 
@@ -24,10 +24,10 @@ fn limits() -> Limits {
 
 /// 4 km: 50 km/h to 1 km, then 80 km/h; the case A slope.
 fn route(stops: Vec<f64>) -> Route {
-    let mut r = cases::route_from_signs(
+    let mut r = presets::route_from_signs(
         4000.0,
         &[(0.0, 50.0), (1000.0, 80.0)],
-        cases::case_a_slope,
+        presets::case_a_slope,
         10.0,
     );
     r.stops = stops;

@@ -1,10 +1,10 @@
 //! Closed-loop tracking on the paper's case A truck (section 7.1, figures optTra and
 //! optTra_noSlope): feedforward + gain-scheduled LQ PI with anti-windup.
 
-use ecodrive::cases::{case_a_route, CASE_A_INPUT_MAX};
 use ecodrive::control::{design_controller, Controller, ControllerOptions, Reference};
 use ecodrive::data::Route;
 use ecodrive::model::{Model, Term};
+use ecodrive::presets::{case_a_route, CASE_A_INPUT_MAX};
 use ecodrive::sim::{simulate, Disturbance, SimRequest, Trace, TruckParams, TruthPlant};
 use ecodrive::Error;
 
@@ -180,8 +180,8 @@ fn model_with_slope_tracks_case_a_on_feedforward() {
 /// with the ±0.5 % model and the plant's 1 s motor lag known to the feedforward, resampled at
 /// the control step and smoothed over 2 s; tracked on the truth plant with speed noise.
 fn planned_run(slowdown: f64) -> (Trace, f64, f64) {
-    use ecodrive::cases::CASE_A_ACCEL_MAX;
     use ecodrive::plan::{self, Limits, PlanOptions};
+    use ecodrive::presets::CASE_A_ACCEL_MAX;
     let route = case_a_route();
     let mut model = fitted_model(true);
     model.input_lag = Some(1.0);
@@ -559,7 +559,7 @@ fn a_model_that_knows_the_motor_lag_inverts_it_in_the_feedforward() {
 
 #[test]
 fn power_input_car_tracks_case_b_with_the_same_default_design() {
-    use ecodrive::cases::{case_b_route, CASE_B_POWER};
+    use ecodrive::presets::{case_b_route, CASE_B_POWER};
     let route = case_b_route();
     let reference = limit_reference(&route, 1.5, 1.0);
     let truth = TruthPlant::car().true_model();

@@ -6,8 +6,8 @@
 //! and the same two SOCPs) through the public API, so `sqpMs` = `planMs` − `referenceMs` is
 //! the SQP's share.
 
-use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_SIGNS};
 use ecodrive::plan::{self, Limits, PlanOptions};
+use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_SIGNS};
 use ecodrive::sim::TruckParams;
 use serde_json::{json, Value};
 use web_time::Instant;
@@ -23,7 +23,7 @@ pub fn run() -> Value {
             .iter()
             .map(|&(x, l)| (x * length / 20_000.0, l))
             .collect();
-        let route = cases::route_from_signs(length, &signs, cases::case_a_slope, 10.0);
+        let route = presets::route_from_signs(length, &signs, presets::case_a_slope, 10.0);
         let t0 = Instant::now();
         let mt = plan::minimum_time(&route, &model, &limits, 10.0);
         let min_ms = t0.elapsed().as_secs_f64() * 1e3;

@@ -2,9 +2,9 @@
 //! [`ecodrive::sim::simulate`] (feedforward + scheduled LQ PI + anti-windup, truck plant with
 //! T_m = 1 s integrated by RK4, route slope and limits), native only.
 
-use ecodrive::cases::{case_a_route, CASE_A_INPUT_MAX};
 use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::Route;
+use ecodrive::presets::{case_a_route, CASE_A_INPUT_MAX};
 use ecodrive::sim::{simulate, SimRequest, TruthPlant};
 use serde_json::json;
 use std::time::Instant;

@@ -5,20 +5,20 @@
 //! time, tracks the plan in the closed loop and reports the realised battery energy (η = 1.1 /
 //! 0.9, the same as the DRL environment, which `bench/drl/test_parity.py` keeps identical).
 //! Data efficiency: fits from logs of 50 … 3000 samples (3 seeds) against the DRL learning curves.
-use ecodrive::{cases, control, estimate, plan, sim};
+use ecodrive::{control, estimate, plan, presets, sim};
 use serde_json::{json, Value};
 
-/// Fits the car from the case B log of `samples` samples ([`cases::case_b_log_options`]).
+/// Fits the car from the case B log of `samples` samples ([`presets::case_b_log_options`]).
 fn fit(samples: usize, seed: u64) -> Result<estimate::FitReport, String> {
-    let opts = cases::case_b_log_options(samples, seed);
+    let opts = presets::case_b_log_options(samples, seed);
     let log = sim::generate_log(&sim::TruthPlant::car(), &opts).map_err(|e| e.to_string())?;
     estimate::fit(&log, &estimate::FitSpec::default()).map_err(|e| e.to_string())
 }
 
 /// Plans at `tf` and tracks in the closed loop: (planned kWh, realised kWh, realised time, max excess km/h).
 fn ours(model: &ecodrive::model::Model, tf: f64) -> Result<(f64, f64, f64, f64, String), String> {
-    let route = cases::case_b_route();
-    let opts = cases::case_b_plan_options(tf);
+    let route = presets::case_b_route();
+    let opts = presets::case_b_plan_options(tf);
     let p = plan::plan_speed(&route, model, &opts).map_err(|e| format!("plan: {e}"))?;
     if p.status == plan::PlanStatus::Infeasible {
         return Err(format!(
@@ -27,8 +27,8 @@ fn ours(model: &ecodrive::model::Model, tf: f64) -> Result<(f64, f64, f64, f64, 
         ));
     }
     let copts = control::ControllerOptions {
-        input_min: Some(cases::CASE_B_POWER.0),
-        input_max: Some(cases::CASE_B_POWER.1),
+        input_min: Some(presets::CASE_B_POWER.0),
+        input_max: Some(presets::CASE_B_POWER.1),
         ..Default::default()
     };
     let ctrl = control::design_controller(model, &copts).map_err(|e| format!("controller: {e}"))?;
@@ -115,7 +115,7 @@ fn drl_steps_to_1pct(run: &Value) -> Option<f64> {
 
 /// Runs the comparison and returns its JSON.
 pub fn run() -> Value {
-    let truth = cases::case_b_car().true_model();
+    let truth = presets::case_b_car().true_model();
     let base = fit(1000, 1);
     let base = match base {
         Ok(b) => b,

@@ -3,15 +3,15 @@
 //! the same problem) and by the paper's temporal SQP (with the gap to the convex reference),
 //! side by side; plus case B by both.
 
-use ecodrive::cases::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_PAPER_ENERGY};
 use ecodrive::model::Efficiency;
 use ecodrive::plan::{self, Limits, Method, PlanOptions, SweepOptions};
+use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_PAPER_ENERGY};
 use ecodrive::sim::{CarParams, TruckParams};
 use serde_json::{json, Value};
 
 /// Runs the planning study and returns it as JSON.
 pub fn run() -> Value {
-    let route = cases::case_a_route();
+    let route = presets::case_a_route();
     let mut model = TruckParams::default().true_model();
     model.efficiency = Efficiency {
         drive: 1.1,
@@ -72,12 +72,12 @@ fn sweep_json(
 }
 
 fn case_b(method: Method) -> Value {
-    let route_b = cases::case_b_route();
+    let route_b = presets::case_b_route();
     let car = CarParams::default().true_model();
     let lb = Limits {
-        accel_max: cases::CASE_B_ACCEL_MAX,
-        power_min: Some(cases::CASE_B_POWER.0),
-        power_max: Some(cases::CASE_B_POWER.1),
+        accel_max: presets::CASE_B_ACCEL_MAX,
+        power_min: Some(presets::CASE_B_POWER.0),
+        power_max: Some(presets::CASE_B_POWER.1),
         ..Limits::default()
     };
     match plan::minimum_time_by(&route_b, &car, &lb, 10.0, method) {

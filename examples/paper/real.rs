@@ -3,11 +3,11 @@
 //! energy prediction error %, the implied physical quantities per training log with their
 //! spread, and a torque-input fit of the real truck log.
 
-use ecodrive::cases;
 use ecodrive::data::Log;
 use ecodrive::estimate::{
     cross_validate, fit, fit_ev, EvPresetOptions, FitSpec, NamedLog, ValidationOptions,
 };
+use ecodrive::presets;
 use serde_json::{json, Value};
 
 fn read(path: &str) -> Result<String, String> {
@@ -29,7 +29,7 @@ pub fn car_logs() -> Result<Vec<NamedLog>, String> {
         ),
     ] {
         let text = read(&format!("data/logs/{file}"))?;
-        let o = cases::car_log_options(dyno);
+        let o = presets::car_log_options(dyno);
         let log = Log::parse(&text, &o).map_err(|e| format!("{file}: {e}"))?;
         out.push(NamedLog {
             name: name.into(),
@@ -52,7 +52,7 @@ fn truck() -> Value {
         Ok(t) => t,
         Err(e) => return json!({"error": e}),
     };
-    let o = cases::truck_log_options();
+    let o = presets::truck_log_options();
     let log = match Log::parse(&text, &o) {
         Ok(l) => l,
         Err(e) => return json!({"error": e.to_string()}),
@@ -93,11 +93,11 @@ fn grade_check(logs: &[NamedLog]) -> Value {
     json!(rows)
 }
 
-/// The preset as a user of this car would set it ([`cases::car_real_preset`]: the equivalent
+/// The preset as a user of this car would set it ([`presets::car_real_preset`]: the equivalent
 /// mass within ±20 % of 1.9 t and efficiencies of at least 0.7, the other bounds at their
 /// defaults).
 pub fn preset() -> EvPresetOptions {
-    cases::car_real_preset()
+    presets::car_real_preset()
 }
 
 /// Runs the study.

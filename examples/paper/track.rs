@@ -5,7 +5,7 @@
 //! slope, as in the paper's second figure — then each model plans case A at the paper's four
 //! final times and the plan is tracked by feedforward + gain-scheduled LQ PI with anti-windup on
 //! the truth plant. Robustness: motor lag 10 s (fitted from a log of that plant) and ±10 % mass.
-use ecodrive::{cases, control, estimate, model::Term, plan, sim};
+use ecodrive::{control, estimate, model::Term, plan, presets, sim};
 use serde_json::{json, Value};
 
 const SPACING: f64 = 20.0;
@@ -20,8 +20,8 @@ fn closed_loop(
     mass_factor: f64,
 ) -> Value {
     let copts = control::ControllerOptions {
-        input_min: Some(-cases::CASE_A_INPUT_MAX),
-        input_max: Some(cases::CASE_A_INPUT_MAX),
+        input_min: Some(-presets::CASE_A_INPUT_MAX),
+        input_max: Some(presets::CASE_A_INPUT_MAX),
         ..Default::default()
     };
     let ctrl = match control::design_controller(m, &copts) {
@@ -86,10 +86,10 @@ fn variant(name: &str, plant: &sim::TruthPlant, spec: estimate::FitSpec, masses:
                     "relErrorPercent": tv.map(|tv| 100.0 * (th / tv - 1.0)) })
         })
         .collect();
-    let route = cases::case_a_route();
-    let limits = plan::Limits::symmetric(cases::CASE_A_ACCEL_MAX, cases::CASE_A_INPUT_MAX);
+    let route = presets::case_a_route();
+    let limits = plan::Limits::symmetric(presets::CASE_A_ACCEL_MAX, presets::CASE_A_INPUT_MAX);
     let sw = plan::SweepOptions {
-        slowdowns: cases::CASE_A_SLOWDOWNS.to_vec(),
+        slowdowns: presets::CASE_A_SLOWDOWNS.to_vec(),
         limits,
         spacing: SPACING,
         reference: false,
@@ -102,7 +102,7 @@ fn variant(name: &str, plant: &sim::TruthPlant, spec: estimate::FitSpec, masses:
     let rows: Vec<Value> = sweep
         .rows
         .iter()
-        .zip(cases::CASE_A_PAPER_ENERGY)
+        .zip(presets::CASE_A_PAPER_ENERGY)
         .map(|(r, paper)| {
             let runs: Vec<Value> = masses
                 .iter()

@@ -199,7 +199,7 @@ impl Reference {
             return Err(Error::option("x0", format!("must be finite, got {x0}")));
         }
         if let Some(r) = route {
-            crate::sim::validate_route(r)?;
+            r.validate()?;
         }
         let mut x = Vec::with_capacity(n);
         let mut vdot = vec![0.0; n];
@@ -362,7 +362,7 @@ impl Reference {
             ));
         }
         if let Some(r) = route {
-            crate::sim::validate_route(r)?;
+            r.validate()?;
         }
         let n = self.t.len();
         if window <= 0.0 || n < 3 {
@@ -419,7 +419,7 @@ mod smoothing_tests {
     #[test]
     fn smoothing_removes_steps_and_keeps_the_limits() {
         // Speed in steps of 1 m/s every 2 s, on a route whose limit drops from 20 to 12 m/s.
-        let route = crate::cases::route_from_signs(
+        let route = crate::presets::route_from_signs(
             2000.0,
             &[(0.0, 20.0 * 3.6), (600.0, 12.0 * 3.6)],
             |_| 0.0,
@@ -453,7 +453,7 @@ mod smoothing_tests {
     #[test]
     fn smoothing_keeps_a_stop_at_rest() {
         // v = |t − 10| for t in [0, 20]: 0 at t = 10 s, x = 50 m; the route stops there.
-        let mut route = crate::cases::route_from_signs(200.0, &[(0.0, 72.0)], |_| 0.0, 10.0);
+        let mut route = crate::presets::route_from_signs(200.0, &[(0.0, 72.0)], |_| 0.0, 10.0);
         let t: Vec<f64> = (0..=200).map(|k| k as f64 * 0.1).collect();
         let v: Vec<f64> = t.iter().map(|&t| (t - 10.0).abs()).collect();
         let r = Reference::from_speed(t, v, 0.0, Some(&route)).unwrap();

@@ -12,8 +12,10 @@ pub const STOP_GAP: f64 = 1e-3;
 impl Route {
     /// Checks the route: at least 2 points; `x`, `speedLimit`, `slope` of equal length; x
     /// finite, starting at 0 and strictly increasing; limits finite and > 0; |slope| < 0.5 rad;
-    /// 0 ≤ startSpeed ≤ first limit and 0 ≤ endSpeed ≤ last limit (all speeds in m/s); stops
-    /// increasing, inside the route ([`Route::check_stops`]).
+    /// 0 ≤ startSpeed ≤ first limit and 0 ≤ endSpeed ≤ the limit in force at the end (the
+    /// lower of the last segment's limit and the last point's; all speeds in m/s); stops
+    /// increasing, inside the route ([`Route::check_stops`]). The one route check: the reader,
+    /// the planners, the reference smoothing and the closed loop all use it.
     ///
     /// Errors: no points → `Empty`; a bad point or length mismatch → `InvalidRoute{index}`
     /// (0-based point); a slope beyond ±0.5 rad → `OutOfRange` (row = index + 1, column
@@ -81,7 +83,11 @@ impl Route {
         }
         for (field, speed, limit) in [
             ("startSpeed", self.start_speed, self.speed_limit[0]),
-            ("endSpeed", self.end_speed, self.speed_limit[n - 1]),
+            (
+                "endSpeed",
+                self.end_speed,
+                self.speed_limit[n - 1].min(self.speed_limit[n - 2]),
+            ),
         ] {
             if !(speed.is_finite() && (0.0..=limit).contains(&speed)) {
                 return Err(Error::OutOfRange {
@@ -136,7 +142,7 @@ impl Route {
 mod tests {
     #[test]
     fn built_in_case_routes_validate() {
-        crate::cases::case_a_route().validate().unwrap();
-        crate::cases::case_b_route().validate().unwrap();
+        crate::presets::case_a_route().validate().unwrap();
+        crate::presets::case_b_route().validate().unwrap();
     }
 }

@@ -19,7 +19,6 @@
 // Index loops over samples and parameters mirror the equations; keep them.
 #![allow(clippy::needless_range_loop)]
 
-pub mod arx;
 pub mod crossval;
 pub mod efficiency;
 pub mod energy;

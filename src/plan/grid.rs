@@ -55,84 +55,9 @@ pub struct Grid {
     pub windows: Vec<Option<usize>>,
 }
 
-/// Checks a route for the rules listed on [`Grid`].
+/// Checks a route for the planners: [`Route::validate`], the one route check.
 pub fn validate_route(route: &Route) -> Result<()> {
-    let n = route.x.len();
-    if n == 0 {
-        return Err(Error::Empty {
-            what: "route".into(),
-        });
-    }
-    if n < 2 {
-        return Err(Error::InvalidRoute {
-            index: 0,
-            message: "a route needs at least 2 points (start and end)".into(),
-        });
-    }
-    if route.speed_limit.len() != n || route.slope.len() != n {
-        return Err(Error::InvalidRoute {
-            index: 0,
-            message: format!(
-                "x has {n} points but speedLimit has {} and slope {}",
-                route.speed_limit.len(),
-                route.slope.len()
-            ),
-        });
-    }
-    for i in 0..n {
-        let (x, l, a) = (route.x[i], route.speed_limit[i], route.slope[i]);
-        if !(x.is_finite() && l.is_finite() && a.is_finite()) {
-            return Err(Error::InvalidRoute {
-                index: i,
-                message: "x, speedLimit and slope must be finite numbers".into(),
-            });
-        }
-        if i == 0 && x != 0.0 {
-            return Err(Error::InvalidRoute {
-                index: 0,
-                message: format!("the route must start at x = 0 m, got {x}"),
-            });
-        }
-        if i > 0 && x <= route.x[i - 1] {
-            return Err(Error::InvalidRoute {
-                index: i,
-                message: format!(
-                    "x = {x} m is not after the previous point's {} m; positions must increase",
-                    route.x[i - 1]
-                ),
-            });
-        }
-        if l <= 0.0 {
-            return Err(Error::InvalidRoute {
-                index: i,
-                message: format!("speed limit must be > 0 m/s, got {l}"),
-            });
-        }
-        if a.abs() >= std::f64::consts::FRAC_PI_2 {
-            return Err(Error::InvalidRoute {
-                index: i,
-                message: format!("slope {a} rad is not a road grade (|α| < π/2)"),
-            });
-        }
-    }
-    let (vs, ve) = (route.start_speed, route.end_speed);
-    if !(vs.is_finite() && vs >= 0.0 && vs <= route.speed_limit[0]) {
-        return Err(Error::InvalidRoute {
-            index: 0,
-            message: format!(
-                "start speed {vs} m/s must be in [0, {}] (the first speed limit)",
-                route.speed_limit[0]
-            ),
-        });
-    }
-    let last = route.speed_limit[n - 1].min(route.speed_limit[n.saturating_sub(2)]);
-    if !(ve.is_finite() && ve >= 0.0 && ve <= last) {
-        return Err(Error::InvalidRoute {
-            index: n - 1,
-            message: format!("end speed {ve} m/s must be in [0, {last}] (the last speed limit)"),
-        });
-    }
-    route.check_stops()
+    route.validate()
 }
 
 /// Node flags of `x` (N + 1 positions of a plan or grid): true at the nodes of `route.stops`.
@@ -349,7 +274,7 @@ mod tests {
         r.start_speed = 11.0;
         assert!(matches!(
             Grid::new(&r, 10.0),
-            Err(Error::InvalidRoute { index: 0, .. })
+            Err(Error::OutOfRange { ref column, .. }) if column == "startSpeed"
         ));
         assert!(matches!(
             Grid::new(&route(), 0.0),

@@ -8,15 +8,17 @@
 //! acceleration a_k and slope α_k,
 //!
 //! ```text
-//! ΔP_k = P(v̄_k, a_k, α_k; with losses) − P(v̄_k, a_k, α_k; without)   [W]
-//! power_k += ΔP_k,   energy += Σ_k ΔP_k τ_k,   lossEnergy = Σ_k ΔP_k τ_k
+//! ΔP(v) = P(v, a_k, α_k; with losses) − P(v, a_k, α_k; without)   [W]
+//! E_k = ∫_0^τ_k ΔP(w_k + a_k t) dt ≈ τ_k Σ_i c_i ΔP(w_k + a_k τ_k s_i)   (3-point Gauss–Legendre)
+//! power_k += E_k/τ_k,   energy += Σ_k E_k,   lossEnergy = Σ_k E_k
 //! ```
 //!
 //! with P the model's battery power for a motion
-//! ([`crate::estimate::energy::battery_power_for_motion`]). The lossless part stays the exact
-//! one of the formulation; the loss part is evaluated at the segment's mean speed (on a 10 m
-//! grid the loss varies little along a segment). The plan is optimal for the lossless energy;
-//! how far it is from the optimum with losses is not bounded here.
+//! ([`crate::estimate::energy::battery_power_for_motion`]) and w_k the node speed (the speed
+//! is linear in time on a segment of constant acceleration; without node speeds, the temporal
+//! plans, at the segment's mean speed). The lossless part stays the exact one of the
+//! formulation. The plan is optimal for the lossless energy; how far it is from the optimum
+//! with losses is not bounded here.
 
 use super::Plan;
 use crate::estimate::energy::battery_power_for_motion;
@@ -35,14 +37,30 @@ pub(crate) fn book_drive_losses(plan: &mut Plan, model: &Model, slope: &[f64]) {
     let mut lossless = model.clone();
     lossless.losses = None;
     let mut extra = 0.0;
+    let dp = |v: f64, a: f64, al: f64| {
+        battery_power_for_motion(model, v, a, al) - battery_power_for_motion(&lossless, v, a, al)
+    };
+    // Gauss–Legendre nodes on [0, 1] and their weights.
+    let r = 0.5 * libm::sqrt(0.6);
+    let gauss = [
+        (0.5 - r, 5.0 / 18.0),
+        (0.5, 8.0 / 18.0),
+        (0.5 + r, 5.0 / 18.0),
+    ];
+    let nodes = plan.node_speed.clone();
     let segments = plan.t.windows(2).zip(&plan.v).zip(&plan.vdot).zip(slope);
     for (k, (((t, &v), &a), &al)) in segments.enumerate() {
         let tau = t[1] - t[0];
-        let dp = battery_power_for_motion(model, v, a, al)
-            - battery_power_for_motion(&lossless, v, a, al);
-        if dp.is_finite() && tau.is_finite() {
-            plan.power[k] += dp;
-            extra += dp * tau;
+        let mean = match nodes.as_deref().and_then(|w| w.get(k)) {
+            Some(&w0) => gauss
+                .iter()
+                .map(|&(s, c)| c * dp((w0 + a * tau * s).max(0.0), a, al))
+                .sum(),
+            None => dp(v, a, al),
+        };
+        if mean.is_finite() && tau.is_finite() {
+            plan.power[k] += mean;
+            extra += mean * tau;
         }
     }
     plan.energy += extra;

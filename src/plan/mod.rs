@@ -41,7 +41,7 @@ pub mod temporal;
 pub use evaluate::{evaluate, Evaluation, Violations};
 pub use grid::{validate_route, Grid};
 pub use limits::Limits;
-pub use options::{Method, Objective, PlanOptions, SweepOptions};
+pub use options::{Method, Objective, PlanOptions, SweepOptions, DEFAULT_SLOWDOWNS};
 pub use planner::{
     minimum_time, minimum_time_by, plan_speed, MinTime, Plan, PlanStatus, ReferenceGap,
 };

@@ -91,10 +91,12 @@ impl Default for PlanOptions {
     }
 }
 
+/// The default slowdowns of a sweep: [0, 0.0256, 0.077, 0.128], the paper's table TruckEnergy.
+pub const DEFAULT_SLOWDOWNS: [f64; 4] = [0.0, 0.0256, 0.077, 0.128];
+
 /// Options of [`crate::plan::sweep_final_time`].
 ///
-/// Defaults: `slowdowns` [0, 0.0256, 0.077, 0.128] (the paper's table TruckEnergy; row i is
-/// solved at T_f = (1 + s_i) T_min), `limits` [`Limits::default`], `spacing` 10 m,
+/// Defaults: `slowdowns` [`DEFAULT_SLOWDOWNS`] (row i is solved at T_f = (1 + s_i) T_min), `limits` [`Limits::default`], `spacing` 10 m,
 /// `objective` `"energy"`, `reference` false, `method` `"spatial"` (each row warm-started
 /// from the previous one).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -117,7 +119,7 @@ pub struct SweepOptions {
 impl Default for SweepOptions {
     fn default() -> Self {
         SweepOptions {
-            slowdowns: crate::cases::CASE_A_SLOWDOWNS.to_vec(),
+            slowdowns: DEFAULT_SLOWDOWNS.to_vec(),
             limits: Limits::default(),
             spacing: 10.0,
             objective: Objective::Energy,

@@ -17,7 +17,7 @@
 //! ρ(x_k, u_k) = (φ(x_k, u_k) − φ(x_{k+1}, −K_{ℓ−1} x_{k+1}))ᵀ θ + ε_k
 //! ```
 //!
-//! (least squares by QR, [`crate::estimate::arx::least_squares`]). Policy improvement
+//! (least squares by QR, [`crate::robust::arx::least_squares`]). Policy improvement
 //! (eq. SFB): K_ℓ = S_uu⁻¹ S_xuᵀ. Iterate from the stabilising K_0 until
 //! ‖K_ℓ − K_{ℓ−1}‖₂ < tol·max(1, ‖K_ℓ‖₂).
 //!
@@ -33,7 +33,7 @@
 
 use super::experiment::{collect, seeded_rng, ExperimentOptions};
 use super::servo::ServoPlant;
-use crate::estimate::arx::least_squares;
+use crate::robust::arx::least_squares;
 use crate::{Error, Result};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};

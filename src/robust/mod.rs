@@ -7,6 +7,7 @@
 //! K_r, the rise time and M_S / M_T on the true plant, and [`study`] searches Q_u for the
 //! least rise time under M_S ≤ 1.7, M_T ≤ 1.3 for each τ (paper table extraTimeConst).
 
+pub mod arx;
 pub mod evaluate;
 pub mod experiment;
 pub mod lqrl;

@@ -3,7 +3,7 @@
 //!
 //! 1. Data (x_k, u_k, x_{k+1}), x = (x1, x2), from the TRUE plant under u = −K_0 x + e
 //!    (the same kind of experiment as the model-free learning, [`super::experiment`]).
-//! 2. Least squares (the n = 1, y = x ARX model, [`crate::estimate::arx::fit_state_space`]):
+//! 2. Least squares (the n = 1, y = x ARX model, [`crate::robust::arx::fit_state_space`]):
 //!    x_{k+1} = Â x_k + B̂ u_k + ε_k. With τ > 0 the neglected x3 makes (Â, B̂) a biased
 //!    2-state approximation whose bias depends on the data.
 //! 3. K = dlqr(Â, B̂, Q_x = diag(1, 0), R = Q_u) via SDA ([`crate::control::dare::dlqr`]),
@@ -17,7 +17,7 @@ use super::experiment::{collect, seeded_rng};
 use super::lqrl::LqrlOptions;
 use super::servo::ServoPlant;
 use crate::control::dare::dlqr;
-use crate::estimate::arx::fit_state_space;
+use crate::robust::arx::fit_state_space;
 use crate::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -44,7 +44,7 @@ pub struct ModelBasedResult {
 pub fn estimate_model(
     plant: &ServoPlant,
     opts: &LqrlOptions,
-) -> Result<crate::estimate::arx::StateSpaceFit> {
+) -> Result<crate::robust::arx::StateSpaceFit> {
     opts.validate()?;
     let mut rng = seeded_rng(&opts.experiment);
     let d = collect(plant, opts.initial_gain, &opts.experiment, &mut rng)?;

@@ -174,43 +174,6 @@ pub struct Trace {
     pub status: String,
 }
 
-/// Checks a route for use here: non-empty, equal lengths, finite, x strictly increasing,
-/// limits > 0.
-pub(crate) fn validate_route(r: &Route) -> Result<()> {
-    let n = r.x.len();
-    if n == 0 {
-        return Err(Error::Empty {
-            what: "route".into(),
-        });
-    }
-    if r.speed_limit.len() != n || r.slope.len() != n {
-        return Err(Error::InvalidRoute {
-            index: 0,
-            message: format!(
-                "x has {n} points but speedLimit {} and slope {}",
-                r.speed_limit.len(),
-                r.slope.len()
-            ),
-        });
-    }
-    for i in 0..n {
-        let bad = |message: String| Err(Error::InvalidRoute { index: i, message });
-        if !(r.x[i].is_finite() && r.slope[i].is_finite()) {
-            return bad("position or slope is not finite".into());
-        }
-        if !(r.speed_limit[i].is_finite() && r.speed_limit[i] > 0.0) {
-            return bad(format!(
-                "speed limit must be > 0 m/s, got {}",
-                r.speed_limit[i]
-            ));
-        }
-        if i > 0 && r.x[i] <= r.x[i - 1] {
-            return bad(format!("position {} is not after {}", r.x[i], r.x[i - 1]));
-        }
-    }
-    Ok(())
-}
-
 /// Route lookups with a cached segment (positions along a simulation move forward, so each
 /// lookup is O(1) amortised). Same semantics as [`Route::slope_at`] / [`Route::limit_at`].
 struct RouteCursor<'a> {
@@ -301,7 +264,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     req.controller.validate()?;
     req.plant.validate()?;
     if let Some(r) = &req.route {
-        validate_route(r)?;
+        r.validate()?;
     }
     let dt = req.dt.unwrap_or(req.controller.h);
     finite_nonneg("dt", dt, false)?;
@@ -515,7 +478,7 @@ mod tests {
 
     #[test]
     fn route_cursor_agrees_with_the_route_lookups_moving_forward_and_back() {
-        let route = crate::cases::case_a_route();
+        let route = crate::presets::case_a_route();
         let c = RouteCursor::new(&route);
         let length = route.length();
         // Forward in small steps (the simulation's pattern), then jumps back and beyond.

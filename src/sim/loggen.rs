@@ -22,7 +22,6 @@
 //! The drive cycles (t_s, v_mps at 1 Hz) are embedded from `data/cycles/*.csv` (see
 //! `data/SOURCES.md`): `udds`, `hwfet`, `nedc`, `us06`, `wltc_class3b`, or `custom`.
 
-use crate::cases::{case_a_slope, CASE_A_INPUT_MAX, CASE_B_POWER};
 use crate::data::Log;
 use crate::error::finite_nonneg;
 use crate::sim::{PlantState, TruthPlant};
@@ -31,6 +30,13 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
+
+/// Case A's slope (paper section 7) α(x) = 0.02 sin(2πx/3000) + 0.01 sin(2πx/1100 + 0.5)
+/// [rad]: the default slope of generated logs ([`SlopeProfile::CaseA`]).
+pub fn case_a_slope(x: f64) -> f64 {
+    use std::f64::consts::PI;
+    0.02 * libm::sin(2.0 * PI * x / 3000.0) + 0.01 * libm::sin(2.0 * PI * x / 1100.0 + 0.5)
+}
 
 /// A speed trace to follow: times [s] (strictly increasing, first 0) and speeds [m/s].
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -227,18 +233,6 @@ fn cycle_speed(c: &CustomCycle, t: f64) -> f64 {
     c.v[i - 1] + w * (c.v[i] - c.v[i - 1])
 }
 
-/// Input limits of a truth plant: the truck ±4000 N·m (case A), the car [−50, 75] kW (case B),
-/// a model plant its `inputLimits` (none: unlimited).
-pub fn plant_input_limits(plant: &TruthPlant) -> (f64, f64) {
-    match plant {
-        TruthPlant::Truck(_) => (-CASE_A_INPUT_MAX, CASE_A_INPUT_MAX),
-        TruthPlant::Car(_) => CASE_B_POWER,
-        TruthPlant::Model(p) => p
-            .input_limits
-            .map_or((f64::NEG_INFINITY, f64::INFINITY), |[lo, hi]| (lo, hi)),
-    }
-}
-
 /// Generates a log of `plant` following the drive cycle of `opts`.
 ///
 /// Driver, updated at every sample t_k and held over the sample interval:
@@ -249,7 +243,7 @@ pub fn plant_input_limits(plant: &TruthPlant) -> (f64, f64) {
 /// where v_r is the cycle speed (scaled), v̇_r its forward difference over one sample, π the
 /// inverse of the plant's true model, and k_p = min(0.5, 0.25/T_m) 1/s, k_i = k_p²/4 1/s²
 /// (well damped through the motor lag T_m); the integrator stops while u is clipped
-/// (anti-windup). The plant's input limits are [`plant_input_limits`].
+/// (anti-windup). The plant's input limits are [`TruthPlant::input_limits`].
 ///
 /// Errors: an unknown cycle name or a bad `customCycle` ([`Error::InvalidOption`] and the log
 /// errors naming the row), non-positive duration, sample rate or speed scale, negative noise,
@@ -304,7 +298,7 @@ pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
     let n = n_f as usize;
     let h = 1.0 / opts.sample_rate;
     let model = plant.true_model();
-    let (umin, umax) = plant_input_limits(plant);
+    let [umin, umax] = plant.input_limits();
     let lag = plant.motor_lag();
     let kp = if lag > 0.0 {
         (0.25 / lag).min(0.5)
@@ -445,7 +439,7 @@ mod tests {
         let mut sq = 0.0;
         for k in 0..log.len() {
             sq += (log.v[k] - cycle_speed(&c, log.t[k])).powi(2);
-            assert!(log.u[k].abs() <= CASE_A_INPUT_MAX + 1e-9);
+            assert!(log.u[k].abs() <= 4000.0 + 1e-9);
         }
         // A 40 t truck with a 1 m/s² traction limit cannot follow UDDS's steepest uphill ramps
         // exactly, but it tracks on average.

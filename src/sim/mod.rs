@@ -8,12 +8,11 @@ mod closed_loop;
 mod loggen;
 mod plant;
 
-pub(crate) use closed_loop::validate_route;
 pub use closed_loop::{
     simulate, Disturbance, Metrics, SimRequest, Trace, DIVERGED_SPEED, MAX_STEPS, REST_SPEED,
 };
 pub use loggen::{
-    drive_cycle, generate_log, plant_input_limits, CustomCycle, InputNoise, LogGenOptions,
-    SlopeProfile, CYCLE_NAMES,
+    case_a_slope, drive_cycle, generate_log, CustomCycle, InputNoise, LogGenOptions, SlopeProfile,
+    CYCLE_NAMES,
 };
 pub use plant::{CarParams, ModelPlant, PlantState, TruckParams, TruthPlant};

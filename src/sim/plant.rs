@@ -33,6 +33,18 @@ pub struct TruckParams {
     pub rolling_resistance: f64,
     /// Closed-loop motor time constant T_m [s]. Paper: 1.
     pub motor_lag: f64,
+    /// Wheel torque limits [u_min, u_max] [N·m] of the motor, where a driver saturates
+    /// (`generateLog`). Paper: ±4000.
+    #[serde(default = "truck_input_limits")]
+    pub input_limits: [f64; 2],
+}
+
+fn truck_input_limits() -> [f64; 2] {
+    [-4000.0, 4000.0]
+}
+
+fn car_input_limits() -> [f64; 2] {
+    [-50_000.0, 75_000.0]
 }
 
 impl Default for TruckParams {
@@ -46,6 +58,7 @@ impl Default for TruckParams {
             gravity: 9.81,
             rolling_resistance: 0.006,
             motor_lag: 1.0,
+            input_limits: truck_input_limits(),
         }
     }
 }
@@ -103,6 +116,10 @@ pub struct CarParams {
     pub rolling_resistance: f64,
     /// Power lag T [s] (0: none, the paper's case B).
     pub motor_lag: f64,
+    /// Motor power limits [u_min, u_max] [W], where a driver saturates (`generateLog`).
+    /// Paper: −50 kW regeneration, 75 kW traction.
+    #[serde(default = "car_input_limits")]
+    pub input_limits: [f64; 2],
 }
 
 impl Default for CarParams {
@@ -115,6 +132,7 @@ impl Default for CarParams {
             gravity: 9.81,
             rolling_resistance: 0.015,
             motor_lag: 0.0,
+            input_limits: car_input_limits(),
         }
     }
 }
@@ -221,6 +239,16 @@ impl TruthPlant {
         }
     }
 
+    /// Input limits [u_min, u_max] of the plant in its input unit: the truck's and the car's
+    /// `inputLimits`, a model plant's (none: unlimited).
+    pub fn input_limits(&self) -> [f64; 2] {
+        match self {
+            TruthPlant::Truck(p) => p.input_limits,
+            TruthPlant::Car(p) => p.input_limits,
+            TruthPlant::Model(p) => p.input_limits.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]),
+        }
+    }
+
     /// The plant with the disturbances of the closed loop applied: the mass × `massFactor` and
     /// the motor lag + `extraMotorLag`. For a model plant the mass factor f divides the
     /// coefficients that are inversely proportional to mass (the input terms, `v`, `v2`, `1/v`:
@@ -276,8 +304,9 @@ impl TruthPlant {
     }
 
     /// Checks the parameters: mass and (truck) radius finite and > 0; motor lag, air density,
-    /// drag coefficient, frontal area, gravity and rolling resistance finite and ≥ 0; and a
-    /// model with finite coefficients. Errors name the field (`plant.mass`, …).
+    /// drag coefficient, frontal area, gravity and rolling resistance finite and ≥ 0; input
+    /// limits finite with u_min < u_max; and a model with finite coefficients. Errors name the
+    /// field (`plant.mass`, …).
     ///
     /// A model plant: a valid model ([`Model::validate`]), a finite lag ≥ 0 and input limits
     /// finite with u_min < u_max.
@@ -301,6 +330,7 @@ impl TruthPlant {
         for (f, v) in names.into_iter().zip(loads) {
             finite_nonneg(f, v, true)?;
         }
+        check_input_limits(self.input_limits())?;
         let model = match self {
             TruthPlant::Truck(p) => p.model(),
             TruthPlant::Car(p) => p.model(),
@@ -529,15 +559,18 @@ fn validate_model_plant(p: &ModelPlant) -> Result<()> {
     if let Some(lag) = p.model.input_lag {
         finite_nonneg("plant.model.inputLag", lag, true)?;
     }
-    if let Some([lo, hi]) = p.input_limits {
-        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            return Err(Error::option(
-                "plant.inputLimits",
-                format!("must be two finite numbers [min, max] with min < max, got [{lo}, {hi}]"),
-            ));
-        }
+    p.input_limits.map_or(Ok(()), check_input_limits)
+}
+
+/// `plant.inputLimits` must be two finite numbers with min < max.
+fn check_input_limits([lo, hi]: [f64; 2]) -> Result<()> {
+    if lo.is_finite() && hi.is_finite() && lo < hi {
+        return Ok(());
     }
-    Ok(())
+    Err(Error::option(
+        "plant.inputLimits",
+        format!("must be two finite numbers [min, max] with min < max, got [{lo}, {hi}]"),
+    ))
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@ pub fn version() -> String {
 /// The paper's built-in cases, ready to run: plant, route, limits and the paper's numbers.
 #[wasm_bindgen(unchecked_return_type = "Case[]")]
 pub fn cases() -> Result<JsValue, JsValue> {
-    to_js(&crate::cases::all())
+    to_js(&crate::presets::all())
 }
 
 /// Reads a driving log (CSV with a header, or JSON) into SI units; see `LogOptions`.
@@ -130,7 +130,7 @@ pub fn cross_validate(
 pub fn real_log_options(
     #[wasm_bindgen(unchecked_param_type = "RealLogKind")] kind: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let kind: crate::cases::RealLog = strict(kind, "kind")?;
+    let kind: crate::presets::RealLog = strict(kind, "kind")?;
     to_js(&kind.options())
 }
 

@@ -153,11 +153,13 @@ export interface RouteOptions {
 export interface TruckParams {
   mass: number; radius: number; airDensity: number; dragCoefficient: number;
   frontalArea: number; gravity: number; rollingResistance: number; motorLag: number;
+  /** Wheel torque limits [min, max] [N·m] where generateLog's driver saturates (default [−4000, 4000]). */ inputLimits?: [number, number];
 }
 /** BMW i3 of case B. */
 export interface CarParams {
   mass: number; airDensity: number; dragCoefficient: number; frontalArea: number;
   gravity: number; rollingResistance: number; motorLag: number;
+  /** Motor power limits [min, max] [W] where generateLog's driver saturates (default [−50 000, 75 000]). */ inputLimits?: [number, number];
 }
 /**
  * A fitted model as the simulated vehicle: the model's forward equation and input lag, its own

@@ -1,4 +1,8 @@
-//! The paper's built-in cases, ready to run.
+//! Presets: the paper's built-in cases ready to run, the reader options of the shipped real
+//! logs, the EV preset options of the real car. A leaf of the crate: it builds core types
+//! (routes, plants, options) from the paper's numbers, and no core module imports it
+//! (`scripts/check_layers.py`, run by `make lint`); a core default lives with its type
+//! (e.g. [`crate::plan::DEFAULT_SLOWDOWNS`], [`crate::sim::TruckParams::default`]).
 //!
 //! * **Case A** (section 7.1): the electric truck on a 20 km route with varying speed limits
 //!   and a sinusoidal slope.
@@ -45,11 +49,7 @@ pub fn route_from_signs(
     }
 }
 
-/// Case A slope α(x) = 0.02 sin(2πx/3000) + 0.01 sin(2πx/1100 + 0.5) [rad].
-pub fn case_a_slope(x: f64) -> f64 {
-    use std::f64::consts::PI;
-    0.02 * libm::sin(2.0 * PI * x / 3000.0) + 0.01 * libm::sin(2.0 * PI * x / 1100.0 + 0.5)
-}
+pub use crate::sim::case_a_slope;
 
 /// Case A speed-limit signs (from [m], limit [km/h]).
 pub const CASE_A_SIGNS: [(f64, f64); 6] = [
@@ -76,7 +76,7 @@ pub const CASE_A_ACCEL_MAX: f64 = 0.8;
 /// Case A torque limit [N·m].
 pub const CASE_A_INPUT_MAX: f64 = 4000.0;
 /// The paper's case A slowdowns (table TruckEnergy).
-pub const CASE_A_SLOWDOWNS: [f64; 4] = [0.0, 0.0256, 0.077, 0.128];
+pub const CASE_A_SLOWDOWNS: [f64; 4] = crate::plan::DEFAULT_SLOWDOWNS;
 /// The paper's relative energies Ê at those slowdowns.
 pub const CASE_A_PAPER_ENERGY: [f64; 4] = [1.0, 0.94, 0.91, 0.86];
 

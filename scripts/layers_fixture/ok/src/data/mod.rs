@@ -1,0 +1,2 @@
+//! A reader using the model.
+use crate::model::Model;

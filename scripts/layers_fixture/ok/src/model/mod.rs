@@ -1,0 +1,2 @@
+//! A model on its own.
+pub struct Model;
