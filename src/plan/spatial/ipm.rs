@@ -13,10 +13,22 @@
 //! (t_i the complementarity target), then Δσ = −r_p − JΔy and Δλ = D(JΔy + r_p) − λ + t/σ.
 //! Every segment row touches (E_k, E_{k+1}, ŝ_k) and every node row one E_j, so after ŝ_k is
 //! eliminated per segment (its pivot Σ_pieces D_i > 0) the matrix is tridiagonal in E; the
-//! global rows (final time, time windows) add Σ_g D_g G_g G_gᵀ with dense G_g = ∇c_g, solved
-//! by the Sherman–Morrison–Woodbury identity: x = T⁻¹b − Z M⁻¹ Gᵀ T⁻¹b with Z = T⁻¹G and
-//! M = D_g⁻¹ + GᵀZ (one tridiagonal solve per global row, an n_g × n_g dense solve). Work
-//! per iteration is O(N·(rows + n_g)); nothing is allocated inside the loop.
+//! global rows (final time, time windows, dense gradients G_g = ∇c_g) are kept in the bordered
+//! system
+//!
+//! ```text
+//! [ T   G     ] [Δy ]   [ b            ]
+//! [ Gᵀ  −D_g⁻¹] [Δλ_g] = [ −c_g − t_g/λ_g ]
+//! ```
+//!
+//! (T the tridiagonal matrix, b the right-hand side of the local rows), solved by
+//! Δλ_g = M⁻¹(Gᵀx₀ + c_g + t_g/λ_g), Δy = x₀ − Z Δλ_g with x₀ = T⁻¹b, Z = T⁻¹G and
+//! M = D_g⁻¹ + GᵀZ (one tridiagonal solve per global row, an n_g × n_g dense solve), and
+//! Δσ_g = (t_g − σ_g(λ_g + Δλ_g))/λ_g. This is the Woodbury identity for T + G D_g Gᵀ, but
+//! Δλ_g is never formed as D_g(GᵀΔy + r_p): the final-time row's slack falls to the rounding
+//! of Σ τ_k (10⁻¹⁵ on 40 000 segments), where D_g ~ 10¹⁸ turns that rounding into multiplier
+//! noise that stalls the dual residual. Work per iteration is O(N·(rows + n_g)); nothing is
+//! allocated inside the loop.
 //!
 //! **Mehrotra predictor–corrector.** The affine direction (t = 0) gives the longest steps
 //! α_p, α_d to the boundary and μ_aff; the centring σ_c = (μ_aff/μ)³; the corrector uses
@@ -170,6 +182,22 @@ impl RowState {
         let rp = self.c + self.sig;
         let ds = -rp - jd;
         let dl = (self.lam * (jd + rp) + t) * self.isig - self.lam;
+        self.dsig = ds;
+        self.dlam = dl;
+        if ds < 0.0 {
+            ab.0 = ab.0.min(-f * self.sig / ds);
+        }
+        if dl < 0.0 {
+            ab.1 = ab.1.min(-f * self.lam / dl);
+        }
+    }
+
+    /// The global rows' form of [`RowState::recover`]: Δλ = `dl` comes from the bordered
+    /// system, Δσ = (t − σ(λ + Δλ))/λ from the complementarity (never multiplied by λ/σ).
+    #[inline(always)]
+    fn recover_dual(&mut self, dl: f64, cor: bool, sm: f64, f: f64, ab: &mut (f64, f64)) {
+        let t = self.target(cor, sm);
+        let ds = (t - self.sig * (self.lam + dl)) / self.lam;
         self.dsig = ds;
         self.dlam = dl;
         if ds < 0.0 {
@@ -533,12 +561,6 @@ impl<'a> Ipm<'a> {
             }
         }
         let ng = self.glob.len();
-        for g in 0..ng {
-            let rho = self.glob[g].rho(cor, sm);
-            for j in 0..nn {
-                self.rhs_e[j] -= self.gg[g * nn + j] * rho;
-            }
-        }
         for j in 0..nn {
             if !self.free[j] {
                 self.rhs_e[j] = 0.0;
@@ -548,7 +570,12 @@ impl<'a> Ipm<'a> {
         self.tri.solve(&mut self.de);
         if ng > 0 {
             for g in 0..ng {
-                self.gx[g] = (0..nn).map(|j| self.gg[g * nn + j] * self.de[j]).sum();
+                let st = &self.glob[g];
+                let h = -st.c - st.target(cor, sm) / st.lam;
+                self.gx[g] = (0..nn)
+                    .map(|j| self.gg[g * nn + j] * self.de[j])
+                    .sum::<f64>()
+                    - h;
             }
             cholesky_solve(&self.mfac, ng, &mut self.gx);
             for g in 0..ng {
@@ -580,8 +607,7 @@ impl<'a> Ipm<'a> {
             }
         }
         for g in 0..ng {
-            let jd: f64 = (0..nn).map(|j| self.gg[g * nn + j] * self.de[j]).sum();
-            self.glob[g].recover(jd, cor, sm, frac, &mut ab);
+            self.glob[g].recover_dual(self.gx[g], cor, sm, frac, &mut ab);
         }
         ab
     }
