@@ -40,6 +40,15 @@
 //! factorisation is retried with δ·I added (δ from 10⁻¹⁰ of the largest diagonal, ×100 per
 //! retry, eight retries).
 //!
+//! **Passes.** An iteration makes three passes over the local (segment and node) rows, each
+//! row 64 bytes: the evaluation (σ, λ moved along the last corrector direction, then values,
+//! gradients, residuals, the tridiagonal matrix and the predictor's right-hand side b and the
+//! centring one w = L(1/σ)), the predictor (its direction, step bounds, the sums that give
+//! μ_aff as a quadratic in the step lengths, and p = L(Δσ_aff Δλ_aff/σ)), and the corrector's
+//! step bounds. A row's direction is recomputed from Δy (a few products) rather than stored,
+//! and by linearity of the right-hand side L(ρ) in ρ the corrector's is b + σ_c μ·w − p. Node
+//! speeds w_j = √(2E_j) and 1/w_j are computed once per node per iteration.
+//!
 //! **Stop.** `optimal` when the scaled primal residual max|r_p| ≤ tol, the dual residual
 //! |r_d,j| ≤ tol_dual·(1 + Σ_i |λ_i ∂c_i/∂y_j|) for every j and the complementarity σᵀλ ≤
 //! tol·max(1, f) (for a convex problem this bounds the energy's relative distance to the
@@ -51,8 +60,8 @@
 //! that fails after every regularisation, or a stall above the reduced tolerance. The best
 //! iterate (least max of the three measures) is returned. It never loops without bound.
 
-use super::physics::{duration, Pair, Physics};
-use super::rows::Rows;
+use super::physics::{duration_at, speed_inv, Ends, Pair, Physics};
+use super::rows::{Row, Rows};
 use super::tridiag::Tridiag;
 use crate::plan::Grid;
 use serde::{Deserialize, Serialize};
@@ -137,13 +146,15 @@ pub(crate) struct IpmResult {
     pub iterations: usize,
 }
 
-/// One row's value, gradient, slack and multiplier, and their directions (kept together:
-/// every pass over the rows reads most of them).
+/// One local row (a segment or node row): value, gradient, slack, multiplier, their
+/// reciprocals and the predictor's product Δσ_aff Δλ_aff (64 bytes; every pass reads all of
+/// it). Its directions are not stored: they are recomputed from Δy where needed,
+/// Δσ = −r_p − JΔy, Δλ = (λ(JΔy + r_p) + t)/σ − λ.
 #[derive(Debug, Clone, Copy, Default)]
-struct RowState {
+struct Lane {
     /// c(y).
     c: f64,
-    /// ∂c/∂E_k (node and global rows: unused / the row's own node).
+    /// ∂c/∂E_k (node rows: ∂c/∂E_j).
     g0: f64,
     /// ∂c/∂E_{k+1}.
     g1: f64,
@@ -151,79 +162,116 @@ struct RowState {
     lam: f64,
     /// 1/σ.
     isig: f64,
-    dsig: f64,
-    dlam: f64,
-    dsig_aff: f64,
-    dlam_aff: f64,
+    /// 1/λ.
+    ilam: f64,
+    /// Δσ_aff Δλ_aff.
+    pa: f64,
 }
 
-impl RowState {
-    /// Complementarity target t: 0 for the predictor, σ_c μ − Δσ_aff Δλ_aff for the corrector.
+impl Lane {
+    /// (Δσ, Δλ) for the row's JΔy = `jd` and complementarity target `t`.
     #[inline(always)]
-    fn target(&self, cor: bool, sm: f64) -> f64 {
-        if cor {
-            sm - self.dsig_aff * self.dlam_aff
-        } else {
-            0.0
-        }
-    }
-
-    /// ρ = (λ c + t)/σ.
-    #[inline(always)]
-    fn rho(&self, cor: bool, sm: f64) -> f64 {
-        (self.lam * self.c + self.target(cor, sm)) * self.isig
-    }
-
-    /// Δσ = −r_p − jd, Δλ = (λ/σ)(jd + r_p) − λ + t/σ for the row's J Δy = `jd`; lowers the
-    /// step bounds `ab` to keep σ, λ above (1 − f) of their values.
-    #[inline(always)]
-    fn recover(&mut self, jd: f64, cor: bool, sm: f64, f: f64, ab: &mut (f64, f64)) {
-        let t = self.target(cor, sm);
+    fn dir(&self, jd: f64, t: f64) -> (f64, f64) {
         let rp = self.c + self.sig;
-        let ds = -rp - jd;
-        let dl = (self.lam * (jd + rp) + t) * self.isig - self.lam;
-        self.dsig = ds;
-        self.dlam = dl;
-        if ds < 0.0 {
-            ab.0 = ab.0.min(-f * self.sig / ds);
-        }
-        if dl < 0.0 {
-            ab.1 = ab.1.min(-f * self.lam / dl);
-        }
+        (-rp - jd, (self.lam * (jd + rp) + t) * self.isig - self.lam)
     }
 
-    /// The global rows' form of [`RowState::recover`]: Δλ = `dl` comes from the bordered
-    /// system, Δσ = (t − σ(λ + Δλ))/λ from the complementarity (never multiplied by λ/σ).
+    /// Moves σ, λ by `a` along the direction of `jd`, `t`.
     #[inline(always)]
-    fn recover_dual(&mut self, dl: f64, cor: bool, sm: f64, f: f64, ab: &mut (f64, f64)) {
-        let t = self.target(cor, sm);
-        let ds = (t - self.sig * (self.lam + dl)) / self.lam;
-        self.dsig = ds;
-        self.dlam = dl;
-        if ds < 0.0 {
-            ab.0 = ab.0.min(-f * self.sig / ds);
-        }
-        if dl < 0.0 {
-            ab.1 = ab.1.min(-f * self.lam / dl);
-        }
+    fn advance(&mut self, jd: f64, t: f64, a: f64) {
+        let (ds, dl) = self.dir(jd, t);
+        self.set(self.sig + a * ds, self.lam + a * dl);
     }
 
     #[inline(always)]
-    fn affine(&self, ap: f64, ad: f64) -> f64 {
-        (self.sig + ap * self.dsig) * (self.lam + ad * self.dlam)
+    fn set(&mut self, sig: f64, lam: f64) {
+        self.sig = sig;
+        self.lam = lam;
+        self.isig = 1.0 / sig;
+        self.ilam = 1.0 / lam;
+    }
+}
+
+/// A global row's value, slack, multiplier and direction (few rows: all stored).
+#[derive(Debug, Clone, Copy, Default)]
+struct Glob {
+    c: f64,
+    sig: f64,
+    lam: f64,
+    dsig: f64,
+    dlam: f64,
+    /// Δσ_aff Δλ_aff.
+    pa: f64,
+}
+
+/// The largest ratios −Δσ/σ, −Δλ/λ (and −ΔE/E) of a direction: the step to the boundary is
+/// 1/ratio.
+#[derive(Debug, Clone, Copy, Default)]
+struct Bound {
+    p: f64,
+    d: f64,
+}
+
+impl Bound {
+    #[inline(always)]
+    fn lane(&mut self, l: &Lane, ds: f64, dl: f64) {
+        self.p = larger(self.p, -ds * l.isig);
+        self.d = larger(self.d, -dl * l.ilam);
     }
 
+    /// The primal and dual step lengths keeping a fraction `f` of the distance to the boundary,
+    /// at most 1.
+    fn steps(&self, f: f64) -> (f64, f64) {
+        (f / larger(self.p, f), f / larger(self.d, f))
+    }
+}
+
+/// The predictor's sums Σσ Δλ, Σλ Δσ, Σ Δσ Δλ (μ_aff is a quadratic in the step lengths).
+#[derive(Debug, Clone, Copy, Default)]
+struct Affine {
+    sl: f64,
+    ls: f64,
+    ss: f64,
+}
+
+impl Affine {
     #[inline(always)]
-    fn take(&mut self, ap: f64, ad: f64) {
-        self.sig += ap * self.dsig;
-        self.lam += ad * self.dlam;
-        self.isig = 1.0 / self.sig;
+    fn add(&mut self, sig: f64, lam: f64, ds: f64, dl: f64) -> f64 {
+        let pa = ds * dl;
+        self.sl += sig * dl;
+        self.ls += lam * ds;
+        self.ss += pa;
+        pa
+    }
+}
+
+/// A right-hand side in the eliminated form: node part `e` (N + 1) and segment part `s` (N).
+struct Rhs {
+    e: Vec<f64>,
+    s: Vec<f64>,
+}
+
+impl Rhs {
+    fn new(n: usize) -> Rhs {
+        Rhs {
+            e: vec![0.0; n + 1],
+            s: vec![0.0; n],
+        }
     }
 
+    /// Adds the segment sums (Σ ρ g0, Σ ρ g1, Σ ρ cs) of one segment with ŝ_k eliminated: the
+    /// segment part is −Σ cs ρ, the node parts −Σ g ρ − a·(segment part)/pivot. Segment k
+    /// writes node k+1 first (`first`: node k too).
     #[inline(always)]
-    fn swap_affine(&mut self) {
-        self.dsig_aff = self.dsig;
-        self.dlam_aff = self.dlam;
+    fn add_segment(&mut self, k: usize, sums: [f64; 3], a0: f64, a1: f64, ipiv: f64, first: bool) {
+        let rs = -sums[2];
+        let q = rs * ipiv;
+        self.s[k] = rs;
+        if first {
+            self.e[k] = 0.0;
+        }
+        self.e[k] -= sums[0] + a0 * q;
+        self.e[k + 1] = -sums[1] - a1 * q;
     }
 }
 
@@ -236,6 +284,17 @@ struct Measures {
     f: f64,
 }
 
+/// max(a, b) as a compare and select (`f64::max` is a call to `fmax` in wasm); a NaN `a`
+/// propagates.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// Most energy pieces a segment has (drive and regeneration).
 const MAX_PIECES: usize = 2;
 
@@ -246,36 +305,133 @@ pub(crate) struct Ipm<'a> {
     rows: &'a Rows,
     cap: &'a [f64],
     free: Vec<bool>,
+    /// the pinned (fixed) nodes
+    pinned: Vec<usize>,
     settings: IpmSettings,
     e: Vec<f64>,
     s: Vec<f64>,
     de: Vec<f64>,
     ds: Vec<f64>,
+    /// node speeds and reciprocals (w_j, 1/w_j)
+    speed: Vec<(f64, f64)>,
     tau: Vec<Pair>,
-    work: Vec<Pair>,
     /// prefix sums of τ: t_j
     times: Vec<f64>,
-    seg: Vec<RowState>,
+    /// segment rows, segment k at k·per_segment
+    seg: Vec<Lane>,
     /// one per node: E/E_lim − 1 ≤ 0 (pinned nodes: inert); E > 0 is kept by the step
-    node: Vec<RowState>,
-    glob: Vec<RowState>,
+    node: Vec<Lane>,
+    glob: Vec<Glob>,
     /// global gradients, row-major n_g × (N+1)
     gg: Vec<f64>,
     rd_e: Vec<f64>,
+    /// 1 + Σ λ_i cs_i per segment (the dual residual of ŝ_k)
     rd_s: Vec<f64>,
     mag_e: Vec<f64>,
     diag: Vec<f64>,
+    /// the regularised diagonal (retries only)
+    diag_reg: Vec<f64>,
     off: Vec<f64>,
-    rhs_e: Vec<f64>,
-    rhs_s: Vec<f64>,
-    /// per segment: coupling of ŝ_k to E_k, E_{k+1} and its pivot
+    /// per segment: coupling of ŝ_k to E_k, E_{k+1} and its inverse pivot
     a0: Vec<f64>,
     a1: Vec<f64>,
-    piv_s: Vec<f64>,
+    ipiv: Vec<f64>,
+    /// the segment part of the right-hand side being solved
+    rhs_s: Vec<f64>,
+    /// right-hand sides: predictor (with −r_d), centring Σ 1/σ, and the predictor products
+    /// Δσ_aff Δλ_aff/σ; the corrector's is b + σ_c μ·w − p
+    b: Rhs,
+    w: Rhs,
+    p: Rhs,
     tri: Tridiag,
     z: Vec<f64>,
     mfac: Vec<f64>,
     gx: Vec<f64>,
+}
+
+/// One segment's sums over its rows in the evaluation pass.
+#[derive(Debug, Clone, Copy, Default)]
+struct SegSums {
+    /// Σ λ g0, Σ λ g1 (dual residual), Σ |λ g0|, Σ |λ g1|, 1 + Σ λ cs
+    r0: f64,
+    r1: f64,
+    m0: f64,
+    m1: f64,
+    rs: f64,
+    /// Σ λ p, Σ λ q: the weights of ∇²N and ∇²τ in the Hessian of the Lagrangian
+    lp: f64,
+    lq: f64,
+    /// Σ D g gᵀ of the rows that are not energy pieces
+    h: [f64; 3],
+    /// (D, g0, g1) of the energy pieces
+    pieces: [(f64, f64, f64); MAX_PIECES],
+    np: usize,
+    /// predictor right-hand side Σ ρ (g0, g1, cs), ρ = λc/σ, and centring Σ (g0, g1, cs)/σ
+    b: [f64; 3],
+    w: [f64; 3],
+    pinf: f64,
+    gap: f64,
+}
+
+impl SegSums {
+    #[inline(always)]
+    fn row(&mut self, l: &Lane, r: &Row) {
+        let (a0, a1) = (l.lam * l.g0, l.lam * l.g1);
+        self.r0 += a0;
+        self.r1 += a1;
+        self.m0 += a0.abs();
+        self.m1 += a1.abs();
+        self.rs += l.lam * r.cs;
+        self.pinf = larger(self.pinf, (l.c + l.sig).abs());
+        self.gap += l.sig * l.lam;
+        self.lp += l.lam * r.p;
+        self.lq += l.lam * r.q;
+        let dd = l.lam * l.isig;
+        if r.cs != 0.0 && self.np < MAX_PIECES {
+            self.pieces[self.np] = (dd, l.g0, l.g1);
+            self.np += 1;
+        } else {
+            self.h[0] += dd * l.g0 * l.g0;
+            self.h[1] += dd * l.g0 * l.g1;
+            self.h[2] += dd * l.g1 * l.g1;
+        }
+        let rho = l.lam * l.c * l.isig;
+        self.b[0] += rho * l.g0;
+        self.b[1] += rho * l.g1;
+        self.b[2] += rho * r.cs;
+        self.w[0] += l.isig * l.g0;
+        self.w[1] += l.isig * l.g1;
+        self.w[2] += l.isig * r.cs;
+    }
+
+    /// The segment's 2 × 2 block on (E_k, E_{k+1}) with ŝ_k eliminated, in the
+    /// cancellation-free form Σ_{i<j} D_i D_j/ΣD (g_i − g_j)(g_i − g_j)ᵀ for the pieces, and
+    /// ŝ_k's couplings a = −Σ D g and pivot ΣD: (h00, h01, h11, a0, a1, ΣD). `gl` weighs ∇²τ
+    /// for the global rows that sum this segment.
+    #[inline(always)]
+    fn block(&self, w: &Pair, t: &Pair, gl: f64) -> [f64; 6] {
+        let lq = self.lq + gl;
+        let mut h = [
+            self.lp * w.h00 + lq * t.h00 + self.h[0],
+            self.lp * w.h01 + lq * t.h01 + self.h[1],
+            self.lp * w.h11 + lq * t.h11 + self.h[2],
+        ];
+        let ps = &self.pieces[..self.np];
+        let ass: f64 = ps.iter().map(|p| p.0).sum();
+        let (mut a0, mut a1) = (0.0, 0.0);
+        for (i, &(di, gi0, gi1)) in ps.iter().enumerate() {
+            a0 -= di * gi0;
+            a1 -= di * gi1;
+            for &(dj, gj0, gj1) in &ps[i + 1..] {
+                let f = di * dj / ass;
+                let (e0, e1) = (gi0 - gj0, gi1 - gj1);
+                h[0] += f * e0 * e0;
+                h[1] += f * e0 * e1;
+                h[2] += f * e1 * e1;
+            }
+        }
+        [h[0], h[1], h[2], a0, a1, ass]
+    }
 }
 
 impl<'a> Ipm<'a> {
@@ -292,11 +448,15 @@ impl<'a> Ipm<'a> {
         let nn = n + 1;
         let ng = rows.global.len();
         let z = |k: usize| vec![0.0; k];
-        let inert = RowState {
+        debug_assert!(rows.seg.chunks_exact(rows.per_segment).all(|r| r
+            .iter()
+            .enumerate()
+            .all(|(i, r)| r.cs == if i < rows.pieces { -1.0 } else { 0.0 })));
+        let inert = Lane {
             c: -1.0,
             sig: 1.0,
             isig: 1.0,
-            ..RowState::default()
+            ..Lane::default()
         };
         Ipm {
             grid,
@@ -304,28 +464,32 @@ impl<'a> Ipm<'a> {
             rows,
             cap,
             free: fixed.iter().map(|f| f.is_none()).collect(),
+            pinned: (0..nn).filter(|&j| fixed[j].is_some()).collect(),
             settings,
             e: (0..nn).map(|j| fixed[j].unwrap_or(0.0)).collect(),
             s: z(n),
             de: z(nn),
             ds: z(n),
+            speed: vec![(0.0, 0.0); nn],
             tau: vec![Pair::default(); n],
-            work: vec![Pair::default(); n],
             times: z(nn),
-            seg: vec![RowState::default(); rows.seg.len()],
+            seg: vec![inert; rows.seg.len()],
             node: vec![inert; nn],
-            glob: vec![RowState::default(); ng],
+            glob: vec![Glob::default(); ng],
             gg: z(ng * nn),
             rd_e: z(nn),
             rd_s: z(n),
             mag_e: z(nn),
             diag: z(nn),
+            diag_reg: z(nn),
             off: z(nn),
-            rhs_e: z(nn),
-            rhs_s: z(n),
             a0: z(n),
             a1: z(n),
-            piv_s: z(n),
+            ipiv: z(n),
+            rhs_s: z(n),
+            b: Rhs::new(n),
+            w: Rhs::new(n),
+            p: Rhs::new(n),
             tri: Tridiag::new(nn),
             z: z(ng * nn),
             mfac: z(ng * ng),
@@ -337,177 +501,173 @@ impl<'a> Ipm<'a> {
         self.seg.len() + self.free.iter().filter(|f| **f).count() + self.glob.len()
     }
 
-    /// Evaluates every row at the current point (values, gradients) and the residuals.
-    fn evaluate(&mut self) -> Measures {
-        let n = self.grid.segments();
-        let m = self.rows.per_segment;
-        let nn = n + 1;
-        self.rd_e.iter_mut().for_each(|v| *v = 0.0);
-        self.mag_e.iter_mut().for_each(|v| *v = 0.0);
-        let (mut pinf, mut gap, mut dinf): (f64, f64, f64) = (0.0, 0.0, 0.0);
-        self.times[0] = 0.0;
-        for k in 0..n {
-            let (dx, al) = (self.grid.dx[k], self.grid.slope[k]);
-            let (e0, e1, sk) = (self.e[k], self.e[k + 1], self.s[k]);
-            let t = duration(dx, e0, e1);
-            let w = self.ph.work(dx, al, e0, e1, &t);
-            self.tau[k] = t;
-            self.work[k] = w;
-            self.times[k + 1] = self.times[k] + t.v;
-            let (mut r0, mut r1, mut m0, mut m1, mut rs) = (0.0, 0.0, 0.0, 0.0, 1.0);
-            let defs = &self.rows.seg[k * m..(k + 1) * m];
-            for (st, r) in self.seg[k * m..(k + 1) * m].iter_mut().zip(defs) {
-                st.c = r.p * w.v + r.q * t.v + r.l0 * e0 + r.l1 * e1 + r.cs * sk + r.r;
-                st.g0 = r.p * w.d0 + r.q * t.d0 + r.l0;
-                st.g1 = r.p * w.d1 + r.q * t.d1 + r.l1;
-                let (a, b) = (st.lam * st.g0, st.lam * st.g1);
-                r0 += a;
-                r1 += b;
-                m0 += a.abs();
-                m1 += b.abs();
-                rs += st.lam * r.cs;
-                pinf = pinf.max((st.c + st.sig).abs());
-                gap += st.sig * st.lam;
-            }
-            self.rd_e[k] += r0;
-            self.rd_e[k + 1] += r1;
-            self.mag_e[k] += m0;
-            self.mag_e[k + 1] += m1;
-            self.rd_s[k] = rs;
-            dinf = dinf.max(rs.abs());
+    /// Evaluates every row at the current point, after moving the local rows' σ, λ by
+    /// `step` = (α, σ_c μ) along the last corrector direction (their directions are not
+    /// stored), and builds the Newton system: the tridiagonal matrix with ŝ eliminated and the
+    /// predictor and centring right-hand sides. Returns the convergence measures.
+    fn evaluate(&mut self, step: Option<(f64, f64)>) -> Measures {
+        for (sp, &e) in self.speed.iter_mut().zip(&self.e) {
+            *sp = speed_inv(e);
         }
-        for j in 0..nn {
+        let mut acc = Measures {
+            pinf: 0.0,
+            dinf: 0.0,
+            gap: 0.0,
+            f: 0.0,
+        };
+        self.segments(step, &mut acc);
+        self.nodes(step, &mut acc);
+        self.globals(&mut acc);
+        for j in 0..self.e.len() {
+            if self.free[j] {
+                acc.dinf = larger(acc.dinf, self.rd_e[j].abs() / (1.0 + self.mag_e[j]));
+                self.b.e[j] -= self.rd_e[j];
+            }
+        }
+        for &j in &self.pinned {
+            self.rd_e[j] = 0.0;
+            self.b.e[j] = 0.0;
+            self.w.e[j] = 0.0;
+            self.diag[j] = 1.0;
+            self.off[j] = 0.0;
+            if j > 0 {
+                self.off[j - 1] = 0.0;
+            }
+        }
+        acc
+    }
+
+    /// The segment rows' part of [`Ipm::evaluate`] (one pass over them).
+    fn segments(&mut self, step: Option<(f64, f64)>, acc: &mut Measures) {
+        let m = self.rows.per_segment;
+        let (a, sm) = step.unwrap_or((0.0, 0.0));
+        let ts = self.rows.time_scale;
+        self.times[0] = 0.0;
+        let lanes = self.seg.chunks_exact_mut(m);
+        for (k, (lanes, defs)) in lanes.zip(self.rows.seg.chunks_exact(m)).enumerate() {
+            let (dx, sk) = (self.grid.dx[k], self.s[k]);
+            let ((w0, i0), (w1, i1)) = (self.speed[k], self.speed[k + 1]);
+            let (e0, e1) = (self.e[k], self.e[k + 1]);
+            let ends = Ends {
+                e0,
+                e1,
+                w0,
+                w1,
+                i0,
+                i1,
+            };
+            let t = duration_at(dx, &ends);
+            let w = self.ph.work_at(dx, self.grid.slope[k], &ends, &t);
+            self.tau[k] = t;
+            self.times[k + 1] = self.times[k] + t.v;
+            let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
+            let mut sums = SegSums {
+                rs: 1.0,
+                ..SegSums::default()
+            };
+            for (l, r) in lanes.iter_mut().zip(defs) {
+                if step.is_some() {
+                    l.advance(l.g0 * d0 + l.g1 * d1 + r.cs * dsk, sm - l.pa, a);
+                }
+                l.c = r.p * w.v + r.q * t.v + r.l0 * e0 + r.l1 * e1 + r.cs * sk + r.r;
+                l.g0 = r.p * w.d0 + r.q * t.d0 + r.l0;
+                l.g1 = r.p * w.d1 + r.q * t.d1 + r.l1;
+                sums.row(l, r);
+            }
+            let gl: f64 = (self.rows.global.iter().zip(&self.glob))
+                .filter(|(row, _)| k < row.end)
+                .map(|(row, st)| st.lam * row.sign / ts)
+                .sum();
+            let [h00, h01, h11, a0, a1, ass] = sums.block(&w, &t, gl);
+            let ipiv = 1.0 / ass;
+            (self.a0[k], self.a1[k], self.ipiv[k]) = (a0, a1, ipiv);
+            if k == 0 {
+                (self.diag[0], self.rd_e[0], self.mag_e[0]) = (0.0, 0.0, 0.0);
+            }
+            self.diag[k] += h00;
+            self.off[k] = h01;
+            self.diag[k + 1] = h11;
+            self.rd_e[k] += sums.r0;
+            self.rd_e[k + 1] = sums.r1;
+            self.mag_e[k] += sums.m0;
+            self.mag_e[k + 1] = sums.m1;
+            self.rd_s[k] = sums.rs;
+            let mut bs = sums.b;
+            bs[2] += sums.rs;
+            self.b.add_segment(k, bs, a0, a1, ipiv, k == 0);
+            self.w.add_segment(k, sums.w, a0, a1, ipiv, k == 0);
+            acc.dinf = larger(acc.dinf, sums.rs.abs());
+            acc.pinf = larger(acc.pinf, sums.pinf);
+            acc.gap += sums.gap;
+            acc.f += sk;
+        }
+    }
+
+    /// The node rows' part of [`Ipm::evaluate`]: E_j/E_lim,j − 1 ≤ 0 for the free nodes.
+    fn nodes(&mut self, step: Option<(f64, f64)>, acc: &mut Measures) {
+        let (a, sm) = step.unwrap_or((0.0, 0.0));
+        for (j, l) in self.node.iter_mut().enumerate() {
             if !self.free[j] {
                 continue;
             }
             let ic = 1.0 / self.cap[j];
-            let x = self.e[j] * ic;
-            let up = &mut self.node[j];
-            up.c = x - 1.0;
-            up.g0 = ic;
-            self.rd_e[j] += up.lam * ic;
-            self.mag_e[j] += up.lam * ic;
-            pinf = pinf.max((up.c + up.sig).abs());
-            gap += up.lam * up.sig;
+            if step.is_some() {
+                l.advance(ic * self.de[j], sm - l.pa, a);
+            }
+            l.c = self.e[j] * ic - 1.0;
+            l.g0 = ic;
+            self.rd_e[j] += l.lam * ic;
+            self.mag_e[j] += l.lam * ic;
+            self.diag[j] += l.lam * l.isig * ic * ic;
+            self.b.e[j] -= ic * l.lam * l.c * l.isig;
+            self.w.e[j] -= ic * l.isig;
+            acc.pinf = larger(acc.pinf, (l.c + l.sig).abs());
+            acc.gap += l.lam * l.sig;
         }
+    }
+
+    /// The global rows' part of [`Ipm::evaluate`]: values and dense gradients.
+    fn globals(&mut self, acc: &mut Measures) {
+        let nn = self.e.len();
         let ts = self.rows.time_scale;
         for (g, row) in self.rows.global.iter().enumerate() {
             let f = row.sign / ts;
             let st = &mut self.glob[g];
             st.c = f * self.times[row.end] + row.r;
-            pinf = pinf.max((st.c + st.sig).abs());
-            gap += st.sig * st.lam;
-            let l = st.lam;
+            acc.pinf = larger(acc.pinf, (st.c + st.sig).abs());
+            acc.gap += st.sig * st.lam;
             let gr = &mut self.gg[g * nn..(g + 1) * nn];
-            #[allow(clippy::needless_range_loop)]
-            for j in 0..nn {
-                let mut d = 0.0;
-                if self.free[j] {
-                    if j >= 1 && j - 1 < row.end {
-                        d += self.tau[j - 1].d1;
-                    }
-                    if j < row.end {
-                        d += self.tau[j].d0;
-                    }
-                }
-                gr[j] = f * d;
-                self.rd_e[j] += l * gr[j];
-                self.mag_e[j] += (l * gr[j]).abs();
+            gr.fill(0.0);
+            for (k, t) in self.tau[..row.end].iter().enumerate() {
+                gr[k] += f * t.d0;
+                gr[k + 1] += f * t.d1;
             }
-        }
-        for j in 0..nn {
-            if self.free[j] {
-                dinf = dinf.max(self.rd_e[j].abs() / (1.0 + self.mag_e[j]));
-            } else {
-                self.rd_e[j] = 0.0;
+            for &j in &self.pinned {
+                gr[j] = 0.0;
             }
-        }
-        Measures {
-            pinf,
-            dinf,
-            gap,
-            f: self.s.iter().sum(),
+            let l = st.lam;
+            let upto = (row.end + 1).min(nn);
+            let it = self.rd_e[..upto].iter_mut().zip(&mut self.mag_e[..upto]);
+            for ((rd, mag), gj) in it.zip(&gr[..upto]) {
+                *rd += l * gj;
+                *mag += (l * gj).abs();
+            }
         }
     }
 
-    /// Builds and factors the reduced matrix (tridiagonal part, Woodbury factors) with the
-    /// regularisation `delta` on free diagonals; `false` when the factorisation fails.
+    /// Factors the matrix of the last [`Ipm::evaluate`] with `delta` added to the free
+    /// diagonals, and the bordered system's M; `false` when either fails.
     fn factor(&mut self, delta: f64) -> bool {
-        let n = self.grid.segments();
-        let m = self.rows.per_segment;
-        let nn = n + 1;
-        self.diag.iter_mut().for_each(|v| *v = 0.0);
-        self.off.iter_mut().for_each(|v| *v = 0.0);
-        let ts = self.rows.time_scale;
-        for k in 0..n {
-            let (t, w) = (self.tau[k], self.work[k]);
-            // Hessian of the Lagrangian on (E_k, E_{k+1}), the limit rows' D g gᵀ, and the
-            // energy pieces with ŝ_k eliminated in the cancellation-free form
-            // Σ_{i<j} D_i D_j/ΣD (g_i − g_j)(g_i − g_j)ᵀ
-            let (mut h00, mut h01, mut h11) = (0.0, 0.0, 0.0);
-            let (mut a0s, mut a1s, mut ass) = (0.0, 0.0, 0.0);
-            let mut pieces = [(0.0, 0.0, 0.0); MAX_PIECES];
-            let mut np = 0;
-            let defs = &self.rows.seg[k * m..(k + 1) * m];
-            for (st, r) in self.seg[k * m..(k + 1) * m].iter().zip(defs) {
-                let (cp, cq) = (st.lam * r.p, st.lam * r.q);
-                h00 += cp * w.h00 + cq * t.h00;
-                h01 += cp * w.h01 + cq * t.h01;
-                h11 += cp * w.h11 + cq * t.h11;
-                let dd = st.lam * st.isig;
-                let (g0, g1) = (st.g0, st.g1);
-                if r.cs != 0.0 && np < MAX_PIECES {
-                    pieces[np] = (dd, g0, g1);
-                    np += 1;
-                    a0s -= dd * g0;
-                    a1s -= dd * g1;
-                    ass += dd;
-                } else {
-                    h00 += dd * g0 * g0;
-                    h01 += dd * g0 * g1;
-                    h11 += dd * g1 * g1;
-                }
+        let nn = self.e.len();
+        let ok = if delta == 0.0 {
+            self.tri.factor(&self.diag, &self.off)
+        } else {
+            for j in 0..nn {
+                self.diag_reg[j] = self.diag[j] + if self.free[j] { delta } else { 0.0 };
             }
-            for i in 0..np {
-                for j in i + 1..np {
-                    let (di, gi0, gi1) = pieces[i];
-                    let (dj, gj0, gj1) = pieces[j];
-                    let f = di * dj / ass;
-                    let (e0, e1) = (gi0 - gj0, gi1 - gj1);
-                    h00 += f * e0 * e0;
-                    h01 += f * e0 * e1;
-                    h11 += f * e1 * e1;
-                }
-            }
-            for (g, row) in self.rows.global.iter().enumerate() {
-                if k < row.end {
-                    let f = self.glob[g].lam * row.sign / ts;
-                    h00 += f * t.h00;
-                    h01 += f * t.h01;
-                    h11 += f * t.h11;
-                }
-            }
-            self.a0[k] = a0s;
-            self.a1[k] = a1s;
-            self.piv_s[k] = ass;
-            self.diag[k] += h00;
-            self.off[k] += h01;
-            self.diag[k + 1] += h11;
-        }
-        for j in 0..nn {
-            if self.free[j] {
-                let u = &self.node[j];
-                let ic = 1.0 / self.cap[j];
-                self.diag[j] += u.lam * u.isig * ic * ic + delta;
-            } else {
-                self.diag[j] = 1.0;
-                self.off[j] = 0.0;
-                if j > 0 {
-                    self.off[j - 1] = 0.0;
-                }
-            }
-        }
-        if !self.tri.factor(&self.diag, &self.off) {
+            self.tri.factor(&self.diag_reg, &self.off)
+        };
+        if !ok {
             return false;
         }
         let ng = self.glob.len();
@@ -518,170 +678,16 @@ impl<'a> Ipm<'a> {
         }
         for a in 0..ng {
             for b in 0..ng {
-                let dot: f64 = (0..nn)
-                    .map(|j| self.gg[a * nn + j] * self.z[b * nn + j])
-                    .sum();
-                self.mfac[a * ng + b] = dot;
+                let (ga, zb) = (
+                    &self.gg[a * nn..(a + 1) * nn],
+                    &self.z[b * nn..(b + 1) * nn],
+                );
+                self.mfac[a * ng + b] = ga.iter().zip(zb).map(|(x, y)| x * y).sum();
             }
             let st = &self.glob[a];
             self.mfac[a * ng + a] += st.sig / st.lam;
         }
         cholesky(&mut self.mfac, ng)
-    }
-
-    /// Solves for the direction with complementarity targets t_i = 0 (predictor, `None`) or
-    /// σ_c μ − Δσ_aff,i Δλ_aff,i (corrector, `Some(σ_c μ)`), writing Δy and every row's
-    /// Δσ, Δλ; returns the longest primal and dual steps keeping σ, λ above (1 − `frac`) of
-    /// their values.
-    fn direction(&mut self, corrector: Option<f64>, frac: f64) -> (f64, f64) {
-        let n = self.grid.segments();
-        let m = self.rows.per_segment;
-        let nn = n + 1;
-        let (cor, sm) = (corrector.is_some(), corrector.unwrap_or(0.0));
-        // right-hand side −r_d − Jᵀρ with ŝ eliminated
-        for k in 0..n {
-            let mut rs = -self.rd_s[k];
-            let (mut r0, mut r1) = (0.0, 0.0);
-            let defs = &self.rows.seg[k * m..(k + 1) * m];
-            for (st, r) in self.seg[k * m..(k + 1) * m].iter().zip(defs) {
-                let rho = st.rho(cor, sm);
-                r0 += st.g0 * rho;
-                r1 += st.g1 * rho;
-                rs -= r.cs * rho;
-            }
-            self.rhs_s[k] = rs;
-            let q = rs / self.piv_s[k];
-            self.rhs_e[k] = if k == 0 { -self.rd_e[0] } else { self.rhs_e[k] };
-            self.rhs_e[k] -= r0 + self.a0[k] * q;
-            self.rhs_e[k + 1] = -self.rd_e[k + 1] - r1 - self.a1[k] * q;
-        }
-        for j in 0..nn {
-            if self.free[j] {
-                self.rhs_e[j] -= self.node[j].rho(cor, sm) / self.cap[j];
-            }
-        }
-        let ng = self.glob.len();
-        for j in 0..nn {
-            if !self.free[j] {
-                self.rhs_e[j] = 0.0;
-            }
-        }
-        self.de.copy_from_slice(&self.rhs_e);
-        self.tri.solve(&mut self.de);
-        if ng > 0 {
-            for g in 0..ng {
-                let st = &self.glob[g];
-                let h = -st.c - st.target(cor, sm) / st.lam;
-                self.gx[g] = (0..nn)
-                    .map(|j| self.gg[g * nn + j] * self.de[j])
-                    .sum::<f64>()
-                    - h;
-            }
-            cholesky_solve(&self.mfac, ng, &mut self.gx);
-            for g in 0..ng {
-                let c = self.gx[g];
-                for j in 0..nn {
-                    self.de[j] -= self.z[g * nn + j] * c;
-                }
-            }
-        }
-        let mut ab = (1.0f64, 1.0f64);
-        for k in 0..n {
-            self.ds[k] = (self.rhs_s[k] - self.a0[k] * self.de[k] - self.a1[k] * self.de[k + 1])
-                / self.piv_s[k];
-            let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
-            let defs = &self.rows.seg[k * m..(k + 1) * m];
-            for (st, r) in self.seg[k * m..(k + 1) * m].iter_mut().zip(defs) {
-                let jd = st.g0 * d0 + st.g1 * d1 + r.cs * dsk;
-                st.recover(jd, cor, sm, frac, &mut ab);
-            }
-        }
-        for j in 0..nn {
-            if self.free[j] {
-                let x = self.de[j] / self.cap[j];
-                self.node[j].recover(x, cor, sm, frac, &mut ab);
-                // E > 0 is kept by the step, not by a row: speeds near 0 only cost time
-                if self.de[j] < 0.0 {
-                    ab.0 = ab.0.min(-frac * self.e[j] / self.de[j]);
-                }
-            }
-        }
-        for g in 0..ng {
-            self.glob[g].recover_dual(self.gx[g], cor, sm, frac, &mut ab);
-        }
-        ab
-    }
-
-    /// The rows of the current point that take part (pinned nodes' rows do not).
-    fn active_rows(&mut self) -> impl Iterator<Item = &mut RowState> {
-        let free = &self.free;
-        self.seg
-            .iter_mut()
-            .chain(
-                self.node
-                    .iter_mut()
-                    .enumerate()
-                    .filter(move |(i, _)| free[*i])
-                    .map(|(_, r)| r),
-            )
-            .chain(self.glob.iter_mut())
-    }
-
-    /// Starts from node energies `e0` (fixed nodes keep their values): ŝ a margin above the
-    /// largest piece, σ = max(−c, floor), λ = μ₀/σ, with (margin, floor, μ₀) = 10⁻¹ cold and
-    /// 10⁻² from a warm start (measured on case A sweeps at 5, 10 and 20 m: the smaller
-    /// values save about 10 % of the iterations; 10⁻³ costs more than it saves).
-    pub fn start(&mut self, e0: &[f64], warm: bool) {
-        let (floor, mu0, margin) = if warm {
-            (1e-2, 1e-2, 1e-2)
-        } else {
-            (1e-1, 1e-1, 1e-1)
-        };
-        for (j, &v) in e0.iter().enumerate().take(self.e.len()) {
-            if self.free[j] {
-                self.e[j] = v.clamp(1e-6 * self.cap[j], self.cap[j] * (1.0 - 1e-6));
-            }
-        }
-        self.s.iter_mut().for_each(|v| *v = 0.0);
-        self.evaluate();
-        let m = self.rows.per_segment;
-        for k in 0..self.s.len() {
-            let top = (k * m..(k + 1) * m)
-                .filter(|&i| self.rows.seg[i].cs != 0.0)
-                .map(|i| self.seg[i].c)
-                .fold(f64::NEG_INFINITY, f64::max);
-            self.s[k] = top + margin * top.abs().max(1.0);
-        }
-        self.evaluate();
-        for st in self.active_rows() {
-            st.sig = (-st.c).max(floor);
-            st.lam = mu0 / st.sig;
-            st.isig = 1.0 / st.sig;
-        }
-    }
-
-    fn take(&mut self, a: f64) {
-        for j in 0..self.e.len() {
-            if self.free[j] {
-                self.e[j] += a * self.de[j];
-            }
-        }
-        for k in 0..self.s.len() {
-            self.s[k] += a * self.ds[k];
-        }
-        for st in self.active_rows() {
-            st.take(a, a);
-        }
-    }
-
-    fn save_affine(&mut self) {
-        for st in self.active_rows() {
-            st.swap_affine();
-        }
-    }
-
-    fn affine_mu(&mut self, ap: f64, ad: f64) -> f64 {
-        self.active_rows().map(|st| st.affine(ap, ad)).sum()
     }
 
     fn factor_regularised(&mut self) -> bool {
@@ -703,6 +709,181 @@ impl<'a> Ipm<'a> {
         false
     }
 
+    /// Solves the Newton system for the right-hand side in `de` (node part) and `rhs_s`
+    /// (segment part) with the global rows' targets t_g (`None`: 0; `Some(σ_c μ)`: σ_c μ −
+    /// Δσ_aff Δλ_aff), by the bordered system of the module doc; writes Δy (`de`, `ds`) and
+    /// the global rows' directions.
+    fn solve(&mut self, sm: Option<f64>) {
+        let nn = self.e.len();
+        for &j in &self.pinned {
+            self.de[j] = 0.0;
+        }
+        self.tri.solve(&mut self.de);
+        let ng = self.glob.len();
+        if ng > 0 {
+            let target = |st: &Glob| sm.map_or(0.0, |sm| sm - st.pa);
+            for (g, st) in self.glob.iter().enumerate() {
+                let gr = &self.gg[g * nn..(g + 1) * nn];
+                let dot: f64 = gr.iter().zip(&self.de).map(|(a, b)| a * b).sum();
+                self.gx[g] = dot + st.c + target(st) / st.lam;
+            }
+            cholesky_solve(&self.mfac, ng, &mut self.gx);
+            for (g, st) in self.glob.iter_mut().enumerate() {
+                let dl = self.gx[g];
+                for (d, zj) in self.de.iter_mut().zip(&self.z[g * nn..(g + 1) * nn]) {
+                    *d -= zj * dl;
+                }
+                st.dlam = dl;
+                st.dsig = (target(st) - st.sig * (st.lam + dl)) / st.lam;
+            }
+        }
+        for k in 0..self.ds.len() {
+            let r = self.rhs_s[k] - self.a0[k] * self.de[k] - self.a1[k] * self.de[k + 1];
+            self.ds[k] = r * self.ipiv[k];
+        }
+    }
+
+    /// The affine (predictor) direction: its step lengths to the boundary, the sums that give
+    /// μ_aff, and every row's Δσ_aff Δλ_aff with the corrector's right-hand side part `p`.
+    fn predictor(&mut self) -> (f64, f64, Affine) {
+        self.de.copy_from_slice(&self.b.e);
+        self.rhs_s.copy_from_slice(&self.b.s);
+        self.solve(None);
+        let (m, np) = (self.rows.per_segment, self.rows.pieces);
+        let (mut bd, mut af) = (Bound::default(), Affine::default());
+        for (k, lanes) in self.seg.chunks_exact_mut(m).enumerate() {
+            let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
+            let mut ps = [0.0; 3];
+            for (i, l) in lanes.iter_mut().enumerate() {
+                let piece = i < np;
+                let jd = l.g0 * d0 + l.g1 * d1 - if piece { dsk } else { 0.0 };
+                let (dsg, dl) = l.dir(jd, 0.0);
+                bd.lane(l, dsg, dl);
+                l.pa = af.add(l.sig, l.lam, dsg, dl);
+                let q = l.pa * l.isig;
+                ps[0] += q * l.g0;
+                ps[1] += q * l.g1;
+                ps[2] -= if piece { q } else { 0.0 };
+            }
+            let (a0, a1, ipiv) = (self.a0[k], self.a1[k], self.ipiv[k]);
+            self.p.add_segment(k, ps, a0, a1, ipiv, k == 0);
+        }
+        for (j, l) in self.node.iter_mut().enumerate() {
+            if !self.free[j] {
+                self.p.e[j] = 0.0;
+                continue;
+            }
+            let (dsg, dl) = l.dir(l.g0 * self.de[j], 0.0);
+            bd.lane(l, dsg, dl);
+            l.pa = af.add(l.sig, l.lam, dsg, dl);
+            self.p.e[j] -= l.g0 * l.pa * l.isig;
+            let iw = self.speed[j].1;
+            bd.p = larger(bd.p, -2.0 * self.de[j] * iw * iw);
+        }
+        for st in &mut self.glob {
+            st.pa = af.add(st.sig, st.lam, st.dsig, st.dlam);
+            bd.p = larger(bd.p, -st.dsig / st.sig);
+            bd.d = larger(bd.d, -st.dlam / st.lam);
+        }
+        let (ap, ad) = bd.steps(1.0);
+        (ap, ad, af)
+    }
+
+    /// The corrector direction with targets t_i = `sm` − Δσ_aff,i Δλ_aff,i; its step lengths
+    /// keeping a fraction `frac` of the distance to the boundary of σ, λ and E > 0.
+    fn corrector(&mut self, sm: f64, frac: f64) -> (f64, f64) {
+        for (j, d) in self.de.iter_mut().enumerate() {
+            *d = self.b.e[j] + sm * self.w.e[j] - self.p.e[j];
+        }
+        for (k, r) in self.rhs_s.iter_mut().enumerate() {
+            *r = self.b.s[k] + sm * self.w.s[k] - self.p.s[k];
+        }
+        self.solve(Some(sm));
+        let (m, np) = (self.rows.per_segment, self.rows.pieces);
+        let mut bd = Bound::default();
+        for (k, lanes) in self.seg.chunks_exact(m).enumerate() {
+            let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
+            for (i, l) in lanes.iter().enumerate() {
+                let jd = l.g0 * d0 + l.g1 * d1 - if i < np { dsk } else { 0.0 };
+                let (dsg, dl) = l.dir(jd, sm - l.pa);
+                bd.lane(l, dsg, dl);
+            }
+        }
+        for (j, l) in self.node.iter().enumerate() {
+            if self.free[j] {
+                let (dsg, dl) = l.dir(l.g0 * self.de[j], sm - l.pa);
+                bd.lane(l, dsg, dl);
+                let iw = self.speed[j].1;
+                bd.p = larger(bd.p, -2.0 * self.de[j] * iw * iw);
+            }
+        }
+        for st in &self.glob {
+            bd.p = larger(bd.p, -st.dsig / st.sig);
+            bd.d = larger(bd.d, -st.dlam / st.lam);
+        }
+        bd.steps(frac)
+    }
+
+    /// Starts from node energies `e0` (fixed nodes keep their values): ŝ a margin above the
+    /// largest piece, σ = max(−c, floor), λ = μ₀/σ, with (margin, floor, μ₀) = 10⁻¹ cold and
+    /// 10⁻² from a warm start (measured on case A sweeps at 5, 10 and 20 m: the smaller
+    /// values save about 10 % of the iterations; 10⁻³ costs more than it saves).
+    pub fn start(&mut self, e0: &[f64], warm: bool) {
+        let (floor, mu0, margin) = if warm {
+            (1e-2, 1e-2, 1e-2)
+        } else {
+            (1e-1, 1e-1, 1e-1)
+        };
+        for (j, &v) in e0.iter().enumerate().take(self.e.len()) {
+            if self.free[j] {
+                self.e[j] = v.clamp(1e-6 * self.cap[j], self.cap[j] * (1.0 - 1e-6));
+            }
+        }
+        self.s.iter_mut().for_each(|v| *v = 0.0);
+        self.evaluate(None);
+        let (m, np) = (self.rows.per_segment, self.rows.pieces);
+        for (s, lanes) in self.s.iter_mut().zip(self.seg.chunks_exact(m)) {
+            let top = lanes[..np]
+                .iter()
+                .map(|l| l.c)
+                .fold(f64::NEG_INFINITY, f64::max);
+            *s = top + margin * top.abs().max(1.0);
+        }
+        self.evaluate(None);
+        let init = |c: f64| {
+            let sig = (-c).max(floor);
+            (sig, mu0 / sig)
+        };
+        for l in &mut self.seg {
+            let (sig, lam) = init(l.c);
+            l.set(sig, lam);
+        }
+        for (l, _) in self.node.iter_mut().zip(&self.free).filter(|(_, f)| **f) {
+            let (sig, lam) = init(l.c);
+            l.set(sig, lam);
+        }
+        for st in &mut self.glob {
+            (st.sig, st.lam) = init(st.c);
+        }
+    }
+
+    /// Moves E, ŝ and the global rows by `a` (the local rows move in the next
+    /// [`Ipm::evaluate`]).
+    fn take(&mut self, a: f64) {
+        for ((e, d), free) in self.e.iter_mut().zip(&self.de).zip(&self.free) {
+            if *free {
+                *e += a * d;
+            }
+        }
+        for (s, d) in self.s.iter_mut().zip(&self.ds) {
+            *s += a * d;
+        }
+        for st in &mut self.glob {
+            st.sig += a * st.dsig;
+            st.lam += a * st.dlam;
+        }
+    }
+
     /// Runs the iterations from the current start point.
     pub fn run(mut self) -> IpmResult {
         let st = self.settings;
@@ -711,8 +892,9 @@ impl<'a> Ipm<'a> {
         let mut it = 0;
         let mut best = (f64::INFINITY, self.e.clone());
         let mut short_steps = 0;
+        let mut step = None;
         loop {
-            let Measures { pinf, dinf, gap, f } = self.evaluate();
+            let Measures { pinf, dinf, gap, f } = self.evaluate(step);
             if !(dinf.is_finite() && pinf.is_finite() && gap.is_finite() && f.is_finite()) {
                 status = IpmStatus::NumericalError;
                 break;
@@ -746,14 +928,14 @@ impl<'a> Ipm<'a> {
                 status = IpmStatus::NumericalError;
                 break;
             }
-            let (ap, ad) = self.direction(None, 1.0);
-            let mu_aff = self.affine_mu(ap, ad) / count;
+            let (ap, ad, af) = self.predictor();
+            let mu_aff = (gap + ad * af.sl + ap * af.ls + ap * ad * af.ss) / count;
             let sc = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
-            self.save_affine();
-            let (ap, ad) = self.direction(Some(sc * mu), st.step_fraction);
+            let (ap, ad) = self.corrector(sc * mu, st.step_fraction);
             let a = ap.min(ad);
             short_steps = if a < 1e-3 { short_steps + 1 } else { 0 };
             self.take(a);
+            step = Some((a, sc * mu));
         }
         let e = if status == IpmStatus::Optimal && best.0 > st.tolerance {
             best.1

@@ -52,31 +52,77 @@ pub(crate) struct Pair {
 /// Node speed w = √(2E) (E clipped at 0).
 #[inline]
 pub(crate) fn speed(e: f64) -> f64 {
-    (2.0 * e.max(0.0)).sqrt()
+    (2.0 * if e > 0.0 { e } else { 0.0 }).sqrt()
+}
+
+/// The speeds of a segment's two nodes: w = √(2E) and 1/w (0 at rest), computed once per node
+/// and shared by the two segments that meet there.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Ends {
+    /// E_k.
+    pub e0: f64,
+    /// E_{k+1}.
+    pub e1: f64,
+    /// w_k.
+    pub w0: f64,
+    /// w_{k+1}.
+    pub w1: f64,
+    /// 1/w_k (0 at rest).
+    pub i0: f64,
+    /// 1/w_{k+1} (0 at rest).
+    pub i1: f64,
+}
+
+/// w = √(2E) and 1/w (0 at rest) of a node energy.
+#[inline]
+pub(crate) fn speed_inv(e: f64) -> (f64, f64) {
+    let w = speed(e);
+    (w, if w > 0.0 { 1.0 / w } else { 0.0 })
+}
+
+impl Ends {
+    /// The ends of a segment from its node energies.
+    #[inline]
+    pub fn of(e0: f64, e1: f64) -> Ends {
+        let ((w0, i0), (w1, i1)) = (speed_inv(e0), speed_inv(e1));
+        Ends {
+            e0,
+            e1,
+            w0,
+            w1,
+            i0,
+            i1,
+        }
+    }
 }
 
 /// τ = 2Δx/(w_0 + w_1) with its derivatives (see the module doc). `f64::INFINITY` when both
 /// nodes are at rest.
 #[inline]
 pub(crate) fn duration(dx: f64, e0: f64, e1: f64) -> Pair {
-    let (w0, w1) = (speed(e0), speed(e1));
-    let s = w0 + w1;
+    duration_at(dx, &Ends::of(e0, e1))
+}
+
+/// [`duration`] from the node speeds (one division: 1/S).
+#[inline]
+pub(crate) fn duration_at(dx: f64, n: &Ends) -> Pair {
+    let s = n.w0 + n.w1;
     if s <= 0.0 {
         return Pair {
             v: f64::INFINITY,
             ..Pair::default()
         };
     }
-    let (s2, s3) = (s * s, s * s * s);
-    let inv = |w: f64| if w > 0.0 { 1.0 / w } else { 0.0 };
-    let (i0, i1) = (inv(w0), inv(w1));
+    let is = 1.0 / s;
+    let (is2, is3) = (is * is, is * is * is);
+    let (i0, i1) = (n.i0, n.i1);
     Pair {
-        v: 2.0 * dx / s,
-        d0: -2.0 * dx * i0 / s2,
-        d1: -2.0 * dx * i1 / s2,
-        h00: 2.0 * dx * (2.0 * i0 * i0 / s3 + i0 * i0 * i0 / s2),
-        h01: 4.0 * dx * i0 * i1 / s3,
-        h11: 2.0 * dx * (2.0 * i1 * i1 / s3 + i1 * i1 * i1 / s2),
+        v: 2.0 * dx * is,
+        d0: -2.0 * dx * i0 * is2,
+        d1: -2.0 * dx * i1 * is2,
+        h00: 2.0 * dx * i0 * i0 * (2.0 * is3 + i0 * is2),
+        h01: 4.0 * dx * i0 * i1 * is3,
+        h11: 2.0 * dx * i1 * i1 * (2.0 * is3 + i1 * is2),
     }
 }
 
@@ -202,18 +248,22 @@ impl Physics {
     /// The input work N of a segment with its derivatives, given its duration `tau`.
     #[inline]
     pub fn work(&self, dx: f64, alpha: f64, e0: f64, e1: f64, tau: &Pair) -> Pair {
+        self.work_at(dx, alpha, &Ends::of(e0, e1), tau)
+    }
+
+    /// [`Physics::work`] from the node speeds.
+    #[inline]
+    pub fn work_at(&self, dx: f64, alpha: f64, n: &Ends, tau: &Pair) -> Pair {
         let c0 = self.one + self.alpha * alpha + self.alpha2 * alpha * alpha;
-        let (w0, w1) = (speed(e0), speed(e1));
-        let lin = (e1 - e0) - dx * c0 - dx * self.v2 * (e0 + e1);
+        let lin = (n.e1 - n.e0) - dx * c0 - dx * self.v2 * (n.e0 + n.e1);
         let mut p = Pair {
-            v: lin - 0.5 * dx * self.v * (w0 + w1),
+            v: lin - 0.5 * dx * self.v * (n.w0 + n.w1),
             d0: -1.0 - dx * self.v2,
             d1: 1.0 - dx * self.v2,
             ..Pair::default()
         };
         if self.v != 0.0 {
-            let inv = |w: f64| if w > 0.0 { 1.0 / w } else { 0.0 };
-            let (i0, i1) = (inv(w0), inv(w1));
+            let (i0, i1) = (n.i0, n.i1);
             p.d0 -= 0.5 * dx * self.v * i0;
             p.d1 -= 0.5 * dx * self.v * i1;
             p.h00 += 0.5 * dx * self.v * i0 * i0 * i0;

@@ -76,6 +76,9 @@ pub(crate) struct Global {
 pub(crate) struct Rows {
     /// Rows per segment.
     pub per_segment: usize,
+    /// Energy pieces per segment (1 or 2): the first `pieces` rows of every segment, with
+    /// cs = −1; every other row has cs = 0.
+    pub pieces: usize,
     /// Segment rows, segment k at `k·per_segment ..`.
     pub seg: Vec<Row>,
     /// Time scale T_s [s] of the global rows.
@@ -245,6 +248,7 @@ impl Rows {
         }
         Rows {
             per_segment,
+            pieces: if ph.regen != ph.drive { 2 } else { 1 },
             seg,
             time_scale: ts,
             global,
