@@ -283,6 +283,7 @@ pub fn minimum_time_by(
             final_time: None,
             settings: spatial::IpmSettings::default(),
             warm: None,
+            state: None,
         };
         let plan = spatial::plan(&grid, &setup, &req)?;
         return Ok(MinTime {
@@ -414,6 +415,19 @@ pub(crate) fn plan_spatial(
     setup: &spatial::Setup,
     opts: &PlanOptions,
 ) -> Result<Plan> {
+    plan_spatial_from(route, grid, model, setup, opts, None).map(|(p, _)| p)
+}
+
+/// [`plan_spatial`] started from the interior-point state of a nearby plan (a sweep's previous
+/// row), returning its own final state for the next one.
+pub(crate) fn plan_spatial_from(
+    route: &Route,
+    grid: &Grid,
+    model: &Model,
+    setup: &spatial::Setup,
+    opts: &PlanOptions,
+    state: Option<&spatial::IpmState>,
+) -> Result<(Plan, Option<spatial::IpmState>)> {
     let started = Instant::now();
     let req = spatial::Request {
         route,
@@ -421,8 +435,9 @@ pub(crate) fn plan_spatial(
         final_time: opts.final_time,
         settings: opts.ipm,
         warm: opts.warm_start.as_deref(),
+        state,
     };
-    let mut plan = spatial::plan(grid, setup, &req)?;
+    let (mut plan, state) = spatial::plan_state(grid, setup, &req)?;
     if opts.reference && plan.status != PlanStatus::Infeasible && route.time_windows.is_empty() {
         if let Some(r) = reference::solve(grid, model, &opts.limits, Some(plan.final_time))
             .filter(|r| r.status == super::conic::ConicStatus::Solved && r.energy != 0.0)
@@ -435,7 +450,7 @@ pub(crate) fn plan_spatial(
         }
     }
     plan.solve_time_ms = started.elapsed().as_secs_f64() * 1e3;
-    Ok(plan)
+    Ok((plan, state))
 }
 
 #[cfg(not(target_arch = "wasm32"))]

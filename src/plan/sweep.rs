@@ -7,7 +7,7 @@ use super::options::{Method, PlanOptions, SweepOptions};
 #[cfg(not(target_arch = "wasm32"))]
 use super::planner::plan_on_grid;
 use super::planner::{
-    check_common, check_objective, plan_reference, plan_spatial, Plan, PlanStatus,
+    check_common, check_objective, plan_reference, plan_spatial_from, Plan, PlanStatus,
 };
 use super::spatial;
 #[cfg(not(target_arch = "wasm32"))]
@@ -127,7 +127,9 @@ pub fn sweep_final_time(
 }
 
 /// Solves the rows of a sweep by one method, each warm-started from the previous one: the
-/// spatial method from its node speeds (one greatest-profile pass for all rows), the temporal
+/// spatial method from its node speeds, or from the previous row's whole interior-point state
+/// (E, ŝ, every slack and multiplier, [`spatial::IpmState`]) when it ended optimal (one
+/// greatest-profile pass for all rows), the temporal
 /// one from its segment speeds (one minimum-time solve and one reference minimum time).
 enum RowSolver<'a> {
     Spatial {
@@ -137,6 +139,7 @@ enum RowSolver<'a> {
         base: &'a PlanOptions,
         setup: spatial::Setup,
         warm: Option<Vec<f64>>,
+        state: Option<Box<spatial::IpmState>>,
     },
     #[cfg(not(target_arch = "wasm32"))]
     Temporal {
@@ -196,6 +199,7 @@ impl<'a> RowSolver<'a> {
             base,
             setup,
             warm: None,
+            state: None,
         };
         Ok((s, tmin))
     }
@@ -209,6 +213,7 @@ impl<'a> RowSolver<'a> {
                 base,
                 setup,
                 warm,
+                state,
             } => {
                 let o = PlanOptions {
                     final_time: Some(final_time),
@@ -218,7 +223,10 @@ impl<'a> RowSolver<'a> {
                 let p = if o.method == Method::Reference {
                     plan_reference(route, grid, model, &o)?
                 } else {
-                    plan_spatial(route, grid, model, setup, &o)?
+                    let (p, next) =
+                        plan_spatial_from(route, grid, model, setup, &o, state.as_deref())?;
+                    *state = next.map(Box::new);
+                    p
                 };
                 *warm = p.node_speed.clone();
                 Ok(p)

@@ -144,6 +144,20 @@ pub(crate) struct IpmResult {
     pub e: Vec<f64>,
     /// Iterations.
     pub iterations: usize,
+    /// The last iterate's full state (a sweep's next row starts from it).
+    pub state: IpmState,
+}
+
+/// The full state of an interior-point iterate: node energies, epigraph variables and every
+/// row's slack and multiplier, to start a nearby problem (same grid and rows, another final
+/// time) from.
+#[derive(Debug, Clone)]
+pub(crate) struct IpmState {
+    e: Vec<f64>,
+    s: Vec<f64>,
+    seg: Vec<Lane>,
+    node: Vec<Lane>,
+    glob: Vec<Glob>,
 }
 
 /// One local row (a segment or node row): value, gradient, slack, multiplier, their
@@ -294,6 +308,16 @@ fn larger(a: f64, b: f64) -> f64 {
         a
     }
 }
+
+/// The complementarity σλ a start from a nearby problem's state ([`Ipm::start_from`]) is
+/// centred at (not a user setting: the public [`IpmSettings`] stay as they are). Measured on
+/// the case A sweep of 30 final times at 10 m (slowdowns 0 … 29 %), iterations in all: 329 at
+/// 10⁻², against 456 from the node speeds alone; 3·10⁻³ 341, 3·10⁻² 351, 10⁻¹ 389, 10⁻³ 401,
+/// 10⁻⁴ 565 (the rows near T_min change their active rows, which a start close to the old
+/// boundary resists). Starting instead from an earlier, better centred iterate of the previous
+/// row as it was (kept when its relative gap fell below 10⁻² … 10⁻⁴) took 328 … 640, and at the
+/// smaller gaps some rows ended at the reduced tolerance with a visibly different energy.
+const WARM_MU: f64 = 1e-2;
 
 /// Most energy pieces a segment has (drive and regeneration).
 const MAX_PIECES: usize = 2;
@@ -867,6 +891,50 @@ impl<'a> Ipm<'a> {
         }
     }
 
+    /// Starts from the state `st` of a nearby problem (the same grid and rows at another final
+    /// time): its E and ŝ, every row's multiplier λ* kept, and σ, λ centred at μ₀ =
+    /// [`WARM_MU`] where the row allows it: σ = max(−c, μ₀/λ*),
+    /// λ = max(λ*, μ₀/σ) (an active row keeps its multiplier and gets the slack μ₀/λ*, an
+    /// inactive one keeps its slack and gets the multiplier μ₀/σ). `false` (nothing changed)
+    /// when the state's sizes do not match.
+    pub fn start_from(&mut self, st: &IpmState) -> bool {
+        let sizes = (st.e.len(), st.s.len(), st.seg.len(), st.glob.len());
+        if sizes != (self.e.len(), self.s.len(), self.seg.len(), self.glob.len()) {
+            return false;
+        }
+        for (j, &v) in st.e.iter().enumerate() {
+            if self.free[j] {
+                self.e[j] = v.clamp(1e-6 * self.cap[j], self.cap[j] * (1.0 - 1e-6));
+            }
+        }
+        self.s.copy_from_slice(&st.s);
+        self.evaluate(None);
+        let mu0 = WARM_MU;
+        let init = |c: f64, lam: f64| {
+            let sig = larger(-c, mu0 / larger(lam, mu0));
+            (sig, larger(lam, mu0 / sig))
+        };
+        for (l, old) in self.seg.iter_mut().zip(&st.seg) {
+            let (sig, lam) = init(l.c, old.lam);
+            l.set(sig, lam);
+        }
+        let free = self.free.iter();
+        for ((l, old), _) in self
+            .node
+            .iter_mut()
+            .zip(&st.node)
+            .zip(free)
+            .filter(|x| *x.1)
+        {
+            let (sig, lam) = init(l.c, old.lam);
+            l.set(sig, lam);
+        }
+        for (g, old) in self.glob.iter_mut().zip(&st.glob) {
+            (g.sig, g.lam) = init(g.c, old.lam);
+        }
+        true
+    }
+
     /// Moves E, ŝ and the global rows by `a` (the local rows move in the next
     /// [`Ipm::evaluate`]).
     fn take(&mut self, a: f64) {
@@ -940,12 +1008,19 @@ impl<'a> Ipm<'a> {
         let e = if status == IpmStatus::Optimal && best.0 > st.tolerance {
             best.1
         } else {
-            self.e
+            self.e.clone()
         };
         IpmResult {
             status,
             e,
             iterations: it,
+            state: IpmState {
+                e: self.e,
+                s: self.s,
+                seg: self.seg,
+                node: self.node,
+                glob: self.glob,
+            },
         }
     }
 }

@@ -36,6 +36,7 @@ use crate::data::Route;
 use crate::model::Model;
 use crate::Result;
 pub use ipm::IpmSettings;
+pub(crate) use ipm::IpmState;
 use ipm::{Ipm, IpmStatus};
 use physics::{duration, speed, Physics};
 use rows::{NodeWindow, Rows};
@@ -174,23 +175,31 @@ pub(crate) struct Request<'a> {
     pub settings: IpmSettings,
     /// Node speeds to start from (N + 1 values), if any.
     pub warm: Option<&'a [f64]>,
+    /// The interior-point state of a nearby plan (same grid and limits, another final time) to
+    /// start from, if any (it takes precedence over `warm`; ignored when its sizes differ).
+    pub state: Option<&'a IpmState>,
 }
 
 /// Plans on `grid` by the spatial formulation (see the module doc).
 pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
+    plan_state(grid, setup, req).map(|(p, _)| p)
+}
+
+/// [`plan`], with the interior-point method's final state when it ended `optimal` (for the
+/// next row of a sweep, [`Request::state`]).
+pub(crate) fn plan_state(
+    grid: &Grid,
+    setup: &Setup,
+    req: &Request,
+) -> Result<(Plan, Option<IpmState>)> {
     let started = Instant::now();
     let tmin = setup.min_time();
     let (wins, least) = match windows(req.route, grid, setup) {
         Ok(w) => w,
         Err(reason) => {
             let tf = req.final_time.unwrap_or(tmin);
-            return Ok(Plan::infeasible(
-                tf,
-                tmin,
-                Some(reason),
-                Method::Spatial,
-                started,
-            ));
+            let p = Plan::infeasible(tf, tmin, Some(reason), Method::Spatial, started);
+            return Ok((p, None));
         }
     };
     let tf = req.final_time.unwrap_or(least);
@@ -202,14 +211,13 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         };
         let mut p = Plan::infeasible(tf, least, Some(reason), Method::Spatial, started);
         p.min_time = Some(least);
-        return Ok(p);
+        return Ok((p, None));
     }
     let rows = Rows::new(grid, &setup.ph, req.limits, tf, &wins);
     if wins.is_empty() && tf <= tmin * (1.0 + 1e-9) {
         let (e, st) = (&setup.emax, PlanStatus::Optimal);
-        return Ok(assemble(
-            grid, &setup.ph, &rows, e, tf, tmin, st, 0, started,
-        ));
+        let p = assemble(grid, &setup.ph, &rows, e, tf, tmin, st, 0, started);
+        return Ok((p, None));
     }
     let mut ipm = Ipm::new(
         grid,
@@ -229,7 +237,9 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
             setup.emax.iter().map(|e| e * c2).collect()
         }
     };
-    ipm.start(&start, warm.is_some());
+    if !req.state.is_some_and(|st| ipm.start_from(st)) {
+        ipm.start(&start, warm.is_some());
+    }
     let r = ipm.run();
     let status = match r.status {
         IpmStatus::Optimal => PlanStatus::Optimal,
@@ -240,7 +250,7 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         let reason = Some("the interior-point iterates became non-finite".to_string());
         let mut p = Plan::infeasible(tf, least, reason, Method::Spatial, started);
         p.status = PlanStatus::NumericalError;
-        return Ok(p);
+        return Ok((p, None));
     }
     let (e, it) = (&r.e, r.iterations);
     let mut plan = assemble(grid, &setup.ph, &rows, e, tf, least, status, it, started);
@@ -257,7 +267,8 @@ pub(crate) fn plan(grid: &Grid, setup: &Setup, req: &Request) -> Result<Plan> {
         )),
         _ => None,
     };
-    Ok(plan)
+    let state = (status == PlanStatus::Optimal).then_some(r.state);
+    Ok((plan, state))
 }
 
 /// Largest row value max(0, c_i(E)) over every row but the energy pieces: the relative
