@@ -1534,8 +1534,9 @@ fn spatial_known_bug_final_time_equal_to_the_windows_least_time_is_a_numerical_e
 }
 
 #[test]
-#[ignore = "known limitation (README): a window of 1 s whose both bounds are near active makes the Woodbury system ill-conditioned (numericalError)"]
 fn spatial_known_bug_a_binding_window_closed_on_both_sides_is_a_numerical_error() {
+    // FIXED: the global rows' multiplier directions now come from the bordered system
+    // (src/plan/spatial/ipm.rs), not from D_g(GᵀΔy + r_p) with D_g ~ 1/σ_g huge.
     // SOLVER BUG (reported): the 3 km route of `window_route` at T_f = 1.2 T_min, a window at
     // 1500 m of [t_e, t_e + 1 s] with t_e halfway between the free plan's passing time
     // (114.50 s) and the latest feasible one: the same window with only its earliest bound
@@ -1568,8 +1569,9 @@ fn spatial_known_bug_a_binding_window_closed_on_both_sides_is_a_numerical_error(
 }
 
 #[test]
-#[ignore = "known limitation (README): a primal-only warm start does not reliably save iterations"]
 fn spatial_known_bug_warm_start_takes_more_iterations_than_a_cold_start() {
+    // FIXED (measured on branch speed: 13 warm against 16 cold); the sweep now also carries
+    // every slack and multiplier from row to row (`Ipm::start_from`).
     // SOLVER BUG (reported): case A at 20 m, planned at 1.128 T_min, then re-planned at
     // 1.01 × that final time from the first plan's node speeds takes more interior-point
     // iterations than the cold start (measured: 19 warm against 16 cold; the sweep's
