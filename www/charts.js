@@ -13,11 +13,12 @@ function width(el) {
 
 /**
  * Draws (or redraws) a line chart in `el`. `data` is [x, y1, y2, …] (arrays of equal length),
- * `series` the options of y1, y2, … ({label, stroke, dash, scale, points}).
+ * `series` the options of y1, y2, … ({label, stroke, dash, scale, points}); `opts.yLabel` names the
+ * left axis with its unit, `opts.slope` adds a right axis for the slope [%].
  */
 export function lineChart(el, title, xLabel, data, series, opts = {}) {
   // The same chart with new data (a slider re-plan) keeps its uPlot instance: no layout work.
-  const sig = JSON.stringify([title, xLabel, series.map((s) => [s.label, s.scale]), !!opts.slope]);
+  const sig = JSON.stringify([title, xLabel, opts.yLabel, series.map((s) => [s.label, s.scale]), !!opts.slope]);
   const old = charts.get(el);
   if (old && old.ecodriveSig === sig) {
     old.setData(data);
@@ -27,17 +28,18 @@ export function lineChart(el, title, xLabel, data, series, opts = {}) {
   }
   old?.destroy();
   el.innerHTML = "";
-  const axes = [{ label: xLabel }, { label: "" }];
+  const axes = [{ label: xLabel }, { label: opts.yLabel ?? "" }];
   const scales = { x: { time: false } };
   if (opts.slope) { axes.push({ side: 1, scale: "slope", label: "slope [%]", grid: { show: false } }); scales.slope = {}; }
   const u = new uPlot({
     title, width: width(el), height: width(el) < 420 ? 200 : 260, scales, axes,
     series: [{ label: xLabel }, ...series.map((s) => ({
-      label: s.label, stroke: s.stroke, width: 1.5, dash: s.dash, scale: s.scale ?? "y",
+      label: s.label, stroke: s.stroke, width: s.width ?? 1.5, dash: s.dash, scale: s.scale ?? "y",
       points: { show: !!s.points },
     }))],
   }, data, el);
   u.ecodriveSig = sig;
+  el.dataset.yLabel = opts.yLabel ?? "";
   el.dataset.points = String(data[0].length);
   delete el.dataset.stale;
   charts.set(el, u);

@@ -25,6 +25,7 @@ mod log_read;
 mod options;
 mod resample;
 mod route;
+mod route_from_log;
 pub mod route_import;
 mod route_read;
 mod route_segments;
@@ -41,5 +42,6 @@ pub use options::{
 };
 pub use resample::MAX_RESAMPLED_ROWS;
 pub use route::{Route, TimeWindow};
+pub use route_from_log::{trip_from_log, Trip, TripOptions, TripSegment};
 pub use route_import::{ImportedRoute, LimitSign, RouteWarning, TrackSummary, WarningCode};
 pub use route_validate::{MAX_SLOPE, STOP_GAP};

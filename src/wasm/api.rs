@@ -275,3 +275,15 @@ pub fn simulate(
     req.disturbance = a.disturbance;
     to_js(&crate::sim::simulate(&req).map_err(js_error)?)
 }
+
+/// A recorded trip as a route: speed-limit segments enclosing the recorded speed, the log's slope
+/// along the distance driven, its stops, times and recorded battery energy; see `Trip`.
+#[wasm_bindgen(js_name = tripFromLog, unchecked_return_type = "Trip")]
+pub fn trip_from_log(
+    #[wasm_bindgen(unchecked_param_type = "Log")] log: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "TripOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let log: crate::data::Log = strict(log, "log")?;
+    let opts: crate::data::TripOptions = from_js(options, "options", true)?;
+    to_js(&crate::data::trip_from_log(&log, &opts).map_err(js_error)?)
+}

@@ -479,4 +479,21 @@ export interface CrossValidationCell {
 
 /** Result of `crossValidate`: cells train-major. */
 export interface CrossValidation { names: string[]; fits: TrainingFit[]; cells: CrossValidationCell[] }
+/** Options of `tripFromLog` (defaults: 250 m segments, limits rounded up to 10 km/h, at least 20 km/h, slope every 25 m, stops where the vehicle stood ≥ 2 s, 20 m apart). */
+export interface TripOptions {
+  segmentLength?: number; limitStepKmh?: number; minLimitKmh?: number; slopeSpacing?: number;
+  stops?: boolean; minStopTime?: number; minStopGap?: number;
+}
+
+/** A recorded trip as a route (`tripFromLog`): pass `segments`, `slope` and `stops` to `parseRoute` as a JSON document. */
+export interface Trip {
+  /** Speed-limit segments [m, m, km/h] enclosing the recorded speed. */ segments: { from: number; to: number; limitKmh: number }[];
+  /** Slope points [x m, α rad]. */ slope: [number, number][];
+  /** Where the vehicle came to rest [m]. */ stops: number[];
+  /** ∫v dt [m] */ distance: number; /** [s] */ duration: number; /** Time at rest [s]. */ dwellTime: number;
+  /** duration − dwellTime [s]: the final time of a plan over the trip. */ movingTime: number;
+  /** Recorded battery energy ∫P dt [J] (null: no power column). */ recordedEnergy: number | null;
+  /** The same while moving [J]. */ recordedMovingEnergy: number | null;
+  /** Position [m] and speed [m/s] at every sample. */ observedX: Series; observedV: Series;
+}
 "#;

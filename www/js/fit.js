@@ -1,0 +1,194 @@
+// Section 2: the model of the user's vehicle. Road vehicles: fitModel (automatic or chosen
+// terms, input lag); electric: the EV preset (fitEv) with its physics table. Validation on a
+// second log or on the held-out last 30 % of the same log. Fits run in their own worker, with
+// a progress bar and a cancel button.
+import { store } from "./store.js";
+import { $, runOn, fitEngine, showError, fmt, fixed, signed, kpi, table, KWH } from "./util.js";
+import { lineChart, clearChart } from "../charts.js";
+import { kind } from "./log.js";
+
+const { saved, live } = store;
+const TERMS_FORCE = ["u", "1", "v", "v2", "alpha", "alpha2"];
+const TERMS_POWER = ["u/v", "1", "v", "v2", "alpha", "alpha2"];
+const HOLDOUT = 0.3;
+
+export function renderTermChoices() {
+  const power = live.log?.input?.kind === "power";
+  const terms = power ? TERMS_POWER : TERMS_FORCE;
+  const chosen = new Set(saved.terms ?? terms);
+  const box = $("terms");
+  box.innerHTML = "";
+  for (const t of terms) {
+    const l = document.createElement("label");
+    const c = document.createElement("input");
+    c.type = "checkbox"; c.value = t; c.checked = chosen.has(t); c.className = "term";
+    l.append(c, ` ${t}`);
+    box.append(l);
+  }
+}
+
+function fitSpec() {
+  const manual = document.querySelector("input[name=structure]:checked").value === "manual";
+  const spec = { inputLag: $("fit-lag").checked };
+  if (manual) spec.terms = [...document.querySelectorAll("input.term:checked")].map((c) => c.value);
+  saved.terms = spec.terms ?? saved.terms;
+  saved.structure = manual ? "manual" : "auto";
+  saved.inputLag = spec.inputLag;
+  return spec;
+}
+
+function presetOptions() {
+  if (live.case?.id === "carReal" && saved.source === "real") {
+    return $("fit-grade").checked ? { ...live.case.evPreset, fitGrade: true } : live.case.evPreset;
+  }
+  const eta = Number($("ev-eta-min").value);
+  const o = { massMin: Number($("ev-mass-min").value), massMax: Number($("ev-mass-max").value), driveEfficiencyMin: eta, regenEfficiencyMin: eta };
+  if ($("fit-grade").checked) o.fitGrade = true;
+  saved.ev = { massMin: o.massMin, massMax: o.massMax, eta };
+  return o;
+}
+
+const validationSource = () => document.querySelector("input[name=validation]:checked").value;
+
+/** The log cut at the share `a`…`b` of its samples (for the hold-out validation). */
+function cut(log, a, b) {
+  const n = log.t.length, i = Math.floor(a * n), j = Math.floor(b * n);
+  const s = (x) => (x ? Array.from(x).slice(i, j) : null);
+  return { t: s(log.t), v: s(log.v), u: s(log.u), alpha: s(log.alpha), power: s(log.power), input: log.input, warnings: [] };
+}
+
+let fitting = false;
+function progress(on) {
+  fitting = on;
+  $("fit-progress").hidden = !on;
+  $("fit-cancel").hidden = !on;
+  $("fit-run").disabled = on;
+}
+
+export function cancelFit() { if (fitting) fitEngine.cancel(); }
+
+/** Fits (and validates) the current log; false when it failed or was cancelled. */
+export async function doFit() {
+  if (!live.log) return false;
+  const electric = kind() === "electric";
+  const vs = validationSource();
+  saved.validation = vs;
+  const test = vs === "second" ? live.testLog : vs === "holdout" ? cut(live.log, 1 - HOLDOUT, 1) : null;
+  const train = vs === "holdout" ? cut(live.log, 0, 1 - HOLDOUT) : live.log;
+  if (vs === "second" && !test) { showError("fit-error", new Error("Choose the second log to validate on, or another validation.")); return false; }
+  progress(true);
+  $("fit-summary").textContent = `fitting ${electric ? "with the EV preset" : "the road-vehicle model"}…`;
+  const t0 = performance.now();
+  let fit, ev = null, val = null;
+  try {
+    if (electric) {
+      if (live.log.input.kind !== "power") throw new Error("The EV preset needs battery power as the input: map the battery power column (or voltage × current) and choose “input is power”.");
+      ev = await runOn(fitEngine, "fitEv", [train, presetOptions()]);
+      fit = { ...ev.report, model: ev.model };
+    } else {
+      fit = await runOn(fitEngine, "fitModel", [train, fitSpec()]);
+    }
+    if (test) val = await runOn(fitEngine, "validateModel", [fit.model, test, ev ? { derivativeWindow: ev.derivativeWindow } : {}]);
+  } catch (e) {
+    progress(false);
+    if (e.code === "CANCELLED") { $("fit-summary").textContent = "fit cancelled: the previous model is kept"; return false; }
+    showError("fit-error", e);
+    $("fit-summary").textContent = "";
+    return false;
+  }
+  progress(false);
+  showError("fit-error", null);
+  live.fit = fit; live.evFit = ev; live.validation = val; live.trainLog = train; live.validationLog = test;
+  live.fitMs = performance.now() - t0;
+  saved.model = fit.model;
+  store.save();
+  renderFit();
+  renderEv();
+  renderValidation();
+  return true;
+}
+
+function renderFit() {
+  const f = live.fit;
+  const rows = f.terms.map((t, i) => {
+    const fixedTerm = f.fixed?.[i] || !(f.stderr[i] > 0);
+    const rel = fixedTerm ? "fixed" : `${fmt(100 * Math.abs(f.stderr[i] / f.theta[i]), 3)} %`;
+    return [t, fmt(f.theta[i], 6), fixedTerm ? "fixed" : fmt(f.stderr[i], 3),
+      fixedTerm ? "–" : `[${fmt(f.ci95?.[i]?.[0], 5)}, ${fmt(f.ci95?.[i]?.[1], 5)}]`, rel];
+  });
+  if (f.inputLag) rows.push(["input lag T [s]", fmt(f.inputLag.value, 4), fmt(f.inputLag.stderr, 3), "–", "–"]);
+  const body = table($("theta-table"), ["term", "θ̂", "std. error", "95 % interval", "rel. std. error"], rows);
+  [...body.rows].forEach((r, i) => { r.dataset.term = i < f.terms.length ? f.terms[i] : "lag"; });
+  const dropped = (f.dropped ?? []).map((d) => `${d.term} (${d.reason})`).join("; ");
+  const status = { converged: "converged", iterationLimit: "stopped at the iteration limit", stalled: "stalled" }[f.status] ?? f.status;
+  $("fit-summary").textContent = `speed fit ${fixed(f.fitPercent, 1)} %, RMSE ${fmt(f.rmse, 3)} m/s, ${f.samplesUsed} samples` +
+    `${live.validationLog && live.trainLog !== live.log ? " (the first 70 % of the log)" : ""}, ${f.iterations} iterations, ${status}, ${fixed(live.fitMs / 1000, 1)} s` +
+    (dropped ? ` — dropped: ${dropped}` : "");
+  const dl = $("fit-numbers");
+  dl.innerHTML = "";
+  dl.append(kpi("speed fit (training)", `${fixed(f.fitPercent, 1)} %`, "kpi-fit", "fitPercent", f.fitPercent));
+  const t = live.trainLog.t;
+  lineChart($("chart-fit"), "Speed: measured and simulated by the fitted model", "time t [s]",
+    [Array.from(t), Array.from(live.trainLog.v), Array.from(f.simulated)],
+    [{ label: "measured v [m/s]", stroke: "#6b7785" }, { label: "simulated v̂ [m/s]", stroke: "#0b6e4f", dash: [6, 3] }],
+    { yLabel: "speed [m/s]" });
+}
+
+function renderEv() {
+  const f = live.evFit;
+  $("ev-results").hidden = !f;
+  if (!f) return;
+  const p = f.physics;
+  $("ev-summary").textContent = `Fitted on ${saved.logName} with the EV preset (battery power split into drive and regeneration, ` +
+    `auxiliaries, road load A + B v + C v²). ${p.assumption}. Auxiliary power: ${f.auxPowerSource}. ` +
+    `Battery-power fit RMS ${fixed(f.powerFit?.rmse ?? NaN, 0)} W, v̇ window ±${fixed(f.derivativeWindow, 2)} s.`;
+  const dl = $("ev-physics");
+  dl.innerHTML = "";
+  dl.append(
+    kpi("equivalent mass m_eq", `${fixed(p.equivalentMass, 0)} kg`, "ev-mass"),
+    kpi("road load A", `${fixed(p.roadLoadA, 1)} N`, "ev-road-a"),
+    kpi("road load B", `${fixed(p.roadLoadB, 2)} N/(m/s)`, "ev-road-b"),
+    kpi("road load C", `${fixed(p.roadLoadC, 3)} N/(m/s)²`, "ev-road-c"),
+    kpi("drive efficiency η_d", fixed(p.driveEfficiency, 3), "ev-drive"),
+    kpi("regen efficiency η_r", fixed(p.regenEfficiency, 3), "ev-regen"),
+    kpi("auxiliary power", `${fixed(p.auxPower, 0)} W`, "ev-aux"),
+    kpi("regen blend-out speed", `${fixed(p.regenFadeSpeed, 2)} m/s`, "ev-fade"),
+    kpi("ohmic loss κ", `${fixed(p.ohmicLoss, 0)} W/(m/s²)²`, "ev-ohmic"),
+    kpi("rolling coefficient c_r", fixed(p.rollingCoefficient, 4), "ev-cr"),
+  );
+  if (p.gradeShare !== null && p.gradeShare !== undefined) dl.append(kpi("grade share the motion supports", fixed(p.gradeShare, 2), "ev-grade-share"));
+}
+
+function renderValidation() {
+  const v = live.validation;
+  $("val-results").hidden = !v;
+  if (!v) { clearChart($("chart-validation")); return; }
+  const e = v.energy;
+  const on = saved.validation === "holdout" ? "the last 30 % of the log (not used by the fit)" : saved.testName;
+  const a = v.residualAutocorrelation, c = v.inputCrossCorrelation;
+  $("ev-validation-summary").textContent = `The fitted model simulated on ${on} (${v.samplesUsed} samples in ${v.segments} runs): ` +
+    `residual autocorrelation ${a.outside} of ${a.lags.length} lags outside ±${fixed(a.band, 3)}, input–residual cross-correlation ${c.outside} of ${c.lags.length}.` +
+    (e.measuredKwh === null ? " The validation log has no battery power: no energy error." : "");
+  const vl = $("ev-validation");
+  vl.innerHTML = "";
+  vl.append(
+    kpi("speed fit", `${fixed(v.fitPercent, 1)} %`, "ev-val-fit", "validationFit", v.fitPercent),
+    kpi("predicted battery energy", `${fixed(e.predictedKwh, 3)} kWh`, "ev-val-predicted", "validationPredictedEnergy", e.predictedKwh * KWH),
+    kpi("measured battery energy", e.measuredKwh === null ? "n/a" : `${fixed(e.measuredKwh, 3)} kWh`, "ev-val-measured", "validationMeasuredEnergy", e.measuredKwh === null ? null : e.measuredKwh * KWH),
+    kpi("energy error", e.errorPercent === null ? "n/a" : `${signed(e.errorPercent, 2)} %`, "ev-val-error", "validationEnergyError", e.errorPercent === null ? null : e.errorPercent / 100),
+    kpi("speed RMSE", `${fixed(v.rmse, 2)} m/s`, "ev-val-rmse"),
+    kpi("residuals white", a.passes ? "yes" : "no", "ev-val-white"),
+  );
+  const t = live.validationLog.t;
+  lineChart($("chart-validation"), `Validation on ${on}: measured and simulated speed`, "time t [s]",
+    [Array.from(t), Array.from(live.validationLog.v), Array.from(v.simulated)],
+    [{ label: "measured v [m/s]", stroke: "#6b7785" }, { label: "simulated v̂ [m/s]", stroke: "#b5477d", dash: [6, 3] }],
+    { yLabel: "speed [m/s]" });
+}
+
+/** Forgets the previous vehicle's fit on screen. */
+export function clearFit() {
+  $("theta-table").innerHTML = ""; $("fit-summary").textContent = ""; $("fit-numbers").innerHTML = "";
+  $("ev-results").hidden = true; $("val-results").hidden = true;
+  clearChart($("chart-fit")); clearChart($("chart-validation"));
+}
