@@ -120,23 +120,29 @@ async function takeTestLog(file) {
   return pipeline();
 }
 
+// One step at a time: a file chosen while the previous one is still being fitted waits for it.
+let chain = Promise.resolve();
+const serial = (fn) => (...args) => (chain = chain.then(() => fn(...args)).catch((e) => showError("log-error", e)));
+
 function wire() {
   const drop = $("drop");
-  $("log-file").addEventListener("change", (e) => e.target.files[0] && takeLog(e.target.files[0]));
+  const take = serial(takeLog);
+  $("log-file").addEventListener("change", (e) => e.target.files[0] && take(e.target.files[0]));
   drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
   drop.addEventListener("dragleave", () => drop.classList.remove("over"));
-  drop.addEventListener("drop", (e) => { e.preventDefault(); drop.classList.remove("over"); if (e.dataTransfer.files[0]) takeLog(e.dataTransfer.files[0]); });
-  $("use-example").addEventListener("click", () => loadTruckExample().catch((e) => showError("log-error", e)));
-  $("use-real").addEventListener("click", () => loadRealExample().catch((e) => showError("log-error", e)));
-  $("apply-mapping").addEventListener("click", async () => {
+  drop.addEventListener("drop", (e) => { e.preventDefault(); drop.classList.remove("over"); if (e.dataTransfer.files[0]) take(e.dataTransfer.files[0]); });
+  $("use-example").addEventListener("click", serial(() => loadTruckExample()));
+  $("use-real").addEventListener("click", serial(() => loadRealExample()));
+  $("apply-mapping").addEventListener("click", serial(async () => {
     // Re-reads the current file with the mapping as it is now (the file is kept in memory).
     if (await readCurrent()) {
-      if (saved.source === "upload") { store.resetVehicle(); if (!(await useTrip())) return; }
+      if (saved.source === "upload" && !(await useTrip())) return;
       await pipeline();
     }
-  });
-  $("val-file").addEventListener("change", (e) => e.target.files[0] && takeTestLog(e.target.files[0]));
-  $("fit-run").addEventListener("click", pipeline);
+  }));
+  const takeTest = serial(takeTestLog);
+  $("val-file").addEventListener("change", (e) => e.target.files[0] && takeTest(e.target.files[0]));
+  $("fit-run").addEventListener("click", serial(pipeline));
   $("fit-cancel").addEventListener("click", cancelFit);
   $("fit-grade").addEventListener("change", () => { saved.fitGrade = $("fit-grade").checked; store.save(); pipeline(); });
   for (const r of document.querySelectorAll("input[name=kind]")) r.addEventListener("change", () => { applyKind(kind()); saved.kind = kind(); store.save(); });

@@ -44,7 +44,11 @@ test("uploading a fixture log gives the expected θ table", async () => {
   await h.page.setInputFiles("#log-file", file);
   await h.page.waitForFunction(() => document.getElementById("log-summary").textContent.startsWith("fixture_log.csv"), null, { timeout: 30_000 });
   await idle();
-  assert.equal(await h.page.inputValue("#unit-speed"), "km/h", "unit detected from the header");
+  // The speed unit is left to the package's header detection (speed_kmh): the θ below are
+  // only right if it read km/h.
+  assert.equal(await h.page.inputValue("#unit-speed"), "", "unit from the header");
+  assert.match(await h.page.textContent("#route-summary"), /the trip of fixture_log\.csv/);
+  assert.equal(await h.page.getAttribute("#loop-vehicle", "data-plant"), "model", "the closed loop simulates the fitted vehicle");
   const rows = await h.page.$$eval("#theta-table tbody tr", (rs) => rs.map((r) => [r.dataset.term, r.cells[1].textContent]));
   const truth = { u: 1 / 4000, 1: -0.006 * 9.81, v2: -(1.29 * 0.5 * 10) / 80000, alpha: -9.81 };
   for (const [term, value] of rows) {
@@ -70,6 +74,10 @@ test("a malformed CSV shows its row and column and keeps the previous results", 
 });
 
 test("T_f below T_min shows the minimum time instead of a plan", async () => {
+  // Back to case A (its route, limits and truth plant) for the route edits below.
+  await h.page.click("#use-example");
+  await h.page.waitForFunction(() => Number(document.querySelector('[data-kpi="minTime"]').dataset.value) > 900 && document.querySelector('[data-kpi="realisedEnergy"]').dataset.value !== "", null, { timeout: 120_000 });
+  await idle();
   const tmin = num(await h.page.textContent("#tmin"));
   await h.page.fill("#tf", String(Math.floor(tmin * 0.9)));
   await h.page.dispatchEvent("#tf", "change");

@@ -19,7 +19,7 @@ test("the real BEV example shows plausible physics, validation and a plan on car
   await ready();
   await h.page.click("#use-real");
   await h.page.waitForFunction(() => document.getElementById("log-summary").textContent.startsWith("real BEV log"), null, { timeout: 60_000 });
-  await h.page.waitForSelector("#ev-results:not([hidden]) #ev-val-error", { timeout: 120_000 });
+  await h.page.waitForSelector("#val-results:not([hidden]) #ev-val-error", { timeout: 120_000 });
   // The truck's plan is on the page before: wait for the carReal one (T_min of a 2 km route).
   await h.page.waitForFunction(() => Number(document.getElementById("tmin").textContent) < 300 && document.getElementById("kpi-energy"), null, { timeout: 120_000 });
   await idle();

@@ -108,7 +108,7 @@ export function renderSegments() {
       saved.segments.splice(i + 1, 0, { from: mid, to: s.to, kmh: s.kmh });
       s.to = mid;
     });
-    button("insert after", "insert a segment after", () => {
+    button("insert after", "insert after", () => {
       const next = saved.segments[i + 1];
       if (next) { const mid = Math.round((next.from + next.to) / 2 * 10) / 10; saved.segments.splice(i + 1, 0, { from: s.to, to: mid, kmh: s.kmh }); next.from = mid; }
       else saved.segments.push({ from: s.to, to: s.to + 1000, kmh: s.kmh });
