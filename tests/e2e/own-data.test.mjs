@@ -153,7 +153,9 @@ test("accessibility: no serious or critical axe violation; every control reachab
   assert.deepEqual(bad, [], JSON.stringify(bad));
   const controls = await h.page.$$eval("button, input, select, summary, [tabindex]", (els) => els
     .filter((e) => !e.closest("[hidden]") && !e.disabled && (e.offsetParent !== null || e.classList.contains("visually-hidden")) && e.tabIndex >= 0)
-    .map((e, i) => { e.dataset.kbd = String(i); return String(i); }));
+    // A radio group is one Tab stop (its options are chosen with the arrow keys).
+    .map((e, i) => { e.dataset.kbd = e.type === "radio" ? `radio:${e.name}` : String(i); return e.dataset.kbd; }))
+    .then((ks) => [...new Set(ks)]);
   await h.page.focus("body");
   const reached = new Set();
   for (let i = 0; i < controls.length + 40 && reached.size < controls.length; i++) {
