@@ -93,18 +93,27 @@ async function loadRealExample() {
  * own trip, simulated on the fitted vehicle. */
 async function takeLog(file) {
   const text = await file.text();
-  let ins;
-  try { ins = await run("inspectLog", [text]); } catch (e) { showError("log-error", e); return false; }
-  // A file that cannot be read keeps the previous vehicle; one that can replaces it.
+  try { await run("inspectLog", [text]); } catch (e) { showError("log-error", e); return false; }
+  await keepFile("log", file.name, text);
+  const ins = await inspect(text, file.name);
+  setValidation(ins.kind === "electric" ? "holdout" : "none");
+  live.pendingUpload = true;
+  // A file that cannot be read keeps the previous vehicle and its results (fix the mapping and
+  // press Read log); one that can replaces them.
+  if (!(await readCurrent())) return false;
+  return adoptUpload();
+}
+
+/** The log just read is the user's new vehicle: the previous one's results go, its trip is the route. */
+async function adoptUpload() {
+  const log = live.log;
   newVehicle();
+  live.log = log;
+  live.pendingUpload = false;
   saved.source = "upload";
   saved.caseId = null;
   await dropFile("test");
   live.testText = null; saved.testName = null; $("val-name").textContent = "";
-  await keepFile("log", file.name, text);
-  await inspect(text, file.name);
-  setValidation(ins.kind === "electric" ? "holdout" : "none");
-  if (!(await readCurrent())) return false;
   if (!(await useTrip())) return false;
   return pipeline();
 }
@@ -136,6 +145,7 @@ function wire() {
   $("apply-mapping").addEventListener("click", serial(async () => {
     // Re-reads the current file with the mapping as it is now (the file is kept in memory).
     if (await readCurrent()) {
+      if (live.pendingUpload) { await adoptUpload(); return; }
       if (saved.source === "upload" && !(await useTrip())) return;
       await pipeline();
     }
