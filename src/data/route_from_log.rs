@@ -234,7 +234,7 @@ mod tests {
         let mut v = Vec::new();
         for k in 0..=400 {
             let tk = k as f64 * 0.5;
-            let vk = if (100.0..110.0).contains(&tk) || tk < 1.0 || tk > 199.0 {
+            let vk = if (100.0..110.0).contains(&tk) || !(1.0..=199.0).contains(&tk) {
                 0.0
             } else {
                 10.0
