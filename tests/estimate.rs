@@ -77,7 +77,7 @@ fn truck_without_lag_selects_the_papers_structure_within_half_percent() {
 fn truck_with_1s_motor_lag_and_input_lag_term_is_within_half_percent() {
     let plant = truck(1.0);
     let spec = FitSpec {
-        input_lag: true,
+        input_lag: true.into(),
         ..Default::default()
     };
     for seed in 1..=3 {
@@ -106,13 +106,14 @@ fn truck_with_1s_motor_lag_without_lag_term_is_biased() {
     let log = generate_log(&plant, &us06(1)).unwrap();
     let spec = FitSpec {
         terms: Some(PAPER_TRUCK.to_vec()),
+        input_lag: false.into(),
         ..Default::default()
     };
     let without = fit(&log, &spec).unwrap();
     let with = fit(
         &log,
         &FitSpec {
-            input_lag: true,
+            input_lag: true.into(),
             ..spec
         },
     )
@@ -203,11 +204,18 @@ fn truck_with_10s_lag_needs_the_lag_term() {
     let plant = truck(10.0);
     let log = generate_log(&plant, &us06(1)).unwrap();
     let truth = plant.true_model();
-    let without = fit(&log, &FitSpec::default()).unwrap();
+    let without = fit(
+        &log,
+        &FitSpec {
+            input_lag: false.into(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let with = fit(
         &log,
         &FitSpec {
-            input_lag: true,
+            input_lag: true.into(),
             ..Default::default()
         },
     )
@@ -234,7 +242,7 @@ fn efficiency_is_recovered_within_2_percent() {
     for plant in [TruthPlant::Car(CarParams::default()), truck(1.0)] {
         let log = generate_log(&plant, &LogGenOptions::default()).unwrap();
         let spec = FitSpec {
-            input_lag: matches!(plant, TruthPlant::Truck(_)),
+            input_lag: matches!(plant, TruthPlant::Truck(_)).into(),
             ..Default::default()
         };
         let r = fit(&log, &spec).unwrap();
@@ -386,7 +394,7 @@ fn bad_input_gives_typed_errors() {
     // The spec deserialises from camelCase JSON and rejects unknown fields.
     let s: FitSpec =
         serde_json::from_str(r#"{"inputLag": true, "terms": ["u", "1", "v2"]}"#).unwrap();
-    assert!(s.input_lag && s.terms.unwrap().len() == 3);
+    assert!(s.input_lag == ecodrive::estimate::InputLag::On && s.terms.unwrap().len() == 3);
     assert!(serde_json::from_str::<FitSpec>(r#"{"inputlag": true}"#).is_err());
 }
 
@@ -425,7 +433,7 @@ mod no_panic {
                 log.alpha.as_mut().unwrap().push(a);
                 log.power.as_mut().unwrap().push(u * 0.5);
             }
-            let spec = FitSpec { input_lag: lag, ..Default::default() };
+            let spec = FitSpec { input_lag: lag.into(), ..Default::default() };
             if let Ok(r) = fit(&log, &spec) {
                 prop_assert!(r.theta.iter().all(|x| x.is_finite()));
                 prop_assert!(r.simulated.iter().all(|x| x.is_finite()));

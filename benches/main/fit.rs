@@ -57,7 +57,7 @@ fn time_case(samples: usize, spec: &FitSpec, runs: usize, label: &str) -> Value 
 pub fn run() -> Value {
     let auto = FitSpec::default();
     let lag = FitSpec {
-        input_lag: true,
+        input_lag: true.into(),
         ..Default::default()
     };
     json!([

@@ -112,7 +112,7 @@ pub fn run() -> Value {
     };
     let auto = FitSpec::default();
     let lag = FitSpec {
-        input_lag: true,
+        input_lag: true.into(),
         ..Default::default()
     };
     let paper_terms = FitSpec {

@@ -127,12 +127,12 @@ fn variant(name: &str, plant: &sim::TruthPlant, spec: estimate::FitSpec, masses:
 pub fn run() -> Value {
     let truck = sim::TruthPlant::truck();
     let with_slope = estimate::FitSpec {
-        input_lag: true,
+        input_lag: true.into(),
         ..Default::default()
     };
     let no_slope = estimate::FitSpec {
         terms: Some(vec![Term::U, Term::One, Term::V2]),
-        input_lag: true,
+        input_lag: true.into(),
         ..Default::default()
     };
     let slow = sim::TruthPlant::Truck(sim::TruckParams {

@@ -361,6 +361,7 @@ pub fn ev_fit_spec(log: &Log, opts: &EvPresetOptions) -> Result<FitSpec> {
         bounds,
         fit_efficiency: Some(false),
         max_iterations: opts.max_iterations,
+        input_lag: super::spec::InputLag::Off,
         ..FitSpec::default()
     })
 }

@@ -1,11 +1,13 @@
 //! The entry point [`fit`]: validation, structure selection, estimation, report.
 
 use super::efficiency::fit_efficiency;
-use super::pem::{estimate, Estimate};
+use super::pem::Estimate;
+use super::physics;
 use super::prepare::{candidate_terms, validate_log, Data};
 use super::report::{fit_percent, t_quantile_975, FitReport, InverseCoefficient, ParamEstimate};
-use super::select::{check_excitation, eliminate};
-use super::spec::FitSpec;
+use super::select::check_excitation;
+use super::select::{select, Selected};
+use super::spec::{FitSpec, InputLag};
 use crate::data::Log;
 use crate::model::{Efficiency, Model};
 use crate::{Error, Result};
@@ -26,7 +28,15 @@ fn check_spec(spec: &FitSpec) -> Result<()> {
             format!("must be > 0 s, got {}", spec.derivative_window),
         ));
     }
-    if spec.input_lag && !(spec.input_lag_guess.is_finite() && spec.input_lag_guess > 0.0) {
+    if !(2..=10).contains(&spec.folds) {
+        return Err(Error::option(
+            "folds",
+            format!("must be in 2…10, got {}", spec.folds),
+        ));
+    }
+    if spec.input_lag != InputLag::Off
+        && !(spec.input_lag_guess.is_finite() && spec.input_lag_guess > 0.0)
+    {
         return Err(Error::option(
             "inputLagGuess",
             format!("must be > 0 s, got {}", spec.input_lag_guess),
@@ -121,14 +131,17 @@ pub fn fit(log: &Log, spec: &FitSpec) -> Result<FitReport> {
         });
     }
     let (terms, mut dropped) = check_excitation(&data, &candidates, auto, spec)?;
-    let est = if auto {
-        let (e, d) = eliminate(&data, terms, spec)?;
-        dropped.extend(d);
-        e
-    } else {
-        estimate(&data, &terms, spec)?
-    };
-    build_report(log, spec, &data, est, dropped, fit_eff)
+    let Selected {
+        est,
+        candidates,
+        dropped: d,
+        rule,
+    } = select(&data, terms, auto, spec)?;
+    dropped.extend(d);
+    let mut r = build_report(log, spec, &data, est, dropped, fit_eff)?;
+    r.candidates = candidates;
+    r.selection_rule = rule;
+    Ok(r)
 }
 
 fn build_report(
@@ -161,7 +174,7 @@ fn build_report(
     let ci95 = (0..nt)
         .map(|i| [est.theta[i] - tq * stderr[i], est.theta[i] + tq * stderr[i]])
         .collect();
-    let correlation = (0..nt)
+    let correlation: Vec<Vec<f64>> = (0..nt)
         .map(|i| {
             (0..nt)
                 .map(|j| {
@@ -199,6 +212,11 @@ fn build_report(
         });
     }
     let n = est.n_used as f64;
+    let checks = physics::check(&est.terms, &est.theta);
+    let mut warnings = log.warnings.clone();
+    warnings.extend(physics::warnings(&checks));
+    warnings.extend(physics::correlation_warnings(&est.terms, &correlation));
+    let implied = physics::implied(&est.terms, &est.theta, log.input);
     Ok(FitReport {
         terms: est.terms.clone(),
         theta: est.theta.clone(),
@@ -225,7 +243,11 @@ fn build_report(
         efficiency,
         simulated: est.vhat,
         inverse_form,
-        warnings: log.warnings.clone(),
+        warnings,
         model,
+        candidates: Vec::new(),
+        selection_rule: String::new(),
+        physics: checks,
+        implied,
     })
 }

@@ -45,7 +45,7 @@ pub(crate) struct LmResult {
 /// Solves (Â + λI) y = ĝ in Jacobi-scaled variables; `None` when not positive definite.
 /// A parameter with a zero column (A_ii = 0: the data do not see it, e.g. an initial speed
 /// forgotten during a standstill) gets a zero step.
-fn scaled_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64) -> Option<DVector<f64>> {
+pub(crate) fn scaled_step(a: &DMatrix<f64>, g: &DVector<f64>, lambda: f64) -> Option<DVector<f64>> {
     let n = g.len();
     let dead: Vec<bool> = (0..n)
         .map(|i| a[(i, i)].is_nan() || a[(i, i)] <= 0.0)
@@ -101,13 +101,21 @@ pub(crate) fn minimise(
             }
         }
         let mut accepted = false;
+        // The first trial of an iteration is usually accepted: evaluate it with the Jacobian
+        // at once (one simulation instead of two); later trials without, and the Jacobian
+        // after acceptance. The accepted points and costs are the same either way.
+        let mut first = true;
         while lambda <= 1e12 {
             if let Some(step) = scaled_step(&a, &g, lambda) {
                 let mut pn: Vec<f64> = p.iter().zip(step.iter()).map(|(x, d)| x + d).collect();
                 clamp(&mut pn);
-                let (sn, _) = eval(&pn, false);
+                let (sn, ne0) = eval(&pn, first);
+                first = false;
                 if sn < s {
-                    let (sn2, ne) = eval(&pn, true);
+                    let (sn2, ne) = match ne0 {
+                        Some(ne) => (sn, Some(ne)),
+                        None => eval(&pn, true),
+                    };
                     let decrease = s - sn2;
                     p = pn;
                     s = sn2;

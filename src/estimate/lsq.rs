@@ -195,15 +195,15 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// The input after a first-order lag T [s] under a zero-order hold, started at u_m(t_s) = u_s at
-/// each segment start s: u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}.
+/// The input after a first-order lag T [s] under a zero-order hold, started at u_m = u at the
+/// first segment's start and run on through the samples between segments (as the simulation
+/// does): u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}.
 pub(crate) fn lag_filter(data: &Data, lag: f64) -> Vec<f64> {
     let mut um = data.u.clone();
-    for &(s0, s1) in &data.segments {
-        for k in s0 + 1..s1 {
-            let e = libm::exp(-(data.t[k] - data.t[k - 1]) / lag);
-            um[k] = data.u[k - 1] + (um[k - 1] - data.u[k - 1]) * e;
-        }
+    let start = data.segments.first().map_or(0, |s| s.0);
+    for k in start + 1..data.len() {
+        let e = libm::exp(-(data.t[k] - data.t[k - 1]) / lag);
+        um[k] = data.u[k - 1] + (um[k - 1] - data.u[k - 1]) * e;
     }
     um
 }

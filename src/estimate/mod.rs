@@ -7,7 +7,10 @@
 //!   sampling, optional first-order input lag).
 //! * `lm` — Levenberg–Marquardt with Marquardt scaling and bounds.
 //! * `pem` — the prediction-error (simulation-error) method for one structure.
-//! * [`select`] — automatic structure selection (backward elimination).
+//! * [`select`] — automatic structure selection: candidates compared on held-out data
+//!   (blocked folds in time, `heldout`), the input lag a candidate by default.
+//! * [`physics`] — each coefficient against its physical sign or range, implied equivalent
+//!   mass and road load, identifiability warnings.
 //! * [`efficiency`] — θ7, θ8 by linear regression of measured power (paper section 6.1).
 //! * [`report`] — standard errors, 95 % intervals, correlation, fit %, RMSE, AIC.
 //! * [`ev_preset`] — the electric-vehicle structure (split drive/regen power, auxiliaries,
@@ -26,10 +29,12 @@ pub mod energy;
 pub mod ev_power_fit;
 pub mod ev_preset;
 mod fit;
+mod heldout;
 mod lanes;
 mod lm;
 mod lsq;
 pub mod pem;
+pub mod physics;
 mod prepare;
 pub mod report;
 pub mod select;
@@ -44,7 +49,8 @@ pub use ev_power_fit::PowerFit;
 pub use ev_preset::{ev_fit_spec, fit_ev, EvFit, EvObjective, EvPhysics, EvPresetOptions};
 pub use fit::fit;
 pub use lm::FitStatus;
+pub use physics::{ImpliedPhysics, PhysicsCheck};
 pub use prepare::validate_log;
-pub use report::{DroppedTerm, FitReport, InverseCoefficient, ParamEstimate};
-pub use spec::{Bound, FitSpec, FixedParam, Method};
+pub use report::{Candidate, DroppedTerm, FitReport, InverseCoefficient, ParamEstimate};
+pub use spec::{Bound, FitSpec, FixedParam, InputLag, Method, Selection};
 pub use validate::{validate, CorrelationTest, ValidationOptions, ValidationReport};

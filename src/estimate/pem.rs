@@ -45,6 +45,8 @@ pub(crate) struct Estimate {
     pub status: FitStatus,
     pub vhat: Vec<f64>,
     pub ue: Vec<f64>,
+    /// Estimated initial speed of each simulated segment (PEM; the smoothed speed for LSQ).
+    pub v0: Vec<f64>,
 }
 
 impl Estimate {
@@ -60,8 +62,17 @@ impl Estimate {
     }
 }
 
-/// Fits `terms` to `data` by the method of `spec`.
-pub(crate) fn estimate(data: &Data, terms: &[Term], spec: &FitSpec) -> Result<Estimate> {
+/// Fits `terms` to `data` by the method of `spec`, with the input lag T free when `lag` (PEM
+/// only). `warm`: a previous estimate on the same data (a larger structure, or the same one
+/// without the lag) whose θ, T and initial speeds start LM instead of the equation-error fit;
+/// terms it lacks start from the equation-error fit.
+pub(crate) fn estimate(
+    data: &Data,
+    terms: &[Term],
+    spec: &FitSpec,
+    lag: bool,
+    warm: Option<&Estimate>,
+) -> Result<Estimate> {
     let nt = terms.len();
     let mut fixed_vals: Vec<Option<f64>> = vec![None; nt];
     for f in &spec.fixed {
@@ -73,7 +84,19 @@ pub(crate) fn estimate(data: &Data, terms: &[Term], spec: &FitSpec) -> Result<Es
     let fixed_pairs: Vec<(usize, f64)> = (0..nt)
         .filter_map(|i| fixed_vals[i].map(|v| (i, v)))
         .collect();
-    let lag_free = spec.input_lag && spec.method == Method::Pem;
+    let lag_free = lag && spec.method == Method::Pem;
+    let warm = warm.filter(|w| spec.method == Method::Pem && w.v0.len() == data.segments.len());
+    let warm_theta: Vec<Option<f64>> = terms
+        .iter()
+        .map(|t| {
+            warm.and_then(|w| w.terms.iter().position(|x| x == t))
+                .map(|i| warm.map_or(0.0, |w| w.theta[i]))
+        })
+        .collect();
+    let warm_lag = warm.and_then(|w| w.lag.map(|l| l.0));
+    let fully_warm = warm.is_some()
+        && warm_theta.iter().all(Option::is_some)
+        && (!lag_free || warm_lag.is_some());
     let nseg = data.segments.len();
     let n_params = match spec.method {
         Method::Pem => free.len() + usize::from(lag_free) + nseg,
@@ -87,8 +110,33 @@ pub(crate) fn estimate(data: &Data, terms: &[Term], spec: &FitSpec) -> Result<Es
             needed,
         });
     }
-    // Initial T: the lag whose filtered input gives the smallest equation error, from a grid.
-    let (lag0, reg) = if lag_free {
+    if fully_warm {
+        let w = warm.expect("fully_warm implies warm");
+        let theta0: Vec<f64> = (0..nt)
+            .map(|i| fixed_vals[i].or(warm_theta[i]).unwrap_or(0.0))
+            .collect();
+        return pem_from(
+            data,
+            terms,
+            spec,
+            &free,
+            theta0,
+            fixed_vals,
+            warm_lag,
+            lag_free,
+            w.v0.clone(),
+            n_params,
+        );
+    }
+    // Initial T: the lag whose filtered input gives the smallest equation error, from a grid
+    // (or the warm start's T).
+    let (lag0, reg) = if let (true, Some(t)) = (lag_free, warm_lag) {
+        let um = lag_filter(data, t);
+        (
+            t,
+            Regression::new(data, terms, spec.derivative_window, Some(&um)),
+        )
+    } else if lag_free {
         let mut best: Option<(f64, f64, Regression)> = None;
         for t in LAG_GRID.iter().copied().chain([spec.input_lag_guess]) {
             let t = t.clamp(LAG_MIN, LAG_MAX);
@@ -123,31 +171,33 @@ pub(crate) fn estimate(data: &Data, terms: &[Term], spec: &FitSpec) -> Result<Es
             needed: free.len() + 2,
         });
     }
-    let (theta0, cov_lsq, _) = reg.solve(&free, &fixed_pairs)?;
-    let mut lo = vec![f64::NEG_INFINITY; nt];
-    let mut hi = vec![f64::INFINITY; nt];
-    for b in &spec.bounds {
-        if let Some(i) = terms.iter().position(|&t| t == b.term) {
-            lo[i] = b.min;
-            hi[i] = b.max;
+    let (mut theta0, cov_lsq, _) = reg.solve(&free, &fixed_pairs)?;
+    // A partial warm start: its θ where it has them (and its initial speeds), the
+    // equation-error fit for the rest.
+    for i in 0..nt {
+        if let (None, Some(w)) = (fixed_vals[i], warm_theta[i]) {
+            theta0[i] = w;
         }
     }
-    let theta0: Vec<f64> = (0..nt).map(|i| theta0[i].clamp(lo[i], hi[i])).collect();
-    let lay0 = Layout {
-        terms: terms.to_vec(),
-        theta: theta0.clone(),
-        free: free.clone(),
-        lag: None,
-        lag_free: false,
-        losses: None,
+    let theta0 = clamp_theta(terms, spec, theta0);
+    let v0s: Vec<f64> = match warm {
+        Some(w) => w.v0.clone(),
+        None => data
+            .segments
+            .iter()
+            .map(|&(s, _)| reg.v_smooth[s].max(0.0))
+            .collect(),
     };
-    let v0s: Vec<f64> = data
-        .segments
-        .iter()
-        .map(|&(s, _)| reg.v_smooth[s].max(0.0))
-        .collect();
-    let fixed: Vec<bool> = fixed_vals.iter().map(|v| v.is_some()).collect();
     if spec.method == Method::Lsq {
+        let lay0 = Layout {
+            terms: terms.to_vec(),
+            theta: theta0.clone(),
+            free: free.clone(),
+            lag: None,
+            lag_free: false,
+            losses: None,
+        };
+        let fixed: Vec<bool> = fixed_vals.iter().map(|v| v.is_some()).collect();
         let mut p: Vec<f64> = free.iter().map(|&i| theta0[i]).collect();
         p.extend(&v0s);
         let e = simulate(data, &lay0, &p, false);
@@ -170,13 +220,75 @@ pub(crate) fn estimate(data: &Data, terms: &[Term], spec: &FitSpec) -> Result<Es
             status: FitStatus::Converged,
             vhat: e.vhat,
             ue: e.ue,
+            v0: v0s,
         });
     }
-    let lay = Layout {
-        lag: lag_free.then_some(lag0),
+    pem_from(
+        data,
+        terms,
+        spec,
+        &free,
+        theta0,
+        fixed_vals,
+        lag_free.then_some(lag0),
         lag_free,
-        ..lay0
+        v0s,
+        n_params,
+    )
+}
+
+/// Box bounds (lo, hi) per term from `spec.bounds` (±∞ where none).
+fn theta_bounds(terms: &[Term], spec: &FitSpec) -> (Vec<f64>, Vec<f64>) {
+    let nt = terms.len();
+    let mut lo = vec![f64::NEG_INFINITY; nt];
+    let mut hi = vec![f64::INFINITY; nt];
+    for b in &spec.bounds {
+        if let Some(i) = terms.iter().position(|&t| t == b.term) {
+            lo[i] = b.min;
+            hi[i] = b.max;
+        }
+    }
+    (lo, hi)
+}
+
+fn clamp_theta(terms: &[Term], spec: &FitSpec, theta: Vec<f64>) -> Vec<f64> {
+    let (lo, hi) = theta_bounds(terms, spec);
+    theta
+        .iter()
+        .enumerate()
+        .map(|(i, x)| x.clamp(lo[i], hi[i]))
+        .collect()
+}
+
+/// The PEM (LM on the simulation error) from a start θ0, T0 (when `lag_free`), v̂_0 per
+/// segment; the covariance from JᵀJ at the optimum.
+#[allow(clippy::too_many_arguments)]
+fn pem_from(
+    data: &Data,
+    terms: &[Term],
+    spec: &FitSpec,
+    free: &[usize],
+    theta0: Vec<f64>,
+    fixed_vals: Vec<Option<f64>>,
+    lag0: Option<f64>,
+    lag_free: bool,
+    v0s: Vec<f64>,
+    n_params: usize,
+) -> Result<Estimate> {
+    let nt = terms.len();
+    let nseg = data.segments.len();
+    let (lo, hi) = theta_bounds(terms, spec);
+    let theta0 = clamp_theta(terms, spec, theta0);
+    let fixed: Vec<bool> = fixed_vals.iter().map(|v| v.is_some()).collect();
+    let lay = Layout {
+        terms: terms.to_vec(),
+        theta: theta0.clone(),
+        free: free.to_vec(),
+        lag: if lag_free { lag0 } else { None },
+        lag_free,
+        losses: None,
     };
+    let lag0 = lag0.unwrap_or(spec.input_lag_guess);
     let mut p0: Vec<f64> = free.iter().map(|&i| theta0[i]).collect();
     let mut plo: Vec<f64> = free.iter().map(|&i| lo[i]).collect();
     let mut phi: Vec<f64> = free.iter().map(|&i| hi[i]).collect();
@@ -242,5 +354,6 @@ pub(crate) fn estimate(data: &Data, terms: &[Term], spec: &FitSpec) -> Result<Es
         status: r.status,
         vhat: e.vhat,
         ue: e.ue,
+        v0: r.p[q..].to_vec(),
     })
 }

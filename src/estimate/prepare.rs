@@ -23,6 +23,9 @@ pub(crate) struct Data {
     pub vmin: f64,
     /// The exclusion rule in words.
     pub rule: String,
+    /// Lagged input u_m at the start of each segment (empty: u_m = u there). Set by the
+    /// held-out evaluation, whose runs start inside the log where the lag state is known.
+    pub um0: Vec<f64>,
 }
 
 fn check_column(name: &str, x: &[f64], n: usize) -> Result<()> {
@@ -233,6 +236,7 @@ impl Data {
             n_used,
             vmin,
             rule,
+            um0: Vec::new(),
         })
     }
 

@@ -18,6 +18,7 @@
 
 use super::efficiency::EfficiencyFit;
 use super::lm::FitStatus;
+use super::physics::{ImpliedPhysics, PhysicsCheck};
 use super::spec::Method;
 use crate::model::{Model, Term};
 use serde::{Deserialize, Serialize};
@@ -40,6 +41,35 @@ pub struct DroppedTerm {
     pub term: Term,
     /// Why, e.g. "95 % interval [-0.002, 0.003] contains 0".
     pub reason: String,
+}
+
+/// One candidate structure of the selection: the row of the table a System Identification
+/// Toolbox user expects (in-sample fit, AIC, held-out fit).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Candidate {
+    /// Terms of the candidate.
+    pub terms: Vec<Term>,
+    /// Its estimated input lag T [s] (`None`: the candidate has no lag).
+    pub input_lag: Option<f64>,
+    /// Free parameters (θ, T, initial speeds).
+    pub free_parameters: usize,
+    /// In-sample simulated-speed fit % on all used samples.
+    pub fit_percent: f64,
+    /// In-sample AIC N ln(S/N) + 2p.
+    pub aic: f64,
+    /// Held-out fit % (blocked folds; `None` under `selection: "aic"`).
+    pub held_out_fit_percent: Option<f64>,
+    /// Held-out RMS error [m/s].
+    pub held_out_rmse: Option<f64>,
+    /// (H − H_best)/SE: how many standard errors worse than the best held-out candidate.
+    pub held_out_excess: Option<f64>,
+    /// Whether every coefficient obeys its physical rule.
+    pub physical: bool,
+    /// Terms whose coefficients violate their rule.
+    pub violations: Vec<String>,
+    /// Whether this is the structure of the report.
+    pub selected: bool,
 }
 
 /// One coefficient of the paper's inverse form u = c_v̇ v̇ + Σ c_i φ_i (section 7.1).
@@ -110,9 +140,25 @@ pub struct FitReport {
     /// input the first input term `u+/v` plays the role of u (traction side).
     pub inverse_form: Vec<InverseCoefficient>,
     /// The log's reader warnings (held speed, power probably in kW, time gaps, dropped
-    /// all-zero power column), carried over so a fit on doubtful data says so.
+    /// all-zero power column), carried over so a fit on doubtful data says so, then the
+    /// physics warnings (a coefficient against its physical rule, named with its value and
+    /// the likely cause) and the identifiability warnings (|correlation| > 0.99, the pair
+    /// named).
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// The candidate structures tried by the selection, in the order fitted.
+    #[serde(default)]
+    pub candidates: Vec<Candidate>,
+    /// How the structure was chosen, in words.
+    #[serde(default)]
+    pub selection_rule: String,
+    /// Each coefficient against its physical rule ([`crate::estimate::physics`]).
+    #[serde(default)]
+    pub physics: Vec<PhysicsCheck>,
+    /// Equivalent mass, road load and grade share implied by θ (`None` without a positive
+    /// input coefficient).
+    #[serde(default)]
+    pub implied: Option<ImpliedPhysics>,
 }
 
 /// Two-sided 97.5 % quantile of Student's t with `dof` degrees of freedom.

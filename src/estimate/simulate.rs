@@ -8,11 +8,15 @@
 //! u_m(t_k + τ) = u_k + (u_m(t_k) − u_k) e^{−τ/T}      (T u̇_m = u − u_m solved exactly)
 //! ```
 //!
+//! u_m starts at u at the first segment's start and runs on through the samples between
+//! segments (power form: the excluded slow samples), whose input is logged: a run after a stop
+//! starts with the motor state the lag implies, not with u_m = u.
+//!
 //! The sensitivities s_j = ∂v̂/∂p_j obey the linear ODE
 //! `s_j' = ∂f/∂v s_j + ∂f/∂p_j` (∂f/∂θ_i = φ_i; ∂f/∂T = ∂f/∂u_e · ∂u_m/∂T with
 //! ∂u_m/∂T(τ) = ∂u_m/∂T(0) e^{−τ/T} + (u_m(t_k) − u_k) e^{−τ/T} τ/T²; for the initial speed,
 //! s(0) = 1 and no forcing), integrated with v̂ by classic RK4 with sub-steps of at most
-//! [`MAX_SUBSTEP`] (and at most T). The truth plants' rules are kept: at v̂ ≤ 0 a negative
+//! [`MAX_SUBSTEP`] (and at most T, but not below [`MIN_SUBSTEP`]). The truth plants' rules are kept: at v̂ ≤ 0 a negative
 //! acceleration is held at zero (no rolling back), v̂ is clipped at 0, and in power form u/v is
 //! evaluated at max(v̂, v_min).
 //!
@@ -46,6 +50,10 @@ use nalgebra::{DMatrix, DVector};
 
 /// Largest RK4 sub-step [s].
 pub const MAX_SUBSTEP: f64 = 0.25;
+/// Largest |∂f/∂v|·h of a power-form RK4 sub-step.
+pub const STIFF_STEP: f64 = 0.5;
+/// Least RK4 sub-step [s] of a model with a short input lag.
+pub const MIN_SUBSTEP: f64 = 0.05;
 /// Most terms a model can have (every [`Term`] once).
 const MT: usize = 10;
 /// Most sensitivities carried: every θ, T, v̂_0.
@@ -120,6 +128,10 @@ struct Rhs<'a> {
     /// Term kind of each free θ, in parameter order (the first `nf` entries).
     free_kind: [usize; MT],
     nf: usize,
+    /// Whether sensitivities are wanted (`false`: `ds` is not written).
+    sens: bool,
+    /// Σ |θ| of the u/v-type input terms (the power form's stiffness bound).
+    gain_abs: f64,
 }
 
 impl<'a> Rhs<'a> {
@@ -146,6 +158,14 @@ impl<'a> Rhs<'a> {
             th,
             free_kind,
             nf: lay.free.len(),
+            sens: true,
+            gain_abs: lay
+                .terms
+                .iter()
+                .zip(theta)
+                .filter(|(t, _)| matches!(t, Term::UOverV | Term::UPosOverV | Term::UNegOverV))
+                .map(|(_, x)| x.abs())
+                .sum(),
         }
     }
 }
@@ -293,8 +313,13 @@ impl Rhs<'_> {
             + th[8] * phi[8]
             + th[9] * phi[9];
         if v <= 0.0 && f < 0.0 {
-            *ds = [0.0; MS];
+            if self.sens {
+                *ds = [0.0; MS];
+            }
             return 0.0;
+        }
+        if !self.sens {
+            return f;
         }
         lanes::scaled(ds, fv, s);
         for (d, &k) in ds.iter_mut().zip(&self.free_kind[..self.nf]) {
@@ -332,26 +357,69 @@ impl Rhs<'_> {
 /// (u_e, ∂u_e/∂T) at τ into a sample: the lagged input from u_m(t_k) = `um0` towards the held
 /// `uk` (module docs), or `uk` itself without a lag.
 #[inline(always)]
-fn lagged_input(lag: Option<f64>, uk: f64, um0: f64, dum0: f64, tau: f64) -> (f64, f64) {
+/// `e` is e^{−τ/T} (the caller has it from its running product, one `exp` per sub-step).
+fn lagged_input(lag: Option<f64>, uk: f64, um0: f64, dum0: f64, tau: f64, e: f64) -> (f64, f64) {
     match lag {
-        Some(tl) => {
-            let e = libm::exp(-tau / tl);
-            (
-                uk + (um0 - uk) * e,
-                dum0 * e + (um0 - uk) * e * tau / (tl * tl),
-            )
-        }
+        Some(tl) => (
+            uk + (um0 - uk) * e,
+            dum0 * e + (um0 - uk) * e * tau / (tl * tl),
+        ),
         None => (uk, 0.0),
     }
 }
 
+/// (u_m, ∂u_m/∂T) at sample `to`, from their values at sample `from` < `to`, through the
+/// exact ZOH update u_m,k+1 = u_k + (u_m,k − u_k) e^{−Δt/T} (and its derivative in T).
+pub(crate) fn lag_through(
+    t: &[f64],
+    u: &[f64],
+    from: usize,
+    to: usize,
+    lag: f64,
+    mut um: f64,
+    mut dum: f64,
+) -> (f64, f64) {
+    for k in from..to {
+        let dt = t[k + 1] - t[k];
+        let e = libm::exp(-dt / lag);
+        let d = um - u[k];
+        dum = dum * e + d * e * dt / (lag * lag);
+        um = u[k] + d * e;
+    }
+    (um, dum)
+}
+
 /// Simulates the model with parameters `p` (see [`Layout`]) over every segment of `data`.
 pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> Eval {
+    simulate_impl(data, lay, p, jacobian, &[]).0
+}
+
+/// JᵀJ and Jᵀr split by the sample blocks `folds` (sorted ranges [start, end) that cover every
+/// used sample), from one simulation with sensitivities: entry j holds the sums over block
+/// j's used samples; the returned [`Eval`] has their total. The held-out refits
+/// ([`super::heldout`]) take the training normal equations of fold j as total − entry j.
+pub(crate) fn simulate_folds(
+    data: &Data,
+    lay: &Layout,
+    p: &[f64],
+    folds: &[(usize, usize)],
+) -> (Eval, Vec<(DMatrix<f64>, DVector<f64>)>) {
+    simulate_impl(data, lay, p, true, folds)
+}
+
+fn simulate_impl(
+    data: &Data,
+    lay: &Layout,
+    p: &[f64],
+    jacobian: bool,
+    folds: &[(usize, usize)],
+) -> (Eval, Vec<(DMatrix<f64>, DVector<f64>)>) {
     let (theta, lag, v0s) = lay.unpack(p);
     let q = lay.q();
     let np = q + data.segments.len();
     let ns = q + 1;
-    let rhs = Rhs::new(lay, &theta, data.vmin);
+    let mut rhs = Rhs::new(lay, &theta, data.vmin);
+    rhs.sens = jacobian;
     debug_assert!(
         !(jacobian && rhs.losses.is_some()),
         "no sensitivities with drive-train losses"
@@ -367,17 +435,32 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
         DMatrix::zeros(0, 0)
     };
     let mut g = DVector::zeros(if jacobian { np } else { 0 });
+    let nf = folds.len().max(1);
+    let mut per_fold: Vec<(DMatrix<f64>, DVector<f64>)> = if jacobian && !folds.is_empty() {
+        vec![(DMatrix::zeros(np, np), DVector::zeros(np)); nf]
+    } else {
+        Vec::new()
+    };
     let lag_t = lag.filter(|&t| t > 0.0);
+    // (index, u_m, ∂u_m/∂T) at the end of the previous segment: with a lag the motor state
+    // runs on through the samples between segments (the input is known there).
+    let mut carry: Option<(usize, f64, f64)> = None;
     for (si, &(s0, s1)) in data.segments.iter().enumerate() {
         let mut v = v0s[si].max(0.0);
         let mut s = [0.0; MS];
         s[q] = 1.0;
-        let mut um = data.u[s0];
-        let mut dum = 0.0;
+        let (mut um, mut dum) = match (data.um0.get(si), carry, lag_t) {
+            (Some(&u0), _, _) => (u0, 0.0),
+            (None, Some((k0, um, dum)), Some(tl)) if k0 < s0 => {
+                lag_through(&data.t, &data.u, k0, s0, tl, um, dum)
+            }
+            _ => (data.u[s0], 0.0),
+        };
         // Σ s sᵀ and Σ s r of this segment (lower triangle), added to (a, g) at its end: the
         // columns are θ/T (j < q) and this segment's v̂_0 (j = q → q + si).
-        let mut gram = [[0.0; MS]; MS];
-        let mut gv = [0.0; MS];
+        let mut grams = vec![[[0.0; MS]; MS]; if jacobian { nf } else { 0 }];
+        let mut gvs = vec![[0.0; MS]; if jacobian { nf } else { 0 }];
+        let mut fi = 0usize;
         let (mut l1, mut l2, mut l3, mut l4) = ([0.0; MS], [0.0; MS], [0.0; MS], [0.0; MS]);
         let mut st = [0.0; MS];
         for k in s0..s1 {
@@ -388,6 +471,10 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
                 ssr += r * r;
             }
             if jacobian && data.used[k] {
+                while fi + 1 < nf && k >= folds[fi].1 {
+                    fi += 1;
+                }
+                let (gram, gv) = (&mut grams[fi], &mut gvs[fi]);
                 for j in 0..ns {
                     let sj = s[j];
                     if sj == 0.0 {
@@ -401,49 +488,92 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
                 break;
             }
             let dt = data.t[k + 1] - data.t[k];
+            // Sub-steps no longer than T (the lag's transient) but not below MIN_SUBSTEP: for
+            // T ≪ h the exactly solved u_m decays within the first sub-step, and RK4's
+            // Simpson weights on it err by at most |h/6 − T|·|Δu| per step.
             let hmax = match lag_t {
-                Some(t) if t < MAX_SUBSTEP => t,
+                Some(t) if t < MAX_SUBSTEP => t.max(MIN_SUBSTEP),
                 _ => MAX_SUBSTEP,
+            };
+            // Power form: ∂f/∂v ≈ −θ_u u/v² is large at low speed and high power (35 1/s for a
+            // car at 50 kW and 1 m/s); keep |∂f/∂v|·h ≤ STIFF_STEP so RK4 stays accurate.
+            let stiff = if rhs.power {
+                let ve = v.max(data.vmin);
+                rhs.gain_abs * data.u[k].abs() / (ve * ve)
+            } else {
+                0.0
+            };
+            let hmax = if stiff * hmax > STIFF_STEP {
+                STIFF_STEP / stiff
+            } else {
+                hmax
             };
             let nsub = ((dt / hmax).ceil() as usize).clamp(1, 10_000);
             let h = dt / nsub as f64;
             let (uk, a0, a1) = (data.u[k], data.alpha[k], data.alpha[k + 1]);
             let (um0, dum0) = (um, dum);
-            let input = |tau: f64| lagged_input(lag_t, uk, um0, dum0, tau);
+            let input = |tau: f64, e: f64| lagged_input(lag_t, uk, um0, dum0, tau, e);
             let al = |tau: f64| a0 + (a1 - a0) * tau / dt;
+            // e^{−τ/T} at the sub-step start, and e^{−h/(2T)}: e^{−(τ + h/2)/T} and
+            // e^{−(τ + h)/T} are products (one exp per sub-step instead of three).
+            let e_half = lag_t.map_or(1.0, |t| libm::exp(-0.5 * h / t));
+            let mut e_tau = 1.0;
             for m in 0..nsub {
                 let tau = m as f64 * h;
-                let (u1, d1) = input(tau);
-                let (u2, d2) = input(tau + 0.5 * h);
-                let (u4, d4) = input(tau + h);
+                let (u1, d1) = input(tau, e_tau);
+                let (u2, d2) = input(tau + 0.5 * h, e_tau * e_half);
+                let e_next = e_tau * e_half * e_half;
+                let (u4, d4) = input(tau + h, e_next);
                 let k1 = rhs.eval(v, &s, u1, d1, al(tau), &mut l1);
-                lanes::stage(&mut st, &s, 0.5 * h, &l1);
+                if jacobian {
+                    lanes::stage(&mut st, &s, 0.5 * h, &l1);
+                }
                 let k2 = rhs.eval(v + 0.5 * h * k1, &st, u2, d2, al(tau + 0.5 * h), &mut l2);
-                lanes::stage(&mut st, &s, 0.5 * h, &l2);
+                if jacobian {
+                    lanes::stage(&mut st, &s, 0.5 * h, &l2);
+                }
                 let k3 = rhs.eval(v + 0.5 * h * k2, &st, u2, d2, al(tau + 0.5 * h), &mut l3);
-                lanes::stage(&mut st, &s, h, &l3);
+                if jacobian {
+                    lanes::stage(&mut st, &s, h, &l3);
+                }
                 let k4 = rhs.eval(v + h * k3, &st, u4, d4, al(tau + h), &mut l4);
                 v += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-                lanes::rk4_update(&mut s, h / 6.0, [&l1, &l2, &l3, &l4]);
+                if jacobian {
+                    lanes::rk4_update(&mut s, h / 6.0, [&l1, &l2, &l3, &l4]);
+                }
                 if v.is_nan() || v <= 0.0 || v > vcap {
                     v = if v > vcap { vcap } else { 0.0 };
                     s = [0.0; MS];
                 }
+                e_tau = e_next;
             }
-            let (u_end, d_end) = input(dt);
+            let (u_end, d_end) = input(dt, e_tau);
             um = u_end;
             dum = d_end;
         }
+        carry = Some((s1 - 1, um, dum));
         if jacobian {
             let gc = |j: usize| if j < q { j } else { q + si };
-            for j in 0..ns {
-                let cj = gc(j);
-                g[cj] += gv[j];
-                for l in 0..=j {
-                    let cl = gc(l);
-                    a[(cj, cl)] += gram[j][l];
-                    if cj != cl {
-                        a[(cl, cj)] += gram[j][l];
+            for f in 0..nf {
+                let (gram, gv) = (&grams[f], &gvs[f]);
+                for j in 0..ns {
+                    let cj = gc(j);
+                    g[cj] += gv[j];
+                    if let Some(pf) = per_fold.get_mut(f) {
+                        pf.1[cj] += gv[j];
+                    }
+                    for l in 0..=j {
+                        let cl = gc(l);
+                        a[(cj, cl)] += gram[j][l];
+                        if cj != cl {
+                            a[(cl, cj)] += gram[j][l];
+                        }
+                        if let Some(pf) = per_fold.get_mut(f) {
+                            pf.0[(cj, cl)] += gram[j][l];
+                            if cj != cl {
+                                pf.0[(cl, cj)] += gram[j][l];
+                            }
+                        }
                     }
                 }
             }
@@ -453,12 +583,15 @@ pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> 
         ssr = f64::INFINITY;
     }
     let _ = n;
-    Eval {
-        ssr,
-        normal: jacobian.then_some((a, g)),
-        vhat,
-        ue: ue_out,
-    }
+    (
+        Eval {
+            ssr,
+            normal: jacobian.then_some((a, g)),
+            vhat,
+            ue: ue_out,
+        },
+        per_fold,
+    )
 }
 
 #[cfg(test)]

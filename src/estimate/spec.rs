@@ -17,6 +17,78 @@ pub enum Method {
     Lsq,
 }
 
+/// Whether the fit estimates a first-order input lag T u̇_m = u − u_m (JSON `true`, `false` or
+/// `"auto"`).
+///
+/// * `Off` (`false`): no lag, u drives the model directly.
+/// * `On` (`true`): T is estimated with θ (and stays in the model whatever its value).
+/// * `Auto` (`"auto"`, the default): both are candidates of the structure selection; the lag
+///   is kept when it improves the held-out fit (see [`crate::estimate::select`]). With
+///   `selection: "aic"` it is kept when it lowers the AIC.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InputLag {
+    /// No lag (`false`).
+    Off,
+    /// Always estimate the lag (`true`).
+    On,
+    /// The lag is a candidate (`"auto"`).
+    #[default]
+    Auto,
+}
+
+impl From<bool> for InputLag {
+    fn from(b: bool) -> Self {
+        if b {
+            InputLag::On
+        } else {
+            InputLag::Off
+        }
+    }
+}
+
+impl Serialize for InputLag {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            InputLag::Off => s.serialize_bool(false),
+            InputLag::On => s.serialize_bool(true),
+            InputLag::Auto => s.serialize_str("auto"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for InputLag {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Repr {
+            Flag(bool),
+            Word(String),
+        }
+        match Repr::deserialize(d)
+            .map_err(|_| serde::de::Error::custom("inputLag must be true, false or \"auto\""))?
+        {
+            Repr::Flag(b) => Ok(b.into()),
+            Repr::Word(w) if w == "auto" => Ok(InputLag::Auto),
+            Repr::Word(w) => Err(serde::de::Error::custom(format!(
+                "inputLag must be true, false or \"auto\", got \"{w}\""
+            ))),
+        }
+    }
+}
+
+/// How the automatic structure selection compares candidate structures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Selection {
+    /// By the simulated-speed error on data the candidate was not fitted on (blocked folds in
+    /// time), preferring physical and smaller structures within one standard error of the best
+    /// (see [`crate::estimate::select`]). The default.
+    #[default]
+    HeldOut,
+    /// The previous rule: backward elimination by the 95 % interval and the in-sample AIC.
+    Aic,
+}
+
 /// A parameter held at a known value (it keeps its term in the model and is never dropped).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
@@ -42,7 +114,8 @@ pub struct Bound {
 /// What to fit and how.
 ///
 /// Defaults (`FitSpec::default()`): `terms` none (automatic structure selection from all terms
-/// applicable to the log's input kind), no `fixed`, no `bounds`, `inputLag` false,
+/// applicable to the log's input kind), no `fixed`, no `bounds`, `inputLag` `"auto"` (the lag
+/// is a candidate), `selection` `heldOut`, `folds` 3, `physicsChecks` true,
 /// `inputLagGuess` 1 s, `fitEfficiency` none (= true when the log has `power`), `method` `pem`,
 /// `maxIterations` 100, `tolerance` 1e-9 (stop when the Gauss–Newton step would lower the sum of
 /// squares by less than this fraction), `minSpeedPowerForm` [`POWER_INPUT_MIN_SPEED`] = 1 m/s,
@@ -58,9 +131,20 @@ pub struct FitSpec {
     pub fixed: Vec<FixedParam>,
     /// Bounds on free parameters.
     pub bounds: Vec<Bound>,
-    /// Also estimate a first-order input lag T [s]: T u̇_m = u − u_m, and u_m drives the model.
-    pub input_lag: bool,
-    /// Initial guess of T [s] when `inputLag` is set (> 0).
+    /// Estimate a first-order input lag T [s] (T u̇_m = u − u_m, and u_m drives the model):
+    /// `true`, `false` or `"auto"` (a candidate kept when it improves the held-out fit).
+    pub input_lag: InputLag,
+    /// How candidate structures (terms, and the lag under `"auto"`) are compared: `heldOut`
+    /// (default) or `aic`.
+    pub selection: Selection,
+    /// Number K of blocked folds in time for the held-out comparison (2…10).
+    pub folds: usize,
+    /// Check each coefficient against its physical sign or range (input accelerates, rolling
+    /// and drag decelerate, grade near −g): the selection prefers structures that obey them,
+    /// and the report warns about a coefficient that does not. `false`: no preference (the
+    /// checks are still reported).
+    pub physics_checks: bool,
+    /// Initial guess of T [s] when the lag is estimated (> 0).
     pub input_lag_guess: f64,
     /// Fit the drive/regen efficiency θ7, θ8 from the log's `power` (paper section 6.1).
     /// `None`: fit when the log has `power`.
@@ -91,7 +175,10 @@ impl Default for FitSpec {
             terms: None,
             fixed: Vec::new(),
             bounds: Vec::new(),
-            input_lag: false,
+            input_lag: InputLag::Auto,
+            selection: Selection::HeldOut,
+            folds: 3,
+            physics_checks: true,
             input_lag_guess: 1.0,
             fit_efficiency: None,
             method: Method::Pem,
