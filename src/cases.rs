@@ -417,17 +417,20 @@ pub fn car_log_options(dyno: bool) -> crate::data::LogOptions {
 }
 
 /// Reader options for the shipped class-4 truck log (`data/logs/truck_isuzu_class4_road_5hz.csv`):
-/// wheel speed [km/h], engine torque [N·m] as input through a nominal 0.1 m radius (the real
-/// gearing is unknown), slope from the GPS altitude.
+/// wheel speed [km/h]; as input the engine's shaft power P = T·ω [W] from the actual engine
+/// torque [N·m] and the engine speed [rpm] (`powerFromTorqueSpeed`: gear changes, unknown here,
+/// change the wheel torque but not the power); slope from the GPS altitude.
 pub fn truck_log_options() -> crate::data::LogOptions {
     use crate::data::{LogColumns, LogOptions};
     LogOptions {
         columns: LogColumns {
             speed: Some("wheel_speed_kmh".into()),
             input: Some("eng_torque_actual_Nm".into()),
+            engine_speed: Some("eng_speed_rpm".into()),
             ..Default::default()
         },
-        input_kind: Some(crate::model::InputKind::Torque { radius: 0.1 }),
+        input_kind: Some(crate::model::InputKind::Power),
+        power_from_torque_speed: true,
         slope_from_elevation: true,
         ..Default::default()
     }

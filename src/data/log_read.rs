@@ -7,7 +7,8 @@
 //! 1. read the table (`Empty`, `Format` for a ragged row or bad JSON);
 //! 2. find the columns (`MissingColumn` listing the headers) and read them as numbers
 //!    (`NonNumeric`, `NonFinite` naming the 1-based row and the column);
-//! 3. convert to SI: t [s], v [m/s], α [rad], P [W], u × `inputScale`;
+//! 3. convert to SI: t [s], v [m/s], α [rad], P [W], u × `inputScale` (with
+//!    `powerFromTorqueSpeed`: u = T·ω [W] from the torque and engine-speed columns);
 //! 4. speed range: v < −0.5 m/s or v > 100 m/s → `OutOfRange`; v ∈ [−0.5, 0) is clipped to 0
 //!    with one aggregated warning;
 //! 5. time: t_k < t_{k−1} → `NonIncreasingTime`; t_k = t_{k−1} → `DuplicateTime` unless
@@ -74,6 +75,13 @@ const POWER: &[&str] = &[
 ];
 const VOLTAGE: &[&str] = &["voltage", "V", "voltage_V", "batt_voltage_V"];
 const CURRENT: &[&str] = &["current", "I", "current_A", "batt_current_A"];
+const ENGINE_SPEED: &[&str] = &[
+    "eng_speed_rpm",
+    "engine_speed_rpm",
+    "engine_speed",
+    "motor_speed_rpm",
+    "rpm",
+];
 const ELEVATION: &[&str] = &[
     "elevation",
     "elevation_m",
@@ -164,33 +172,37 @@ impl Log {
             None => None,
         };
         let kind_opt = o.input_kind.or(json_kind);
-        let (u, input, u_head) = match table.find(c.input.as_deref(), INPUT)? {
-            Some(ui) => {
-                let head = table.header(ui).to_string();
-                let kind = match kind_opt {
-                    Some(k) => k,
-                    None => kind_from_header(&head)?,
-                };
-                let scale = o.input_scale.unwrap_or_else(|| {
-                    if power_unit_from_header(&head) == Some(PowerUnit::KW) {
-                        1000.0
-                    } else {
-                        1.0
+        let (u, input, u_head) = if o.power_from_torque_speed {
+            shaft_power(table, o, kind_opt, n)?
+        } else {
+            match table.find(c.input.as_deref(), INPUT)? {
+                Some(ui) => {
+                    let head = table.header(ui).to_string();
+                    let kind = match kind_opt {
+                        Some(k) => k,
+                        None => kind_from_header(&head)?,
+                    };
+                    let scale = o.input_scale.unwrap_or_else(|| {
+                        if power_unit_from_header(&head) == Some(PowerUnit::KW) {
+                            1000.0
+                        } else {
+                            1.0
+                        }
+                    });
+                    (scaled(table.numbers(ui, n, "log")?, scale), kind, head)
+                }
+                None => match (&power, kind_opt) {
+                    (Some(p), None | Some(InputKind::Power)) => {
+                        (p.clone(), InputKind::Power, p_head.clone())
                     }
-                });
-                (scaled(table.numbers(ui, n, "log")?, scale), kind, head)
+                    _ => {
+                        return Err(Error::MissingColumn {
+                            column: INPUT.join(" | "),
+                            available: table.available(),
+                        })
+                    }
+                },
             }
-            None => match (&power, kind_opt) {
-                (Some(p), None | Some(InputKind::Power)) => {
-                    (p.clone(), InputKind::Power, p_head.clone())
-                }
-                _ => {
-                    return Err(Error::MissingColumn {
-                        column: INPUT.join(" | "),
-                        available: table.available(),
-                    })
-                }
-            },
         };
 
         let (mut alpha, elevation) = if o.slope_from_elevation {
@@ -269,6 +281,41 @@ impl Log {
             None => Ok(log),
         }
     }
+}
+
+/// `powerFromTorqueSpeed`: u = T·2πn/60 [W] from the input (torque) and engine-speed columns.
+fn shaft_power(
+    table: &Table,
+    o: &LogOptions,
+    kind: Option<InputKind>,
+    n: usize,
+) -> Result<(Vec<f64>, InputKind, String)> {
+    if let Some(k) = kind {
+        if k != InputKind::Power {
+            return Err(Error::option(
+                "inputKind",
+                "powerFromTorqueSpeed gives a power input; set inputKind to {kind: \"power\"} or leave it out",
+            ));
+        }
+    }
+    let ti = table.require(o.columns.input.as_deref(), INPUT)?;
+    let si = table.require(o.columns.engine_speed.as_deref(), ENGINE_SPEED)?;
+    let s_head = table.header(si).to_ascii_lowercase();
+    let to_rad_s = if s_head.ends_with("_rad_s") || s_head.ends_with("_radps") {
+        1.0
+    } else {
+        2.0 * std::f64::consts::PI / 60.0
+    };
+    let scale = o.input_scale.unwrap_or(1.0);
+    let torque = table.numbers(ti, n, "log")?;
+    let speed = table.numbers(si, n, "log")?;
+    let p = torque
+        .iter()
+        .zip(&speed)
+        .map(|(t, w)| scale * t * w * to_rad_s)
+        .collect();
+    let name = format!("{}·{}", table.header(ti), table.header(si));
+    Ok((p, InputKind::Power, name))
 }
 
 /// Rejects option values that are not usable.

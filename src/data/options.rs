@@ -163,6 +163,10 @@ pub struct LogColumns {
     /// Elevation [m] for `slopeFromElevation`. Default candidates: `elevation`, `elevation_m`,
     /// `altitude`, `altitude_m`, `alt_m`, `gps_alt_m`.
     pub elevation: Option<String>,
+    /// Engine (or motor) speed for `powerFromTorqueSpeed`, in rpm (rad/s when the header ends
+    /// in `_rad_s`). Default candidates: `eng_speed_rpm`, `engine_speed_rpm`, `engine_speed`,
+    /// `motor_speed_rpm`, `rpm`.
+    pub engine_speed: Option<String>,
 }
 
 /// How to read a driving log.
@@ -173,7 +177,7 @@ pub struct LogColumns {
 /// s, m/s, rad, W, force (power when the input header names power), scale 1 (1000 for `_kW`);
 /// `powerFromVoltageCurrent`: false; `currentSign`: −1; `slopeFromElevation`: false;
 /// `elevationWindow`: 200 m; `mergeDuplicateTimes`: false; `resampleHz`: none;
-/// `trimStandstill`: false; `format`: auto.
+/// `trimStandstill`: false; `format`: auto; `powerFromTorqueSpeed`: false.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct LogOptions {
@@ -215,6 +219,13 @@ pub struct LogOptions {
     pub trim_standstill: bool,
     /// Reader: `auto`, `csv` or `json`.
     pub format: Format,
+    /// Read the input as shaft power P = T·ω [W]: T the input column [N·m] (engine or motor
+    /// torque), ω = 2π n/60 from the engine-speed column n [rpm]. The input kind is then
+    /// power (`inputKind`, if given, must be power), so gear changes, which change the torque
+    /// at the wheel but not the power, do not break the model. Without clutch or gearbox
+    /// losses logged, P is the power into the driveline: the fitted θ_u = η/m_eq holds the
+    /// driveline efficiency η.
+    pub power_from_torque_speed: bool,
 }
 
 impl Default for LogOptions {
@@ -235,6 +246,7 @@ impl Default for LogOptions {
             resample_hz: None,
             trim_standstill: false,
             format: Format::Auto,
+            power_from_torque_speed: false,
         }
     }
 }
