@@ -56,6 +56,7 @@ export interface Log {
 export interface LogColumns {
   time?: string; speed?: string; input?: string; alpha?: string; power?: string;
   voltage?: string; current?: string; voltage2?: string; current2?: string; elevation?: string;
+  /** Engine speed [rpm; rad/s when the header ends in `_rad_s`] for `powerFromTorqueSpeed`. */ engineSpeed?: string;
 }
 
 /** Options of `parseLog`. Units left out are taken from header suffixes (`_kmh`, `_ms`, `_kW`, `_pct`), else SI. */
@@ -73,6 +74,8 @@ export interface LogOptions {
   /** Resample to this rate with an anti-alias filter. */ resampleHz?: number;
   /** Drop leading and trailing standstill (default false). */ trimStandstill?: boolean;
   format?: "auto" | "csv" | "json";
+  /** Input = shaft power T·ω [W] from the torque input column and `columns.engineSpeed` (inputKind power; default false). */
+  powerFromTorqueSpeed?: boolean;
 }
 
 /** Route in SI units: speedLimit[i] [m/s] applies from x[i] on; slope [rad] at x[i]. */
@@ -188,12 +191,15 @@ export interface LogGenOptions {
   speedScale?: number; substeps?: number;
 }
 
-/** Options of `fitModel` (defaults: automatic selection, prediction-error method, no lag). */
+/** Options of `fitModel` (defaults: automatic selection on held-out data, the lag a candidate, prediction-error method). */
 export interface FitSpec {
   /** Terms to fit; omitted = automatic selection from all applicable terms. */ terms?: Term[];
   fixed?: { term: Term; value: number }[];
   bounds?: { term: Term; min: number; max: number }[];
-  /** Estimate a first-order input lag T (default false). */ inputLag?: boolean;
+  /** First-order input lag T: true, false, or "auto" (default: a candidate kept when it improves the held-out fit). */ inputLag?: boolean | "auto";
+  /** How candidates are compared: "heldOut" (default, blocked folds in time) or "aic". */ selection?: "heldOut" | "aic";
+  /** Number of blocked folds (2…10, default 3). */ folds?: number;
+  /** Prefer structures whose coefficients have their physical signs (default true). */ physicsChecks?: boolean;
   inputLagGuess?: number; fitEfficiency?: boolean | null; method?: "pem" | "lsq";
   maxIterations?: number; tolerance?: number; minSpeedPowerForm?: number;
   minSpeedForceForm?: number; derivativeWindow?: number;
@@ -213,7 +219,22 @@ export interface FitReport {
     samplesDrive: number; samplesRegen: number; rmse: number; note: string | null } | null;
   /** Simulated speed v̂ at the log's times. */ simulated: Series;
   inverseForm: { name: string; value: number; stderr: number }[];
+  /** Reader, physics ("physics: θ[v2] = … violates …") and identifiability ("unidentifiable: …") warnings. */ warnings: string[];
+  /** The candidate structures tried, in the order fitted (the selection table). */ candidates: FitCandidate[];
+  /** How the structure was chosen, in words. */ selectionRule: string;
+  /** Each coefficient against its physical rule. */ physics: { term: Term; value: number; expected: string; ok: boolean }[];
+  /** Equivalent mass, road load and grade share implied by θ (null without a positive input coefficient). */
+  implied: { equivalentMass: number; massNote: string; roadLoadA: number; roadLoadB: number; roadLoadC: number;
+    rollingCoefficient: number; gradeShare: number | null; lossPower: number | null } | null;
   [extra: string]: unknown;
+}
+
+/** One row of `FitReport.candidates`. */
+export interface FitCandidate {
+  terms: Term[]; /** T [s], null without the lag */ inputLag: number | null; freeParameters: number;
+  /** In-sample fit % */ fitPercent: number; aic: number;
+  /** Held-out fit % (null under selection "aic") */ heldOutFitPercent: number | null; heldOutRmse: number | null;
+  /** (H − H_best)/SE */ heldOutExcess: number | null; physical: boolean; violations: string[]; selected: boolean;
 }
 
 /** Options of `designController` (defaults: h 0.1 s, rhoI 1e-4, rhoU 25, 20 speeds in [0.5, 30] m/s, anti-windup on). */

@@ -37,10 +37,14 @@ const geojson = JSON.parse(readFileSync(new URL("../fixtures/route_maxspeed.geoj
 // [function, trials, valid arguments]
 const apis = [
   ["parseLog", 400, () => ["t,v,u\n0,1,2\n1,2,3\n2,3,4\n3,3,3\n", { columns: { time: "t", speed: "v", input: "u" } }]],
+  // The shaft-power reader (issue 20): P = T·ω from a torque and an engine-speed column.
+  ["parseLog", 200, () => ["t,v,torque_Nm,rpm\n0,1,20,700\n1,2,80,1500\n2,3,120,1800\n3,3,60,1600\n",
+    { columns: { time: "t", speed: "v", input: "torque_Nm", engineSpeed: "rpm" }, inputKind: { kind: "power" }, powerFromTorqueSpeed: true }], (a) => a, "shaft power"],
   ["parseRoute", 400, () => [routeText, { stops: [500] }]],
   ["parseRoute", 300, () => [c(gpxDoc), { spacing: 10, elevationWindow: 200, maxGap: 5000, speedLimits: [{ x: 0, limit: 10 }, { x: 100, limit: 5 }] }], ([d, o]) => [gpxText(d), o], "GPX"],
   ["parseRoute", 300, () => [c(geojson), { unlimitedSpeed: 30, constantSpeedLimit: 12 }], ([d, o]) => [JSON.stringify(d), o], "GeoJSON"],
   ["fitModel", 100, () => [c(log), {}]],
+  ["fitModel", 80, () => [c(log), { inputLag: "auto", selection: "heldOut", folds: 3, physicsChecks: true }], (a) => a, "new fit options"],
   ["fitEv", 30, () => [c(carLog), {}]],
   ["crossValidate", 10, () => [[{ name: "a", log: c(carLog) }, { name: "b", log: c(carLog) }], {}, {}]],
   ["validateModel", 150, () => [c(fit.model), c(log), {}]],
