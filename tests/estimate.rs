@@ -490,3 +490,28 @@ fn the_log_generator_names_a_bad_plant_parameter_instead_of_panicking() {
     );
     assert!(generate_log(&TruthPlant::Truck(t), &opts).is_ok());
 }
+
+/// The fit-family study's family (issue 20), shared with `examples/paper/fit_family.rs`.
+#[path = "../examples/paper/fit_family.rs"]
+#[allow(dead_code)]
+mod fit_family;
+
+/// The default fit on a subset of the seeded family: every third member (trucks and cars, all
+/// lags, both noise levels, all five drives). The whole family (64 logs, `cargo run --release
+/// --example paper -- fit-family`) measured 98.4 % true structure, 84.4 % of logs with every
+/// θ within 1 %, 76.2 % interval coverage and every lag within 5 % (README, **fit-family**);
+/// the subset is held to the targets the study meets (structure ≥ 95 %, every lag within 5 %)
+/// and to the measured levels of the two it does not (θ within 1 % in ≥ 80 % of logs,
+/// coverage ≥ 70 %), so that a regression shows.
+#[test]
+fn the_default_fit_on_the_seeded_family() {
+    let which: Vec<usize> = (0..fit_family::FAMILY_SIZE).step_by(3).collect();
+    let out = fit_family::study(&which);
+    let s = &out["summary"];
+    let f = |k: &str| s[k].as_f64().unwrap();
+    assert_eq!(s["logs"].as_u64().unwrap() as usize, which.len(), "{out}");
+    assert!(f("trueStructurePercent") >= 95.0, "{s}");
+    assert!(f("lagWithin5PercentPercent") >= 100.0, "{s}");
+    assert!(f("allThetaWithin1PercentPercent") >= 80.0, "{s}");
+    assert!(f("intervalCoveragePercent") >= 70.0, "{s}");
+}

@@ -267,8 +267,13 @@ fn validation_reports_residual_tests_with_their_bands() {
     assert!(r.residual_autocorrelation.values[0] > 0.5);
     assert!(r.energy.traction_kwh > 0.0 && r.energy.regen_kwh < 0.0);
     assert!((r.energy.measured_kwh.unwrap() - 1.947).abs() < 0.01);
-    // A torque model cannot be validated on a power log.
-    let truck = truck_log();
+    // A torque model cannot be validated on a power log (the real truck log is read as shaft
+    // power now, so the torque model comes from a generated truck log).
+    let truck = ecodrive::sim::generate_log(
+        &ecodrive::sim::TruthPlant::truck(),
+        &ecodrive::sim::LogGenOptions::default(),
+    )
+    .unwrap();
     let tr = fit(&truck, &FitSpec::default()).unwrap();
     assert!(matches!(
         validate(&tr.model, &hwfet, &opts),
@@ -284,23 +289,54 @@ fn truck_log() -> Log {
     .unwrap()
 }
 
+/// The real Isuzu truck log with default options (issue 20), read as shaft power
+/// P = T·ω (`cases::truck_log_options`). Measured (`cargo run --release --example paper --
+/// real-truck`): terms u/v, 1, α, α² with a lag of 1.68 s, fit 73.0 %; m_eq/η = 3983 kg,
+/// A = 1080 N (c_r 0.028), no drag term, grade share 0.43 (warned), θ_α² = −243 (warned);
+/// fitted on the first two thirds and validated on the last: fit 77.4 %, shaft energy +22.8 %.
 #[test]
-fn truck_log_fits_its_own_torque_structure() {
-    let r = fit(&truck_log(), &FitSpec::default()).unwrap();
-    assert!(r.terms.contains(&Term::U) && !r.terms.contains(&Term::UPosOverV));
-    assert!(r.theta[0] > 0.0);
-    // Measured: terms [u, 1, alpha], fit 61.5 %.
-    assert!(r.fit_percent > 50.0, "{}", r.fit_percent);
+fn the_isuzu_log_gives_a_physical_model_or_names_what_is_not() {
+    let log = truck_log();
+    assert_eq!(log.input, InputKind::Power);
+    let r = fit(&log, &FitSpec::default()).unwrap();
+    assert!(r.terms.contains(&Term::UOverV), "{:?}", r.terms);
+    assert!(r.fit_percent > 65.0, "{}", r.fit_percent);
     assert!(
         r.warnings.iter().any(|w| w.contains("held")),
         "{:?}",
         r.warnings
     );
-    // The EV preset refuses a torque log.
-    assert!(matches!(
-        fit_ev(&truck_log(), &EvPresetOptions::default()),
-        Err(Error::InvalidOption { ref field, .. }) if field == "input"
-    ));
+    // Every coefficient has its physical sign, or a warning names it with its value.
+    for c in &r.physics {
+        let named = r
+            .warnings
+            .iter()
+            .any(|w| w.contains(&format!("θ[{}]", c.term)) && w.contains("likely cause"));
+        assert!(c.ok || named, "{c:?} not warned: {:?}", r.warnings);
+    }
+    // No coefficient that physics fixes the sign of has the wrong sign: the input
+    // accelerates, the rolling and drag terms (where kept) decelerate.
+    for c in &r.physics {
+        if c.term != Term::Alpha && c.term != Term::Alpha2 {
+            assert!(c.ok, "{c:?}");
+        }
+    }
+    // Implied quantities of a class-4 truck (GVW 5–7 t; m_eq/η with η < 1 from the engine).
+    let p = r.implied.clone().unwrap();
+    assert!((2500.0..9000.0).contains(&p.equivalent_mass), "{p:?}");
+    assert!(p.road_load_a > 0.0 && p.rolling_coefficient < 0.05, "{p:?}");
+    let share = p.grade_share.unwrap();
+    assert!(share > 0.2 && share < 0.8, "{share}");
+    // The candidates are listed, one of them selected, each with its held-out fit.
+    assert!(r.candidates.len() >= 2);
+    assert_eq!(r.candidates.iter().filter(|c| c.selected).count(), 1);
+    assert!(r
+        .candidates
+        .iter()
+        .all(|c| c.held_out_fit_percent.is_some()));
+    // The EV preset takes the power log but has no battery power to refine on: it says so
+    // or fits; it does not panic.
+    let _ = fit_ev(&log, &EvPresetOptions::default());
 }
 
 /// The urban trip as `t_s,speed_kmh,<power column>` text with the power scaled by `scale`.

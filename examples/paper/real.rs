@@ -8,6 +8,11 @@ use ecodrive::data::Log;
 use ecodrive::estimate::{
     cross_validate, fit, fit_ev, EvPresetOptions, FitSpec, NamedLog, ValidationOptions,
 };
+
+/// `paper real-truck`: the Isuzu part of the study alone.
+pub fn run_truck() -> Value {
+    json!({"study": "real-truck", "truck": truck()})
+}
 use serde_json::{json, Value};
 
 fn read(path: &str) -> Result<String, String> {
@@ -47,24 +52,98 @@ fn spread(x: &[f64]) -> Value {
     json!({"mean": mean, "min": min, "max": max, "spreadPercent": 100.0 * (max - min) / mean.abs()})
 }
 
-fn truck() -> Value {
-    let text = match read("data/logs/truck_isuzu_class4_road_5hz.csv") {
-        Ok(t) => t,
+/// The real Isuzu truck log read as shaft power P = T·ω ([`cases::truck_log_options`]).
+pub fn isuzu_log() -> Result<Log, String> {
+    let text = read("data/logs/truck_isuzu_class4_road_5hz.csv")?;
+    Log::parse(&text, &cases::truck_log_options()).map_err(|e| e.to_string())
+}
+
+/// The samples of `log` with t in [t0, t1).
+fn slice(log: &Log, t0: f64, t1: f64) -> Log {
+    let keep: Vec<usize> = (0..log.len())
+        .filter(|&k| log.t[k] >= t0 && log.t[k] < t1)
+        .collect();
+    let pick = |x: &[f64]| keep.iter().map(|&k| x[k]).collect::<Vec<f64>>();
+    Log {
+        t: pick(&log.t),
+        v: pick(&log.v),
+        u: pick(&log.u),
+        alpha: log.alpha.as_deref().map(pick),
+        power: log.power.as_deref().map(pick),
+        input: log.input,
+        warnings: log.warnings.clone(),
+    }
+}
+
+/// The Isuzu study: the default fit on the whole log (candidates, physics, implied quantities),
+/// the default fit on the first two thirds validated on the last third (fit %, and the shaft
+/// energy ∫P dt predicted from speed and slope against the logged one), and a plain
+/// equation-error least-squares fit of the paper's power structure for comparison.
+pub fn truck() -> Value {
+    let log = match isuzu_log() {
+        Ok(l) => l,
         Err(e) => return json!({"error": e}),
     };
-    let o = cases::truck_log_options();
-    let log = match Log::parse(&text, &o) {
-        Ok(l) => l,
+    let full = match fit(&log, &FitSpec::default()) {
+        Ok(r) => r,
         Err(e) => return json!({"error": e.to_string()}),
     };
-    match fit(&log, &FitSpec::default()) {
-        Ok(r) => json!({
-            "terms": r.terms.iter().map(|t| t.name()).collect::<Vec<_>>(),
-            "theta": r.theta, "stderr": r.stderr, "fitPercent": r.fit_percent,
-            "status": r.status, "dropped": r.dropped, "warnings": r.warnings,
-        }),
+    let t_end = log.t[log.len() - 1];
+    let cut = log.t[0] + 2.0 / 3.0 * (t_end - log.t[0]);
+    let (train, mut test) = (
+        slice(&log, f64::NEG_INFINITY, cut),
+        slice(&log, cut, f64::INFINITY),
+    );
+    // The energy check compares the model's shaft power with the logged one: the log's power
+    // column is the shaft power itself and the model's efficiency is ideal.
+    test.power = Some(test.u.clone());
+    let held_out = match fit(&train, &FitSpec::default()) {
+        Ok(r) => {
+            let mut m = r.model.clone();
+            m.efficiency = ecodrive::model::Efficiency::IDEAL;
+            match ecodrive::estimate::validate(&m, &test, &ValidationOptions::default()) {
+                Ok(v) => json!({
+                    "trainSeconds": [log.t[0], cut], "testSeconds": [cut, t_end],
+                    "terms": r.terms.iter().map(|t| t.name()).collect::<Vec<_>>(),
+                    "theta": r.theta, "inputLag": r.input_lag,
+                    "trainFitPercent": r.fit_percent,
+                    "testFitPercent": v.fit_percent,
+                    "testEnergyErrorPercent": v.energy.error_percent,
+                    "testPredictedKwh": v.energy.predicted_kwh,
+                    "testMeasuredKwh": v.energy.measured_kwh,
+                    "warnings": r.warnings,
+                }),
+                Err(e) => json!({"error": e.to_string()}),
+            }
+        }
         Err(e) => json!({"error": e.to_string()}),
-    }
+    };
+    use ecodrive::model::Term;
+    let plain = fit(
+        &log,
+        &FitSpec {
+            method: ecodrive::estimate::Method::Lsq,
+            terms: Some(vec![Term::UOverV, Term::One, Term::V2, Term::Alpha]),
+            input_lag: false.into(),
+            ..Default::default()
+        },
+    )
+    .map(|r| {
+        json!({"terms": r.terms.iter().map(|t| t.name()).collect::<Vec<_>>(), "theta": r.theta,
+        "fitPercent": r.fit_percent, "physics": r.physics, "implied": r.implied})
+    })
+    .unwrap_or_else(|e| json!({"error": e.to_string()}));
+    json!({
+        "options": "cases::truck_log_options(): input P = eng_torque_actual_Nm · 2π eng_speed_rpm/60, slope from gps_alt_m",
+        "terms": full.terms.iter().map(|t| t.name()).collect::<Vec<_>>(),
+        "theta": full.theta, "stderr": full.stderr, "ci95": full.ci95,
+        "inputLag": full.input_lag, "fitPercent": full.fit_percent,
+        "status": full.status, "dropped": full.dropped, "warnings": full.warnings,
+        "physics": full.physics, "implied": full.implied,
+        "candidates": full.candidates, "selectionRule": full.selection_rule,
+        "heldOutThird": held_out,
+        "plainLeastSquares": plain,
+    })
 }
 
 /// The grade check (`fitGrade`) on each road log: θ_α fitted within [−g, 0] instead of

@@ -11,8 +11,8 @@
 //! (rolling resistance decelerates), θ_v = −B/m_eq ≤ 0, θ_v² = −C/m_eq < 0 (drag decelerates),
 //! θ_α = −g m/m_eq (near −g: the grade share s = θ_α/(−g) = m/m_eq is about 0.75–1; it is
 //! checked in [[`GRADE_SHARE_MIN`], [`GRADE_SHARE_MAX`]]), θ_{1/v} = −η P_loss/m_eq ≤ 0 (a
-//! constant loss power). `alpha2` has no physical sign (its physical value c_r g/2 is
-//! negligible) and is not checked.
+//! constant loss power), |θ_α²| ≤ [`ALPHA2_MAX`] (its physical value is c_r g/2 from
+//! cos α ≈ 1 − α²/2; a larger one absorbs slope errors, not physics).
 //!
 //! [`check`] lists each coefficient with its rule and whether it holds; [`implied`] turns θ
 //! into m_eq, the road-load coefficients A, B, C, the rolling coefficient and the grade share;
@@ -33,6 +33,9 @@ pub const GRADE_SHARE_MIN: f64 = 0.6;
 pub const GRADE_SHARE_MAX: f64 = 1.1;
 /// Largest rolling-resistance coefficient −θ_1/g accepted as physical.
 pub const ROLLING_MAX: f64 = 0.05;
+/// Largest |θ_α²| accepted as physical: the term's physical value is c_r g/2 (cos α ≈ 1 − α²/2),
+/// at most 0.25 for c_r ≤ 0.05.
+pub const ALPHA2_MAX: f64 = 0.5;
 /// |correlation| above which two parameters are reported as not separately identifiable.
 pub const CORRELATION_LIMIT: f64 = 0.99;
 
@@ -78,7 +81,10 @@ fn coef(terms: &[Term], theta: &[f64], t: Term) -> Option<f64> {
 }
 
 /// The rule of one term: (expected in words, predicate); `None` for terms without one.
-fn rule(t: Term) -> Option<(String, fn(f64) -> bool)> {
+/// A rule: its words and its predicate.
+type Rule = (String, fn(f64) -> bool);
+
+fn rule(t: Term) -> Option<Rule> {
     Some(match t {
         Term::U | Term::UOverV | Term::UPosOverV | Term::UNegOverV => {
             ("> 0 (the input accelerates)".into(), |x| x > 0.0)
@@ -97,7 +103,10 @@ fn rule(t: Term) -> Option<(String, fn(f64) -> bool)> {
             },
         ),
         Term::InvV => ("≤ 0 (a constant loss power)".into(), |x| x <= 0.0),
-        Term::Alpha2 => return None,
+        Term::Alpha2 => (
+            format!("|θ| ≤ {ALPHA2_MAX} (physically c_r·g/2, from cos α)"),
+            |x| x.abs() <= ALPHA2_MAX,
+        ),
     })
 }
 
@@ -134,7 +143,10 @@ fn cause(t: Term, x: f64) -> &'static str {
              changes) or an input that misses part of the effort (indicated torque without \
              engine friction, speed held between updates) trade off against the road load"
         }
-        Term::Alpha2 => "",
+        Term::Alpha2 => {
+            "the slope column has errors the α² term absorbs (coarse or drifting elevation), or \
+             effects the model lacks"
+        }
     }
 }
 

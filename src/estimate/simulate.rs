@@ -389,6 +389,9 @@ pub(crate) fn lag_through(
     (um, dum)
 }
 
+/// Normal equations (JᵀJ, Jᵀr) of one block of samples.
+pub(crate) type Normal = (DMatrix<f64>, DVector<f64>);
+
 /// Simulates the model with parameters `p` (see [`Layout`]) over every segment of `data`.
 pub(crate) fn simulate(data: &Data, lay: &Layout, p: &[f64], jacobian: bool) -> Eval {
     simulate_impl(data, lay, p, jacobian, &[]).0
@@ -403,7 +406,7 @@ pub(crate) fn simulate_folds(
     lay: &Layout,
     p: &[f64],
     folds: &[(usize, usize)],
-) -> (Eval, Vec<(DMatrix<f64>, DVector<f64>)>) {
+) -> (Eval, Vec<Normal>) {
     simulate_impl(data, lay, p, true, folds)
 }
 
@@ -413,7 +416,7 @@ fn simulate_impl(
     p: &[f64],
     jacobian: bool,
     folds: &[(usize, usize)],
-) -> (Eval, Vec<(DMatrix<f64>, DVector<f64>)>) {
+) -> (Eval, Vec<Normal>) {
     let (theta, lag, v0s) = lay.unpack(p);
     let q = lay.q();
     let np = q + data.segments.len();
@@ -436,7 +439,7 @@ fn simulate_impl(
     };
     let mut g = DVector::zeros(if jacobian { np } else { 0 });
     let nf = folds.len().max(1);
-    let mut per_fold: Vec<(DMatrix<f64>, DVector<f64>)> = if jacobian && !folds.is_empty() {
+    let mut per_fold: Vec<Normal> = if jacobian && !folds.is_empty() {
         vec![(DMatrix::zeros(np, np), DVector::zeros(np)); nf]
     } else {
         Vec::new()
