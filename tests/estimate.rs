@@ -396,6 +396,26 @@ fn bad_input_gives_typed_errors() {
         serde_json::from_str(r#"{"inputLag": true, "terms": ["u", "1", "v2"]}"#).unwrap();
     assert!(s.input_lag == ecodrive::estimate::InputLag::On && s.terms.unwrap().len() == 3);
     assert!(serde_json::from_str::<FitSpec>(r#"{"inputlag": true}"#).is_err());
+    // inputLag is true, false or "auto" (the default); folds are 2…10.
+    let s: FitSpec = serde_json::from_str(r#"{"inputLag": "auto", "selection": "aic"}"#).unwrap();
+    assert_eq!(s.input_lag, ecodrive::estimate::InputLag::Auto);
+    assert_eq!(
+        FitSpec::default().input_lag,
+        ecodrive::estimate::InputLag::Auto
+    );
+    assert!(serde_json::from_str::<FitSpec>(r#"{"inputLag": "sometimes"}"#).is_err());
+    assert!(serde_json::from_str::<FitSpec>(r#"{"selection": "bic"}"#).is_err());
+    for folds in [0, 1, 11] {
+        let spec = FitSpec {
+            folds,
+            ..Default::default()
+        };
+        assert_eq!(
+            fit(&small_log(500), &spec).unwrap_err().code(),
+            "INVALID_OPTION",
+            "folds {folds}"
+        );
+    }
 }
 
 mod no_panic {
@@ -514,4 +534,45 @@ fn the_default_fit_on_the_seeded_family() {
     assert!(f("lagWithin5PercentPercent") >= 100.0, "{s}");
     assert!(f("allThetaWithin1PercentPercent") >= 80.0, "{s}");
     assert!(f("intervalCoveragePercent") >= 70.0, "{s}");
+}
+
+/// A log whose speed and input are uncorrelated noise (what the page's e2e check builds): the
+/// default fit either refuses it with a typed error or names a coefficient that violates its
+/// physical rule.
+#[test]
+fn uncorrelated_speed_and_input_give_a_physics_warning() {
+    let n = 2000;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * 0.1).collect();
+    // Deterministic pseudo-noise (two incommensurate sines each).
+    let v: Vec<f64> = (0..n)
+        .map(|k| 10.0 + 0.5 * (k as f64 * 1.731).sin() + 0.3 * (k as f64 * 0.377).sin())
+        .collect();
+    let u: Vec<f64> = (0..n)
+        .map(|k| 2000.0 + 800.0 * (k as f64 * 2.113).sin() + 500.0 * (k as f64 * 0.271).cos())
+        .collect();
+    let log = Log {
+        t,
+        v,
+        u,
+        alpha: None,
+        power: None,
+        input: ecodrive::model::InputKind::Force,
+        warnings: vec![],
+    };
+    match fit(&log, &FitSpec::default()) {
+        Ok(r) => {
+            assert!(
+                r.physics.iter().any(|c| !c.ok),
+                "{:?} {:?}",
+                r.terms,
+                r.theta
+            );
+            assert!(
+                r.warnings.iter().any(|w| w.starts_with("physics: θ[")),
+                "{:?}",
+                r.warnings
+            );
+        }
+        Err(e) => assert!(!e.code().is_empty()),
+    }
 }

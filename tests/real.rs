@@ -339,6 +339,40 @@ fn the_isuzu_log_gives_a_physical_model_or_names_what_is_not() {
     let _ = fit_ev(&log, &EvPresetOptions::default());
 }
 
+#[test]
+fn shaft_power_reading_is_t_times_omega_and_bad_options_are_typed_errors() {
+    let text = "t,v,torque_Nm,rpm\n0,1,20,600\n1,2,80,1500\n2,3,120,1800\n3,3,60,1600\n";
+    let cols = ecodrive::data::LogColumns {
+        input: Some("torque_Nm".into()),
+        engine_speed: Some("rpm".into()),
+        ..Default::default()
+    };
+    let o = LogOptions {
+        columns: cols.clone(),
+        power_from_torque_speed: true,
+        ..Default::default()
+    };
+    let log = Log::parse(text, &o).unwrap();
+    assert_eq!(log.input, InputKind::Power);
+    let w = 2.0 * std::f64::consts::PI / 60.0;
+    assert!((log.u[1] - 80.0 * 1500.0 * w).abs() < 1e-9, "{:?}", log.u);
+    // A torque or force input kind contradicts the power reading.
+    let bad = LogOptions {
+        input_kind: Some(InputKind::Force),
+        ..o.clone()
+    };
+    assert_eq!(Log::parse(text, &bad).unwrap_err().code(), "INVALID_OPTION");
+    // A missing engine-speed column is named.
+    let bad = LogOptions {
+        columns: ecodrive::data::LogColumns {
+            engine_speed: Some("n_eng".into()),
+            ..cols
+        },
+        ..o
+    };
+    assert_eq!(Log::parse(text, &bad).unwrap_err().code(), "MISSING_COLUMN");
+}
+
 /// The urban trip as `t_s,speed_kmh,<power column>` text with the power scaled by `scale`.
 fn urban_text(power_header: &str, scale: f64, gap_after: Option<usize>) -> String {
     let log = car_log("bev_motives_road_001_urban_2hz.csv", false);
