@@ -21,7 +21,10 @@ test("realLogOptions and the carReal case carry the real-log reader and preset o
   assert.deepEqual(eco.realLogOptions("road"), carReal.logOptions.road);
   assert.deepEqual(eco.realLogOptions("dyno"), carReal.logOptions.dyno);
   assert.equal(eco.realLogOptions("dyno").columns.voltage2, "batt_voltage2_V");
-  assert.equal(eco.realLogOptions("truck").inputKind.kind, "torque");
+  // The truck log is read as shaft power T·ω (issue 20).
+  assert.equal(eco.realLogOptions("truck").inputKind.kind, "power");
+  assert.equal(eco.realLogOptions("truck").powerFromTorqueSpeed, true);
+  assert.equal(eco.realLogOptions("truck").columns.engineSpeed, "eng_speed_rpm");
   assert.equal(carReal.evPreset.massMin, 1520);
   assert.equal(road.input.kind, "power");
   assert.ok(road.alpha instanceof Float64Array, "road slope from elevation");
