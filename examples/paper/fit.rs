@@ -76,7 +76,7 @@ fn case(name: &str, plant: &TruthPlant, opts: &LogGenOptions, spec: &FitSpec) ->
         "case": name,
         "cycle": opts.cycle,
         "samples": log.len(),
-        "spec": {"method": spec.method, "inputLag": spec.input_lag, "terms": spec.terms},
+        "spec": {"method": spec.method, "inputLag": spec.input_lag, "selection": spec.selection, "terms": spec.terms},
         "selectedTerms": r.terms.iter().map(|t| t.name()).collect::<Vec<_>>(),
         "selectionMatchesTruth": missing.is_empty() && r.terms.len() == truth.terms.len(),
         "parameters": params,
@@ -110,7 +110,14 @@ pub fn run() -> Value {
         duration: 299.9,
         ..Default::default()
     };
-    let auto = FitSpec::default();
+    // The previous default (issue 20 made the lag a candidate and the selection held-out):
+    // the README's fit table was measured with it.
+    let auto = FitSpec {
+        input_lag: false.into(),
+        selection: ecodrive::estimate::Selection::Aic,
+        ..Default::default()
+    };
+    let default = FitSpec::default();
     let lag = FitSpec {
         input_lag: true.into(),
         ..Default::default()
@@ -149,6 +156,8 @@ pub fn run() -> Value {
             case("truck Tm=10 us06, automatic selection, no lag term", &truck(10.0), &us06, &auto),
             case("truck Tm=10 us06, automatic selection, with input lag", &truck(10.0), &us06, &lag),
             case("car (BMW i3) udds flat, automatic selection", &TruthPlant::car(), &car_opts, &auto),
+            case("truck Tm=1 us06, default options (held-out selection, lag a candidate)", &truck(1.0), &us06, &default),
+            case("truck Tm=10 us06, default options", &truck(10.0), &us06, &default),
         ],
     })
 }
