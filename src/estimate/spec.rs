@@ -58,21 +58,25 @@ impl Serialize for InputLag {
 
 impl<'de> Deserialize<'de> for InputLag {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Repr {
-            Flag(bool),
-            Word(String),
+        // A visitor, not an untagged enum: serde's untagged machinery costs kilobytes of wasm.
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = InputLag;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("true, false or \"auto\"")
+            }
+            fn visit_bool<E: serde::de::Error>(self, b: bool) -> std::result::Result<InputLag, E> {
+                Ok(b.into())
+            }
+            fn visit_str<E: serde::de::Error>(self, w: &str) -> std::result::Result<InputLag, E> {
+                if w == "auto" {
+                    Ok(InputLag::Auto)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(w), &self))
+                }
+            }
         }
-        match Repr::deserialize(d)
-            .map_err(|_| serde::de::Error::custom("inputLag must be true, false or \"auto\""))?
-        {
-            Repr::Flag(b) => Ok(b.into()),
-            Repr::Word(w) if w == "auto" => Ok(InputLag::Auto),
-            Repr::Word(w) => Err(serde::de::Error::custom(format!(
-                "inputLag must be true, false or \"auto\", got \"{w}\""
-            ))),
-        }
+        d.deserialize_any(V)
     }
 }
 
