@@ -6,7 +6,7 @@ use super::physics;
 use super::prepare::{candidate_terms, validate_log, Data};
 use super::report::{fit_percent, t_quantile_975, FitReport, InverseCoefficient, ParamEstimate};
 use super::select::check_excitation;
-use super::select::{select, Selected};
+use super::select::{select, selection_sub_log, Selected};
 use super::spec::{FitSpec, InputLag};
 use crate::data::Log;
 use crate::model::{Efficiency, Model};
@@ -130,13 +130,15 @@ pub fn fit(log: &Log, spec: &FitSpec) -> Result<FitReport> {
             needed: needed.max(candidates.len() + 2),
         });
     }
-    let (terms, mut dropped) = check_excitation(&data, &candidates, auto, spec)?;
+    let sub = selection_sub_log(&data, auto, spec);
+    let (terms, mut dropped) =
+        check_excitation(sub.as_ref().unwrap_or(&data), &candidates, auto, spec)?;
     let Selected {
         est,
         candidates,
         dropped: d,
         rule,
-    } = select(&data, terms, auto, spec)?;
+    } = select(&data, sub.as_ref(), terms, auto, spec)?;
     dropped.extend(d);
     let mut r = build_report(log, spec, &data, est, dropped, fit_eff)?;
     r.candidates = candidates;

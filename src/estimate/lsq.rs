@@ -32,6 +32,8 @@ pub(crate) struct Regression {
     pub y: Vec<f64>,
     /// Smoothed speed at every sample (measured v where it could not be smoothed).
     pub v_smooth: Vec<f64>,
+    /// Per row: its sample k and the window [lo, hi) of samples it averages over.
+    windows: Vec<(usize, usize, usize)>,
 }
 
 impl Regression {
@@ -42,6 +44,7 @@ impl Regression {
         let mut phi = vec![Vec::new(); terms.len()];
         let mut y = Vec::new();
         let mut v_smooth = data.v.clone();
+        let mut windows = Vec::new();
         let power = terms.iter().any(|t| t.needs_min_speed());
         for &(s0, s1) in &data.segments {
             let mut lo = s0;
@@ -81,6 +84,7 @@ impl Regression {
                     continue;
                 }
                 v_smooth[k] = sol[0];
+                windows.push((k, lo, hi));
                 let mut ksum = 0.0;
                 let mut acc = vec![0.0; terms.len()];
                 for j in lo..hi {
@@ -102,7 +106,54 @@ impl Regression {
                 y.push(sol[1]);
             }
         }
-        Regression { phi, y, v_smooth }
+        Regression {
+            phi,
+            y,
+            v_smooth,
+            windows,
+        }
+    }
+
+    /// The same regression (rows, v̇, smoothed speed and input-free columns) with the input
+    /// columns of `terms` recomputed from `input` (e.g. u_m for another lag): equal to
+    /// [`Regression::new`] with that input, without refitting the local quadratics.
+    pub(crate) fn with_input(
+        &self,
+        data: &Data,
+        terms: &[Term],
+        w: f64,
+        input: &[f64],
+    ) -> Regression {
+        let power = terms.iter().any(|t| t.needs_min_speed());
+        let mut phi = self.phi.clone();
+        let cols: Vec<usize> = (0..terms.len()).filter(|&i| terms[i].is_input()).collect();
+        for (row, &(k, lo, hi)) in self.windows.iter().enumerate() {
+            let tk = data.t[k];
+            let mut ksum = 0.0;
+            let mut acc = [0.0; 2];
+            for j in lo..hi {
+                let tau = data.t[j] - tk;
+                let kw = (w * w - tau * tau).max(0.0) + 1e-12 * w * w;
+                ksum += kw;
+                let vj = if power {
+                    data.v[j].max(data.vmin)
+                } else {
+                    data.v[j]
+                };
+                for (a, &i) in acc.iter_mut().zip(&cols) {
+                    *a += kw * terms[i].eval(input[j], vj, data.alpha[j]);
+                }
+            }
+            for (a, &i) in acc.iter().zip(&cols) {
+                phi[i][row] = a / ksum;
+            }
+        }
+        Regression {
+            phi,
+            y: self.y.clone(),
+            v_smooth: self.v_smooth.clone(),
+            windows: self.windows.clone(),
+        }
     }
 
     /// Number of rows.
@@ -196,12 +247,14 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The input after a first-order lag T [s] under a zero-order hold, started at u_m = u at the
-/// first segment's start and run on through the samples between segments (as the simulation
-/// does): u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}.
+/// log's first sample (and at each piece of a sub-log) and run on through every sample (as the
+/// simulation does): u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}.
 pub(crate) fn lag_filter(data: &Data, lag: f64) -> Vec<f64> {
     let mut um = data.u.clone();
-    let start = data.segments.first().map_or(0, |s| s.0);
-    for k in start + 1..data.len() {
+    for k in 1..data.len() {
+        if data.break_in(k - 1, k) {
+            continue;
+        }
         let e = libm::exp(-(data.t[k] - data.t[k - 1]) / lag);
         um[k] = data.u[k - 1] + (um[k - 1] - data.u[k - 1]) * e;
     }

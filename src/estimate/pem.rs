@@ -63,9 +63,10 @@ impl Estimate {
 }
 
 /// Fits `terms` to `data` by the method of `spec`, with the input lag T free when `lag` (PEM
-/// only). `warm`: a previous estimate on the same data (a larger structure, or the same one
-/// without the lag) whose θ, T and initial speeds start LM instead of the equation-error fit;
-/// terms it lacks start from the equation-error fit.
+/// only). `warm`: a previous estimate (a larger structure, or the same one without the lag, or
+/// the same one on a sub-log of `data`) whose θ, T and initial speeds start LM instead of the
+/// equation-error fit; terms it lacks start from the equation-error fit, and initial speeds of
+/// a fit on other segments from the measured speed at each segment start.
 pub(crate) fn estimate(
     data: &Data,
     terms: &[Term],
@@ -85,7 +86,16 @@ pub(crate) fn estimate(
         .filter_map(|i| fixed_vals[i].map(|v| (i, v)))
         .collect();
     let lag_free = lag && spec.method == Method::Pem;
-    let warm = warm.filter(|w| spec.method == Method::Pem && w.v0.len() == data.segments.len());
+    let warm = warm.filter(|_| spec.method == Method::Pem);
+    // The warm start's initial speeds when it was fitted on these segments; otherwise (a fit
+    // on a sub-log) the measured speed at each segment start.
+    let warm_v0: Option<Vec<f64>> = warm.map(|w| {
+        if w.v0.len() == data.segments.len() {
+            w.v0.clone()
+        } else {
+            data.segments.iter().map(|&(s, _)| data.v[s]).collect()
+        }
+    });
     let warm_theta: Vec<Option<f64>> = terms
         .iter()
         .map(|t| {
@@ -110,22 +120,12 @@ pub(crate) fn estimate(
             needed,
         });
     }
-    if fully_warm {
-        let w = warm.expect("fully_warm implies warm");
+    if let (true, Some(v0)) = (fully_warm, warm_v0.clone()) {
         let theta0: Vec<f64> = (0..nt)
             .map(|i| fixed_vals[i].or(warm_theta[i]).unwrap_or(0.0))
             .collect();
         return pem_from(
-            data,
-            terms,
-            spec,
-            &free,
-            theta0,
-            fixed_vals,
-            warm_lag,
-            lag_free,
-            w.v0.clone(),
-            n_params,
+            data, terms, spec, &free, theta0, fixed_vals, warm_lag, lag_free, v0, n_params,
         );
     }
     // Initial T: the lag whose filtered input gives the smallest equation error, from a grid
@@ -138,10 +138,11 @@ pub(crate) fn estimate(
         )
     } else if lag_free {
         let mut best: Option<(f64, f64, Regression)> = None;
+        let base = Regression::new(data, terms, spec.derivative_window, None);
         for t in LAG_GRID.iter().copied().chain([spec.input_lag_guess]) {
             let t = t.clamp(LAG_MIN, LAG_MAX);
             let um = lag_filter(data, t);
-            let reg = Regression::new(data, terms, spec.derivative_window, Some(&um));
+            let reg = base.with_input(data, terms, spec.derivative_window, &um);
             if let Ok((_, _, ssr)) = reg.solve(&free, &fixed_pairs) {
                 if best.as_ref().is_none_or(|b| ssr < b.1) {
                     best = Some((t, ssr, reg));
@@ -180,8 +181,8 @@ pub(crate) fn estimate(
         }
     }
     let theta0 = clamp_theta(terms, spec, theta0);
-    let v0s: Vec<f64> = match warm {
-        Some(w) => w.v0.clone(),
+    let v0s: Vec<f64> = match warm_v0 {
+        Some(v0) => v0,
         None => data
             .segments
             .iter()
@@ -300,8 +301,15 @@ fn pem_from(
     p0.extend(&v0s);
     plo.extend(std::iter::repeat_n(0.0, nseg));
     phi.extend(std::iter::repeat_n(f64::INFINITY, nseg));
+    // The simulation of the least cost evaluated (the accepted point: LM accepts every trial
+    // that lowers the cost), so that the optimum needs no simulation of its own.
+    let best: std::cell::RefCell<Option<(f64, Vec<f64>, Vec<f64>)>> = Default::default();
     let eval = |p: &[f64], jac: bool| -> Evaluation {
         let e = simulate(data, &lay, p, jac);
+        let mut b = best.borrow_mut();
+        if b.as_ref().is_none_or(|x| e.ssr < x.0) {
+            *b = Some((e.ssr, e.vhat, e.ue));
+        }
         (e.ssr, e.normal)
     };
     let r = minimise(&eval, &p0, &plo, &phi, spec.max_iterations, spec.tolerance);
@@ -340,7 +348,13 @@ fn pem_from(
     } else {
         None
     };
-    let e = simulate(data, &lay, &r.p, false);
+    let (vhat, ue) = match best.into_inner() {
+        Some((ssr, vhat, ue)) if ssr == r.ssr => (vhat, ue),
+        _ => {
+            let e = simulate(data, &lay, &r.p, false);
+            (e.vhat, e.ue)
+        }
+    };
     Ok(Estimate {
         terms: terms.to_vec(),
         theta,
@@ -352,8 +366,8 @@ fn pem_from(
         n_params,
         iterations: r.iterations,
         status: r.status,
-        vhat: e.vhat,
-        ue: e.ue,
+        vhat,
+        ue,
         v0: r.p[q..].to_vec(),
     })
 }

@@ -26,6 +26,10 @@ pub(crate) struct Data {
     /// Lagged input u_m at the start of each segment (empty: u_m = u there). Set by the
     /// held-out evaluation, whose runs start inside the log where the lag state is known.
     pub um0: Vec<f64>,
+    /// Sample indices where a piece of a sub-log ([`Data::sub_log`]) starts (after the
+    /// first): the samples before it are not its neighbours in time, so the lag state does not
+    /// run on across it (u_m = u there). Empty for a whole log.
+    pub breaks: Vec<usize>,
 }
 
 fn check_column(name: &str, x: &[f64], n: usize) -> Result<()> {
@@ -237,7 +241,81 @@ impl Data {
             vmin,
             rule,
             um0: Vec::new(),
+            breaks: Vec::new(),
         })
+    }
+
+    /// A sub-log for the structure selection ([`super::select`]): `pieces` contiguous pieces of
+    /// the log spread evenly over it (piece j centred at (j + ½)/pieces of the used samples),
+    /// together about `max_used` used samples; `None` when the log has no more than
+    /// `max_used` used samples. Each piece keeps its samples' times (so the derivative
+    /// window never spans two pieces) and is simulated from its own initial speed; the
+    /// segments are the log's, cut to the pieces.
+    pub(crate) fn sub_log(&self, max_used: usize, pieces: usize) -> Option<Data> {
+        if self.n_used <= max_used || pieces == 0 {
+            return None;
+        }
+        // Cumulative used count: piece j spans the used samples [c_j − L/2, c_j + L/2).
+        let used_idx: Vec<usize> = (0..self.len()).filter(|&k| self.used[k]).collect();
+        let per = max_used / pieces;
+        let mut ranges: Vec<(usize, usize)> = Vec::with_capacity(pieces);
+        for j in 0..pieces {
+            let centre = (2 * j + 1) * used_idx.len() / (2 * pieces);
+            let first = centre.saturating_sub(per / 2);
+            let last = (first + per).min(used_idx.len()) - 1;
+            let (a, b) = (used_idx[first], used_idx[last] + 1);
+            let a = ranges.last().map_or(a, |r| a.max(r.1));
+            if a < b {
+                ranges.push((a, b));
+            }
+        }
+        let mut d = Data {
+            t: Vec::new(),
+            v: Vec::new(),
+            u: Vec::new(),
+            alpha: Vec::new(),
+            used: Vec::new(),
+            segments: Vec::new(),
+            n_used: 0,
+            vmin: self.vmin,
+            rule: self.rule.clone(),
+            um0: Vec::new(),
+            breaks: Vec::new(),
+        };
+        for &(a, b) in &ranges {
+            let off = d.t.len();
+            if off > 0 {
+                d.breaks.push(off);
+            }
+            d.t.extend_from_slice(&self.t[a..b]);
+            d.v.extend_from_slice(&self.v[a..b]);
+            d.u.extend_from_slice(&self.u[a..b]);
+            d.alpha.extend_from_slice(&self.alpha[a..b]);
+            d.used.extend_from_slice(&self.used[a..b]);
+            for &(s0, s1) in &self.segments {
+                let (x, y) = (s0.max(a), s1.min(b));
+                if x < y {
+                    d.segments.push((off + x - a, off + y - a));
+                }
+            }
+        }
+        d.n_used = d.used.iter().filter(|&&b| b).count();
+        Some(d)
+    }
+
+    /// Whether a piece of a sub-log starts in (from, to] (module docs of [`Data::breaks`]).
+    pub(crate) fn break_in(&self, from: usize, to: usize) -> bool {
+        self.breaks.iter().any(|&b| from < b && b <= to)
+    }
+
+    /// The first sample of the piece that holds sample `k` (0 for a whole log).
+    pub(crate) fn piece_start(&self, k: usize) -> usize {
+        self.breaks
+            .iter()
+            .copied()
+            .filter(|&b| b <= k)
+            .max()
+            .unwrap_or(0)
     }
 
     pub(crate) fn len(&self) -> usize {

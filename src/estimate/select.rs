@@ -38,6 +38,7 @@
 //! never dropped.
 
 use super::heldout::{held_out, Folds, HeldOut};
+use super::lm::FitStatus;
 use super::lsq::Regression;
 use super::pem::{estimate, Estimate};
 use super::physics;
@@ -55,6 +56,13 @@ pub const WORSE_RATIO: f64 = 1.25;
 pub const NEGLIGIBLE: f64 = 0.01;
 /// Standard errors within which a candidate is as good as the best held-out candidate.
 pub const TOLERANCE_SE: f64 = 2.0;
+
+/// Most used samples the held-out candidates are fitted on: a longer log is represented by a
+/// sub-log of this many used samples (module docs, step 4).
+pub const SELECTION_SAMPLES: usize = 10_000;
+/// Most LM iterations of a candidate during the held-out selection (the chosen structure is
+/// then refitted to convergence).
+pub const SELECTION_ITERATIONS: usize = 20;
 
 /// Number of contiguous blocks of the standard error of a held-out difference.
 pub const SE_BLOCKS: usize = 30;
@@ -261,6 +269,22 @@ fn weakest(cur: &Estimate, spec: &FitSpec) -> Option<usize> {
         .min_by(|&a, &b| tstat(a).total_cmp(&tstat(b)))
 }
 
+/// Whether candidates are compared on held-out data (otherwise by the AIC, or not at all).
+fn held_out_selection(auto: bool, spec: &FitSpec) -> bool {
+    spec.selection == Selection::HeldOut && (auto || lag_choices(spec).len() > 1)
+}
+
+/// The sub-log the held-out selection fits its candidates on (module docs, step 4): `None`
+/// when the log has at most [`SELECTION_SAMPLES`] used samples or the selection is not
+/// held-out. Excitation is checked on it too (it is what the candidates see).
+pub(crate) fn selection_sub_log(data: &Data, auto: bool, spec: &FitSpec) -> Option<Data> {
+    if held_out_selection(auto, spec) {
+        data.sub_log(SELECTION_SAMPLES, spec.folds)
+    } else {
+        None
+    }
+}
+
 /// The lag choices the spec asks to compare.
 fn lag_choices(spec: &FitSpec) -> Vec<bool> {
     if spec.method == Method::Lsq {
@@ -277,16 +301,28 @@ fn lag_choices(spec: &FitSpec) -> Vec<bool> {
 /// removed; otherwise only the lag choices are compared.
 pub(crate) fn select(
     data: &Data,
+    sub: Option<&Data>,
     terms: Vec<Term>,
     auto: bool,
     spec: &FitSpec,
 ) -> Result<Selected> {
     let lags = lag_choices(spec);
-    if spec.selection == Selection::Aic || (!auto && lags.len() == 1) {
+    if !held_out_selection(auto, spec) {
         return select_aic(data, terms, auto, spec, &lags);
     }
+    // The candidates are fitted on a sub-log of at most SELECTION_SAMPLES used samples (one
+    // piece per fold) with at most SELECTION_ITERATIONS LM iterations each; the chosen one is
+    // then refitted on all samples (module docs, step 4).
+    let full = data;
+    let data = sub.unwrap_or(full);
+    let capped = FitSpec {
+        max_iterations: spec.max_iterations.min(SELECTION_ITERATIONS),
+        ..spec.clone()
+    };
+    let final_spec = spec;
+    let spec = &capped;
     let Some(folds) = Folds::new(data, spec.folds) else {
-        let mut s = select_aic(data, terms, auto, spec, &lags)?;
+        let mut s = select_aic(full, terms, auto, final_spec, &lags)?;
         s.rule = format!(
             "in-sample AIC: too few used samples ({}) for {} held-out folds",
             data.n_used, spec.folds
@@ -297,14 +333,16 @@ pub(crate) fn select(
     let mut first_err = None;
     for &lag in &lags {
         // Each path starts from the equation-error fit; the lag path also from the no-lag fit
-        // of the same terms (T from the lag grid), keeping the start that ends lower.
+        // of the same terms (T from the lag path's first fit, else the lag grid), keeping the
+        // start that ends lower.
         let cold = estimate(data, &terms, spec, lag, None);
+        let cold_lag = cold.as_ref().ok().and_then(|c| c.lag);
         let warm = all
             .iter()
             .find(|f| f.est.terms == terms && lag && f.est.lag.is_none())
             .map(|f| {
                 let mut w = f.est.clone();
-                w.lag = None;
+                w.lag = cold_lag;
                 w
             })
             .and_then(|w| estimate(data, &terms, spec, lag, Some(&w)).ok());
@@ -409,7 +447,25 @@ pub(crate) fn select(
         .enumerate()
         .map(|(i, f)| candidate(data, f, i == chosen, Some(ex[i])))
         .collect();
-    let est = all.swap_remove(chosen).est;
+    let mut est = all.swap_remove(chosen).est;
+    let sub_note = if sub.is_some() || est.status != FitStatus::Converged {
+        let on_all = estimate(full, &est.terms, final_spec, est.lag.is_some(), Some(&est))?;
+        est = on_all;
+        if sub.is_some() {
+            format!(
+                "; candidates fitted on a sub-log of {} used samples in {} pieces spread over \
+                 the log ({} LM iterations at most), the chosen one refitted on all {}",
+                data.n_used,
+                folds.ranges.len(),
+                SELECTION_ITERATIONS,
+                full.n_used
+            )
+        } else {
+            String::new()
+        }
+    } else {
+        String::new()
+    };
     let dropped = terms
         .iter()
         .filter(|t| !est.terms.contains(t))
@@ -425,7 +481,7 @@ pub(crate) fn select(
         dropped,
         rule: format!(
             "held-out: {} blocked folds in time; the smallest physical candidate within {} \
-             standard errors of the best held-out fit",
+             standard errors of the best held-out fit{sub_note}",
             folds.ranges.len(),
             TOLERANCE_SE
         ),

@@ -8,9 +8,11 @@
 //! u_m(t_k + τ) = u_k + (u_m(t_k) − u_k) e^{−τ/T}      (T u̇_m = u − u_m solved exactly)
 //! ```
 //!
-//! u_m starts at u at the first segment's start and runs on through the samples between
-//! segments (power form: the excluded slow samples), whose input is logged: a run after a stop
-//! starts with the motor state the lag implies, not with u_m = u.
+//! u_m starts at u at the log's first sample (a sub-log's: at each piece's first sample) and
+//! runs on through the samples outside the segments (power form: the excluded slow samples,
+//! also those before the first run), whose input is logged: a run after a stop, and the first
+//! run of a log that starts at rest, start with the motor state the lag implies, not with
+//! u_m = u.
 //!
 //! The sensitivities s_j = ∂v̂/∂p_j obey the linear ODE
 //! `s_j' = ∂f/∂v s_j + ∂f/∂p_j` (∂f/∂θ_i = φ_i; ∂f/∂T = ∂f/∂u_e · ∂u_m/∂T with
@@ -452,12 +454,21 @@ fn simulate_impl(
         let mut v = v0s[si].max(0.0);
         let mut s = [0.0; MS];
         s[q] = 1.0;
-        let (mut um, mut dum) = match (data.um0.get(si), carry, lag_t) {
-            (Some(&u0), _, _) => (u0, 0.0),
-            (None, Some((k0, um, dum)), Some(tl)) if k0 < s0 => {
+        let (mut um, mut dum) = match (data.um0.get(si), lag_t) {
+            (Some(&u0), _) => (u0, 0.0),
+            (None, Some(tl)) => {
+                // From the previous segment's end, or from u_m = u at the first sample of the
+                // log (of the sub-log's piece).
+                let (k0, um, dum) = match carry {
+                    Some(c) if !data.break_in(c.0, s0) => c,
+                    _ => {
+                        let b = data.piece_start(s0);
+                        (b, data.u[b], 0.0)
+                    }
+                };
                 lag_through(&data.t, &data.u, k0, s0, tl, um, dum)
             }
-            _ => (data.u[s0], 0.0),
+            (None, None) => (data.u[s0], 0.0),
         };
         // Σ s sᵀ and Σ s r of this segment (lower triangle), added to (a, g) at its end: the
         // columns are θ/T (j < q) and this segment's v̂_0 (j = q → q + si).
