@@ -60,26 +60,38 @@ impl Regression {
                 if hi - lo < 5 || !data.used[k] {
                     continue;
                 }
-                // Local quadratic fit: normal equations in (1, τ, τ²).
-                let mut m = [[0.0f64; 3]; 3];
-                let mut b = [0.0f64; 3];
+                // Local quadratic fit: normal equations in (1, τ, τ²), M = Σ z zᵀ with the moments
+                // Σ τ^i (i = 0…4), solved for c₀, c₁ by the cofactor formula (written out: in
+                // the size-optimised wasm build nalgebra's 3×3 inverse is a slow call per sample).
+                let (mut s0, mut s1, mut s2, mut s3, mut s4) = (0.0f64, 0.0, 0.0, 0.0, 0.0);
+                let (mut b0, mut b1, mut b2) = (0.0f64, 0.0, 0.0);
                 for j in lo..hi {
                     let tau = data.t[j] - tk;
-                    let z = [1.0, tau, tau * tau];
-                    for r in 0..3 {
-                        b[r] += z[r] * data.v[j];
-                        for c in 0..3 {
-                            m[r][c] += z[r] * z[c];
-                        }
-                    }
+                    let t2 = tau * tau;
+                    let vj = data.v[j];
+                    s0 += 1.0;
+                    s1 += tau;
+                    s2 += t2;
+                    s3 += tau * t2;
+                    s4 += t2 * t2;
+                    b0 += vj;
+                    b1 += tau * vj;
+                    b2 += t2 * vj;
                 }
-                let mm = nalgebra::Matrix3::from_fn(|r, c| m[r][c]);
-                let Some(sol) = mm
-                    .try_inverse()
-                    .map(|inv| inv * nalgebra::Vector3::new(b[0], b[1], b[2]))
-                else {
+                // M = [[s0, s1, s2], [s1, s2, s3], [s2, s3, s4]].
+                let c00 = s2 * s4 - s3 * s3;
+                let c01 = s1 * s4 - s2 * s3;
+                let c02 = s1 * s3 - s2 * s2;
+                let det = s0 * c00 - s1 * c01 + s2 * c02;
+                if det == 0.0 {
                     continue;
-                };
+                }
+                let c11 = s0 * s4 - s2 * s2;
+                let c12 = s0 * s3 - s1 * s2;
+                let sol = [
+                    (c00 * b0 - c01 * b1 + c02 * b2) / det,
+                    (-c01 * b0 + c11 * b1 - c12 * b2) / det,
+                ];
                 if !sol.iter().all(|x| x.is_finite()) {
                     continue;
                 }

@@ -13,10 +13,12 @@
 //!    |θ̂|/se, else the one with the smallest |θ̂|/se. Each fit is a candidate, evaluated on
 //!    K blocked folds in time ([`super::heldout`]): held-out squared errors e²_{c,k} per
 //!    sample, H_c = Σ_k e²_{c,k}. A path's first fit starts from the equation-error estimate;
-//!    the lag path's also from the no-lag fit of the same terms, keeping the lower cost
-//!    (the simulation-error cost has local minima). The descent on a path stops after a candidate that is worse than the best so
-//!    far by more than 3 standard errors or by a ratio [`WORSE_RATIO`] (removing more terms
-//!    does not bring it back), or at the input term alone.
+//!    the lag path's also from the no-lag fit of the same terms (with the T of its own first
+//!    fit), keeping the lower cost (the simulation-error cost has local minima: a cold lag fit
+//!    of all terms can end at a wrong T, measured on the fit-family logs). The descent on a
+//!    path stops after a candidate that is worse than the best so far by more than 3 standard
+//!    errors or by a ratio [`WORSE_RATIO`] (removing more terms does not bring it back), or at
+//!    the input term alone.
 //! 3. **Choice.** Let b be the candidate with the least H. The difference D_c = H_c − H_b is
 //!    summed over [`SE_BLOCKS`] contiguous blocks of used samples (the errors of neighbouring
 //!    samples are correlated; blocks of N/30 samples are nearly independent), giving
@@ -27,6 +29,15 @@
 //!    then those whose every free non-input θ has a 95 % interval excluding 0. Among those,
 //!    the fewest free parameters win (then the least H): a term or a lag is kept only when it
 //!    improves the held-out fit by more than the noise of the comparison.
+//! 4. **Sub-log.** The candidates of a log with more than [`SELECTION_SAMPLES`] used samples
+//!    are fitted on a sub-log of that many ([`Data::sub_log`]: K contiguous pieces spread over
+//!    the log, one per fold, so the folds stay blocked in time and the selection's cost does
+//!    not grow with N), each with at most [`SELECTION_ITERATIONS`] LM iterations (the ranking
+//!    needs the held-out errors to about 1 %, not the optimum to 1e-9). The chosen structure is
+//!    then refitted on all samples by PEM to convergence, starting from its sub-log estimate
+//!    (θ, T; initial speeds from the measured speed at each segment start): its θ, intervals
+//!    and fit are those of all the data; the candidate table is the sub-log's. A candidate
+//!    chosen on the whole log that stopped at the cap is refitted the same way.
 //!
 //! `selection: "aic"` keeps the previous rule for each lag choice: fit all remaining terms;
 //! take the free non-input term with the smallest |θ̂|/se; if its 95 % interval contains 0,
