@@ -517,12 +517,9 @@ fn the_log_generator_names_a_bad_plant_parameter_instead_of_panicking() {
 mod fit_family;
 
 /// The default fit on a subset of the seeded family: every third member (trucks and cars, all
-/// lags, both noise levels, all five drives). The whole family (64 logs, `cargo run --release
-/// --example paper -- fit-family`) measured 98.4 % true structure, 84.4 % of logs with every
-/// θ within 1 %, 76.2 % interval coverage and every lag within 5 % (README, **fit-family**);
-/// the subset is held to the targets the study meets (structure ≥ 95 %, every lag within 5 %)
-/// and to the measured levels of the two it does not (θ within 1 % in ≥ 80 % of logs,
-/// coverage ≥ 70 %), so that a regression shows.
+/// lags, both noise levels, all five drives), held to the targets (README,
+/// **fit-family**): the true structure in ≥ 95 % of logs, every θ within 1 % in ≥ 90 %, the
+/// 95 % intervals covering ≥ 90 % of the coefficients, every lag within 5 % where T_m ≥ 0.5 s.
 #[test]
 fn the_default_fit_on_the_seeded_family() {
     let which: Vec<usize> = (0..fit_family::FAMILY_SIZE).step_by(3).collect();
@@ -532,8 +529,96 @@ fn the_default_fit_on_the_seeded_family() {
     assert_eq!(s["logs"].as_u64().unwrap() as usize, which.len(), "{out}");
     assert!(f("trueStructurePercent") >= 95.0, "{s}");
     assert!(f("lagWithin5PercentPercent") >= 100.0, "{s}");
-    assert!(f("allThetaWithin1PercentPercent") >= 80.0, "{s}");
-    assert!(f("intervalCoveragePercent") >= 70.0, "{s}");
+    assert!(f("allThetaWithin1PercentPercent") >= 90.0, "{s}");
+    assert!(f("intervalCoveragePercent") >= 90.0, "{s}");
+}
+
+/// A car (power form) with a 1.5 s motor lag whose log starts at rest, so that its first run
+/// starts after the excluded slow samples: with the true terms and the lag, every θ and T is
+/// within its 95 % interval of the truth, as for any run (the lag state runs from the log's
+/// first sample through the excluded ones; family member 7, low noise).
+#[test]
+fn a_lagged_car_log_starting_at_rest_is_fitted_without_bias() {
+    let fam = fit_family::family();
+    let m = &fam[7];
+    assert!(matches!(m.plant, TruthPlant::Car(_)) && m.plant.motor_lag() == 1.5);
+    let log = generate_log(&m.plant, &m.opts).unwrap();
+    assert!(log.v[0] < 1.0, "the drive starts at rest");
+    let tr = fit_family::truth(m);
+    let spec = FitSpec {
+        terms: Some(tr.terms.clone()),
+        input_lag: true.into(),
+        ..Default::default()
+    };
+    let r = fit(&log, &spec).unwrap();
+    assert!(r.segments > 1, "{}", r.segments);
+    for (j, t) in tr.terms.iter().enumerate() {
+        let i = r.terms.iter().position(|x| x == t).unwrap();
+        let [lo, hi] = r.ci95[i];
+        assert!(
+            lo <= tr.theta[j] && tr.theta[j] <= hi,
+            "{t}: {} ∉ [{lo}, {hi}]",
+            tr.theta[j]
+        );
+    }
+    let lag = r.input_lag.unwrap();
+    assert!((lag.value - 1.5).abs() <= 2.0 * lag.stderr, "{lag:?}");
+}
+
+/// A log longer than the selection's sub-log (30 000 samples, truck with T_m = 1 s): the
+/// structure is chosen on the sub-log, the chosen one refitted on every used sample; the result
+/// is the truth's structure and lag, with θ within 1 % and intervals that cover it. The truth
+/// θ_α = −g and θ_1 = −c_r g are the small-angle model of the plant's g (sin α + c_r cos α):
+/// with 26 000 samples the intervals are narrow enough to see that, so they are widened by the
+/// approximation's error at the steepest slope (|θ| α²/6 for sin α ≈ α, |θ| α²/2 for cos α ≈ 1).
+#[test]
+fn a_long_log_is_selected_on_a_sub_log_and_fitted_on_all_samples() {
+    let plant = TruthPlant::truck();
+    let log = generate_log(
+        &plant,
+        &LogGenOptions {
+            cycle: "wltc_class3b".into(),
+            duration: 2999.95,
+            seed: 3,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(log.len(), 30_000);
+    let r = fit(&log, &FitSpec::default()).unwrap();
+    let tr = plant.true_model();
+    assert!(r.selection_rule.contains("sub-log"), "{}", r.selection_rule);
+    assert_eq!(r.samples_used + r.samples_excluded, log.len());
+    assert!(r.samples_used > 20_000, "{}", r.samples_used);
+    assert_eq!(r.terms.len(), tr.terms.len(), "{:?}", r.terms);
+    let a2 = log
+        .alpha
+        .as_ref()
+        .unwrap()
+        .iter()
+        .fold(0.0f64, |m, a| m.max(a * a));
+    for (j, t) in tr.terms.iter().enumerate() {
+        let i = r.terms.iter().position(|x| x == t).expect("true term kept");
+        let th = tr.theta[j];
+        assert!(
+            (r.theta[i] / th - 1.0).abs() < 0.01,
+            "{t}: {} vs {th}",
+            r.theta[i]
+        );
+        let slack = match t {
+            Term::Alpha => th.abs() * a2 / 6.0,
+            Term::One => th.abs() * a2 / 2.0,
+            _ => 0.0,
+        };
+        let [lo, hi] = r.ci95[i];
+        assert!(
+            lo - slack <= th && th <= hi + slack,
+            "{t}: {th} ∉ [{lo}, {hi}] ± {slack}"
+        );
+    }
+    let lag = r.input_lag.expect("the lag is kept").value;
+    assert!((lag / plant.motor_lag() - 1.0).abs() < 0.05, "{lag}");
+    assert_eq!(r.status, ecodrive::estimate::FitStatus::Converged);
 }
 
 /// A log whose speed and input are uncorrelated noise (what the page's e2e check builds): the

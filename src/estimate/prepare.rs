@@ -327,3 +327,58 @@ impl Data {
         self.v.iter().fold(0.0, |m, &x| if x > m { x } else { m })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sub_log_is_pieces_spread_over_the_log_with_their_own_segments() {
+        // Power form: runs of 300 samples above v_min separated by 20 at rest.
+        let n = 32_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 0.1).collect();
+        let v: Vec<f64> = (0..n)
+            .map(|k| {
+                if k % 320 < 20 {
+                    0.0
+                } else {
+                    5.0 + (k % 7) as f64
+                }
+            })
+            .collect();
+        let log = Log {
+            u: v.iter().map(|x| 1000.0 + 100.0 * x).collect(),
+            t,
+            v,
+            alpha: None,
+            power: None,
+            input: InputKind::Power,
+            warnings: vec![],
+        };
+        let d = Data::new(&log, true, &FitSpec::default()).unwrap();
+        assert!(
+            d.sub_log(d.n_used, 3).is_none(),
+            "no sub-log of a short enough log"
+        );
+        let s = d.sub_log(6000, 3).unwrap();
+        assert!(s.n_used <= 6000 && s.n_used >= 5900, "{}", s.n_used);
+        assert_eq!(s.breaks.len(), 2);
+        // Times increase and jump between pieces; the pieces come from the start, middle and end.
+        assert!(s.t.windows(2).all(|w| w[1] > w[0]));
+        for &b in &s.breaks {
+            assert!(s.t[b] - s.t[b - 1] > 100.0, "{} {}", s.t[b - 1], s.t[b]);
+        }
+        assert!(s.t[0] < 0.25 * log.t[n - 1] && *s.t.last().unwrap() > 0.75 * log.t[n - 1]);
+        // Each segment lies in one piece, on used samples only, and the pieces' samples are the log's.
+        for &(a, b) in &s.segments {
+            assert!(!s.break_in(a, b - 1), "segment ({a}, {b}) spans a break");
+            assert!(s.used[a..b].iter().all(|&u| u));
+        }
+        for k in 0..s.len() {
+            let j = log.t.iter().position(|&x| x == s.t[k]).unwrap();
+            assert_eq!((s.v[k], s.u[k], s.used[k]), (log.v[j], log.u[j], d.used[j]));
+        }
+        assert_eq!(s.piece_start(s.breaks[1] + 5), s.breaks[1]);
+        assert_eq!(s.piece_start(3), 0);
+    }
+}
