@@ -238,6 +238,9 @@ pub(crate) fn estimate(
     )
 }
 
+/// A simulation kept by [`pem_from`]: its cost, v̂ and driving input.
+type Simulated = (f64, Vec<f64>, Vec<f64>);
+
 /// Box bounds (lo, hi) per term from `spec.bounds` (±∞ where none).
 fn theta_bounds(terms: &[Term], spec: &FitSpec) -> (Vec<f64>, Vec<f64>) {
     let nt = terms.len();
@@ -303,7 +306,7 @@ fn pem_from(
     phi.extend(std::iter::repeat_n(f64::INFINITY, nseg));
     // The simulation of the least cost evaluated (the accepted point: LM accepts every trial
     // that lowers the cost), so that the optimum needs no simulation of its own.
-    let best: std::cell::RefCell<Option<(f64, Vec<f64>, Vec<f64>)>> = Default::default();
+    let best: std::cell::RefCell<Option<Simulated>> = Default::default();
     let eval = |p: &[f64], jac: bool| -> Evaluation {
         let e = simulate(data, &lay, p, jac);
         let mut b = best.borrow_mut();
