@@ -18,6 +18,10 @@ const fitMs = [];
 let model;
 // One untimed call first: V8 compiles wasm lazily and tiers hot functions up in the background.
 for (let i = -1; i < RUNS; i++) { const t0 = performance.now(); model = eco.fitModel(log, {}).model; if (i >= 0) fitMs.push(performance.now() - t0); }
+// Issue 20's target: the default fit (lag candidate) of 100 000 samples ≤ 300 ms, median of 5.
+const long = eco.generateLog(truck.plant, { cycle: "wltc_class3b", duration: 9999.95, seed: 1 });
+const fit100kMs = [];
+for (let i = -1; i < 5; i++) { const t0 = performance.now(); eco.fitModel(long, {}); if (i >= 0) fit100kMs.push(performance.now() - t0); }
 const limits = { accelMax: truck.accelMax, inputMin: -4000, inputMax: 4000 };
 const tmin = eco.minimumTime(truck.route, model, limits, 100).time;
 const planMs = [];
@@ -26,9 +30,9 @@ for (let i = -1; i < RUNS; i++) {
   eco.planSpeed(truck.route, model, { finalTime: 1.05 * tmin, limits, spacing: 100 });
   if (i >= 0) planMs.push(performance.now() - t0);
 }
-const wasm = { fitMs: median(fitMs), planMs: median(planMs), samples: log.t.length };
+const wasm = { fitMs: median(fitMs), fit100kMs: median(fit100kMs), planMs: median(planMs), samples: log.t.length, samples100k: long.t.length };
 console.log(JSON.stringify({
   native, wasm,
-  ratio: { fit: wasm.fitMs / native.fitMs, plan: wasm.planMs / native.planMs },
+  ratio: { fit: wasm.fitMs / native.fitMs, fit100k: wasm.fit100kMs / native.fit100kMs, plan: wasm.planMs / native.planMs },
   wasmBytes: bytes.length, wasmGzipBytes: gzipSync(bytes, { level: 9 }).length,
 }, null, 2));
