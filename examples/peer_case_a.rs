@@ -1,6 +1,6 @@
 //! The ecodrive half of the CasADi + IPOPT peer benchmark (`python3 bench/peer/run.py`).
 //!
-//! Case A (the truck of `ecodrive::cases`, |v̇| ≤ 0.8 m/s², |u| ≤ 4000 N·m) on a 20 m grid
+//! Case A (the truck of `ecodrive::presets`, |v̇| ≤ 0.8 m/s², |u| ≤ 4000 N·m) on a 20 m grid
 //! (N ≈ 1 000 segments) at T_f = 1.05 T_min. Prints one JSON object: the grid, the model and
 //! the limits (so that the peer builds its NLP from exactly the same data), T_min
 //! (`minimum_time`), T_f, and per plan method the energy, status, iterations and the median wall

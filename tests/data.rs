@@ -1081,13 +1081,22 @@ fn inspect_log_guesses_the_real_logs_columns_and_options() {
     assert_eq!(i.columns.speed.as_deref(), Some("wheel_speed_kmh"));
     assert_eq!(i.columns.input.as_deref(), Some("eng_torque_actual_Nm"));
     assert_eq!(i.columns.elevation.as_deref(), Some("gps_alt_m"));
-    assert!(i.notes.iter().any(|n| n.contains("radius")));
-    // A torque needs its effective radius, which no column gives: the reader asks for it.
-    let e = Log::parse(&truck, &i.suggested).unwrap_err().to_string();
+    // Torque and engine speed: the shaft power P = T·ω is the input (gear changes alter the
+    // wheel torque, not the power).
+    assert_eq!(i.columns.engine_speed.as_deref(), Some("eng_speed_rpm"));
+    assert!(i.suggested.power_from_torque_speed);
+    let log = Log::parse(&truck, &i.suggested).unwrap();
+    assert_eq!(log.input, ecodrive::model::InputKind::Power);
+    // Without an engine speed column a torque needs its effective radius: the reader asks.
+    let no_rpm = truck.replacen("eng_speed_rpm", "rpm_unknown", 1);
+    let j = inspect_log(&no_rpm, &LogOptions::default()).unwrap();
+    assert!(
+        j.notes.iter().any(|n| n.contains("radius")),
+        "{:?}",
+        j.notes
+    );
+    let e = Log::parse(&no_rpm, &j.suggested).unwrap_err().to_string();
     assert!(e.contains("radius"), "{e}");
-    let mut o = i.suggested.clone();
-    o.input_kind = Some(ecodrive::model::InputKind::Torque { radius: 0.5 });
-    let log = Log::parse(&truck, &o).unwrap();
     assert!(
         log.v.iter().cloned().fold(0.0, f64::max) < 40.0,
         "km/h read as m/s"

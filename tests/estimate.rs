@@ -77,7 +77,7 @@ fn truck_without_lag_selects_the_papers_structure_within_half_percent() {
 fn truck_with_1s_motor_lag_and_input_lag_term_is_within_half_percent() {
     let plant = truck(1.0);
     let spec = FitSpec {
-        input_lag: true,
+        input_lag: true.into(),
         ..Default::default()
     };
     for seed in 1..=3 {
@@ -106,13 +106,14 @@ fn truck_with_1s_motor_lag_without_lag_term_is_biased() {
     let log = generate_log(&plant, &us06(1)).unwrap();
     let spec = FitSpec {
         terms: Some(PAPER_TRUCK.to_vec()),
+        input_lag: false.into(),
         ..Default::default()
     };
     let without = fit(&log, &spec).unwrap();
     let with = fit(
         &log,
         &FitSpec {
-            input_lag: true,
+            input_lag: true.into(),
             ..spec
         },
     )
@@ -203,11 +204,18 @@ fn truck_with_10s_lag_needs_the_lag_term() {
     let plant = truck(10.0);
     let log = generate_log(&plant, &us06(1)).unwrap();
     let truth = plant.true_model();
-    let without = fit(&log, &FitSpec::default()).unwrap();
+    let without = fit(
+        &log,
+        &FitSpec {
+            input_lag: false.into(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let with = fit(
         &log,
         &FitSpec {
-            input_lag: true,
+            input_lag: true.into(),
             ..Default::default()
         },
     )
@@ -234,7 +242,7 @@ fn efficiency_is_recovered_within_2_percent() {
     for plant in [TruthPlant::Car(CarParams::default()), truck(1.0)] {
         let log = generate_log(&plant, &LogGenOptions::default()).unwrap();
         let spec = FitSpec {
-            input_lag: matches!(plant, TruthPlant::Truck(_)),
+            input_lag: matches!(plant, TruthPlant::Truck(_)).into(),
             ..Default::default()
         };
         let r = fit(&log, &spec).unwrap();
@@ -386,8 +394,28 @@ fn bad_input_gives_typed_errors() {
     // The spec deserialises from camelCase JSON and rejects unknown fields.
     let s: FitSpec =
         serde_json::from_str(r#"{"inputLag": true, "terms": ["u", "1", "v2"]}"#).unwrap();
-    assert!(s.input_lag && s.terms.unwrap().len() == 3);
+    assert!(s.input_lag == ecodrive::estimate::InputLag::On && s.terms.unwrap().len() == 3);
     assert!(serde_json::from_str::<FitSpec>(r#"{"inputlag": true}"#).is_err());
+    // inputLag is true, false or "auto" (the default); folds are 2…10.
+    let s: FitSpec = serde_json::from_str(r#"{"inputLag": "auto", "selection": "aic"}"#).unwrap();
+    assert_eq!(s.input_lag, ecodrive::estimate::InputLag::Auto);
+    assert_eq!(
+        FitSpec::default().input_lag,
+        ecodrive::estimate::InputLag::Auto
+    );
+    assert!(serde_json::from_str::<FitSpec>(r#"{"inputLag": "sometimes"}"#).is_err());
+    assert!(serde_json::from_str::<FitSpec>(r#"{"selection": "bic"}"#).is_err());
+    for folds in [0, 1, 11] {
+        let spec = FitSpec {
+            folds,
+            ..Default::default()
+        };
+        assert_eq!(
+            fit(&small_log(500), &spec).unwrap_err().code(),
+            "INVALID_OPTION",
+            "folds {folds}"
+        );
+    }
 }
 
 mod no_panic {
@@ -425,7 +453,7 @@ mod no_panic {
                 log.alpha.as_mut().unwrap().push(a);
                 log.power.as_mut().unwrap().push(u * 0.5);
             }
-            let spec = FitSpec { input_lag: lag, ..Default::default() };
+            let spec = FitSpec { input_lag: lag.into(), ..Default::default() };
             if let Ok(r) = fit(&log, &spec) {
                 prop_assert!(r.theta.iter().all(|x| x.is_finite()));
                 prop_assert!(r.simulated.iter().all(|x| x.is_finite()));
@@ -481,4 +509,155 @@ fn the_log_generator_names_a_bad_plant_parameter_instead_of_panicking() {
         "plant"
     );
     assert!(generate_log(&TruthPlant::Truck(t), &opts).is_ok());
+}
+
+/// The fit-family study's family (issue 20), shared with `examples/paper/fit_family.rs`.
+#[path = "../examples/paper/fit_family.rs"]
+#[allow(dead_code)]
+mod fit_family;
+
+/// The default fit on a subset of the seeded family: every third member (trucks and cars, all
+/// lags, both noise levels, all five drives), held to the issue's targets (README,
+/// **fit-family**): the true structure in ≥ 95 % of logs, every θ within 1 % in ≥ 90 %, the
+/// 95 % intervals covering ≥ 90 % of the coefficients, every lag within 5 % where T_m ≥ 0.5 s.
+#[test]
+fn the_default_fit_on_the_seeded_family() {
+    let which: Vec<usize> = (0..fit_family::FAMILY_SIZE).step_by(3).collect();
+    let out = fit_family::study(&which);
+    let s = &out["summary"];
+    let f = |k: &str| s[k].as_f64().unwrap();
+    assert_eq!(s["logs"].as_u64().unwrap() as usize, which.len(), "{out}");
+    assert!(f("trueStructurePercent") >= 95.0, "{s}");
+    assert!(f("lagWithin5PercentPercent") >= 100.0, "{s}");
+    assert!(f("allThetaWithin1PercentPercent") >= 90.0, "{s}");
+    assert!(f("intervalCoveragePercent") >= 90.0, "{s}");
+}
+
+/// A car (power form) with a 1.5 s motor lag whose log starts at rest, so that its first run
+/// starts after the excluded slow samples: with the true terms and the lag, every θ and T is
+/// within its 95 % interval of the truth, as for any run (the lag state runs from the log's
+/// first sample through the excluded ones; family member 7, low noise).
+#[test]
+fn a_lagged_car_log_starting_at_rest_is_fitted_without_bias() {
+    let fam = fit_family::family();
+    let m = &fam[7];
+    assert!(matches!(m.plant, TruthPlant::Car(_)) && m.plant.motor_lag() == 1.5);
+    let log = generate_log(&m.plant, &m.opts).unwrap();
+    assert!(log.v[0] < 1.0, "the drive starts at rest");
+    let tr = fit_family::truth(m);
+    let spec = FitSpec {
+        terms: Some(tr.terms.clone()),
+        input_lag: true.into(),
+        ..Default::default()
+    };
+    let r = fit(&log, &spec).unwrap();
+    assert!(r.segments > 1, "{}", r.segments);
+    for (j, t) in tr.terms.iter().enumerate() {
+        let i = r.terms.iter().position(|x| x == t).unwrap();
+        let [lo, hi] = r.ci95[i];
+        assert!(
+            lo <= tr.theta[j] && tr.theta[j] <= hi,
+            "{t}: {} ∉ [{lo}, {hi}]",
+            tr.theta[j]
+        );
+    }
+    let lag = r.input_lag.unwrap();
+    assert!((lag.value - 1.5).abs() <= 2.0 * lag.stderr, "{lag:?}");
+}
+
+/// A log longer than the selection's sub-log (30 000 samples, truck with T_m = 1 s): the
+/// structure is chosen on the sub-log, the chosen one refitted on every used sample; the result
+/// is the truth's structure and lag, with θ within 1 % and intervals that cover it. The truth
+/// θ_α = −g and θ_1 = −c_r g are the small-angle model of the plant's g (sin α + c_r cos α):
+/// with 26 000 samples the intervals are narrow enough to see that, so they are widened by the
+/// approximation's error at the steepest slope (|θ| α²/6 for sin α ≈ α, |θ| α²/2 for cos α ≈ 1).
+#[test]
+fn a_long_log_is_selected_on_a_sub_log_and_fitted_on_all_samples() {
+    let plant = TruthPlant::truck();
+    let log = generate_log(
+        &plant,
+        &LogGenOptions {
+            cycle: "wltc_class3b".into(),
+            duration: 2999.95,
+            seed: 3,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(log.len(), 30_000);
+    let r = fit(&log, &FitSpec::default()).unwrap();
+    let tr = plant.true_model();
+    assert!(r.selection_rule.contains("sub-log"), "{}", r.selection_rule);
+    assert_eq!(r.samples_used + r.samples_excluded, log.len());
+    assert!(r.samples_used > 20_000, "{}", r.samples_used);
+    assert_eq!(r.terms.len(), tr.terms.len(), "{:?}", r.terms);
+    let a2 = log
+        .alpha
+        .as_ref()
+        .unwrap()
+        .iter()
+        .fold(0.0f64, |m, a| m.max(a * a));
+    for (j, t) in tr.terms.iter().enumerate() {
+        let i = r.terms.iter().position(|x| x == t).expect("true term kept");
+        let th = tr.theta[j];
+        assert!(
+            (r.theta[i] / th - 1.0).abs() < 0.01,
+            "{t}: {} vs {th}",
+            r.theta[i]
+        );
+        let slack = match t {
+            Term::Alpha => th.abs() * a2 / 6.0,
+            Term::One => th.abs() * a2 / 2.0,
+            _ => 0.0,
+        };
+        let [lo, hi] = r.ci95[i];
+        assert!(
+            lo - slack <= th && th <= hi + slack,
+            "{t}: {th} ∉ [{lo}, {hi}] ± {slack}"
+        );
+    }
+    let lag = r.input_lag.expect("the lag is kept").value;
+    assert!((lag / plant.motor_lag() - 1.0).abs() < 0.05, "{lag}");
+    assert_eq!(r.status, ecodrive::estimate::FitStatus::Converged);
+}
+
+/// A log whose speed and input are uncorrelated noise (what the page's e2e check builds): the
+/// default fit either refuses it with a typed error or names a coefficient that violates its
+/// physical rule.
+#[test]
+fn uncorrelated_speed_and_input_give_a_physics_warning() {
+    let n = 2000;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * 0.1).collect();
+    // Deterministic pseudo-noise (two incommensurate sines each).
+    let v: Vec<f64> = (0..n)
+        .map(|k| 10.0 + 0.5 * (k as f64 * 1.731).sin() + 0.3 * (k as f64 * 0.377).sin())
+        .collect();
+    let u: Vec<f64> = (0..n)
+        .map(|k| 2000.0 + 800.0 * (k as f64 * 2.113).sin() + 500.0 * (k as f64 * 0.271).cos())
+        .collect();
+    let log = Log {
+        t,
+        v,
+        u,
+        alpha: None,
+        power: None,
+        input: ecodrive::model::InputKind::Force,
+        warnings: vec![],
+    };
+    match fit(&log, &FitSpec::default()) {
+        Ok(r) => {
+            assert!(
+                r.physics.iter().any(|c| !c.ok),
+                "{:?} {:?}",
+                r.terms,
+                r.theta
+            );
+            assert!(
+                r.warnings.iter().any(|w| w.starts_with("physics: θ[")),
+                "{:?}",
+                r.warnings
+            );
+        }
+        Err(e) => assert!(!e.code().is_empty()),
+    }
 }

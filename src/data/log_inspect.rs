@@ -3,12 +3,15 @@
 //! that suit it (the page's column mapping starts from this, so the page and the library guess
 //! alike).
 
-use super::log_read::{ALPHA, CURRENT, ELEVATION, INPUT, POWER, SPEED, TIME, VOLTAGE};
+use super::log_read::{
+    ALPHA, CURRENT, ELEVATION, ENGINE_SPEED, INPUT, POWER, SPEED, TIME, VOLTAGE,
+};
 use super::options::{Format, LogColumns, LogOptions};
 use super::table::{Cell, Table};
 use crate::model::InputKind;
 use crate::Result;
 use serde::{Deserialize, Serialize};
+use VehicleKind::Road;
 
 /// Data rows shown in [`LogInspection::preview`].
 pub const PREVIEW_ROWS: usize = 5;
@@ -100,6 +103,7 @@ pub fn inspect_log(text: &str, options: &LogOptions) -> Result<LogInspection> {
         current: name(&c.current, CURRENT)?,
         voltage2: name(&c.voltage2, &[])?,
         current2: name(&c.current2, &[])?,
+        engine_speed: name(&c.engine_speed, ENGINE_SPEED)?,
         elevation: loose(name(&c.elevation, ELEVATION)?, &["elev", "alt"], &["accel"]),
     };
     let mut notes = Vec::new();
@@ -147,17 +151,23 @@ pub fn inspect_log(text: &str, options: &LogOptions) -> Result<LogInspection> {
     if kind == VehicleKind::Road && found.input.is_none() {
         notes.push("no input column (force, torque or power) found: choose one".into());
     }
-    if let Some(u) = found
+    let torque = found
         .input
         .as_deref()
-        .filter(|u| u.to_ascii_lowercase().contains("torque"))
-    {
-        if options.input_kind.is_none() {
+        .filter(|u| u.to_ascii_lowercase().contains("torque"));
+    match (torque, found.engine_speed.as_deref(), kind) {
+        (Some(u), Some(w), Road) if options.input_kind.is_none() => {
+            suggested.power_from_torque_speed = true;
             notes.push(format!(
-                "`{u}` is a torque: give its effective radius R (wheel radius / overall gear \
-                 ratio, m) as inputKind torque; F = T/R"
+                "input: shaft power `{u}` × `{w}` (P = T·ω), so gear changes do not break \
+                 the model"
             ));
         }
+        (Some(u), _, _) if options.input_kind.is_none() => notes.push(format!(
+            "`{u}` is a torque: give its effective radius R (wheel radius / overall gear \
+             ratio, m) as inputKind torque; F = T/R"
+        )),
+        _ => {}
     }
     if table.decimal_comma {
         notes.push("numbers use a decimal comma".into());

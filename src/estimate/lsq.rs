@@ -32,6 +32,8 @@ pub(crate) struct Regression {
     pub y: Vec<f64>,
     /// Smoothed speed at every sample (measured v where it could not be smoothed).
     pub v_smooth: Vec<f64>,
+    /// Per row: its sample k and the window [lo, hi) of samples it averages over.
+    windows: Vec<(usize, usize, usize)>,
 }
 
 impl Regression {
@@ -42,6 +44,7 @@ impl Regression {
         let mut phi = vec![Vec::new(); terms.len()];
         let mut y = Vec::new();
         let mut v_smooth = data.v.clone();
+        let mut windows = Vec::new();
         let power = terms.iter().any(|t| t.needs_min_speed());
         for &(s0, s1) in &data.segments {
             let mut lo = s0;
@@ -57,30 +60,43 @@ impl Regression {
                 if hi - lo < 5 || !data.used[k] {
                     continue;
                 }
-                // Local quadratic fit: normal equations in (1, τ, τ²).
-                let mut m = [[0.0f64; 3]; 3];
-                let mut b = [0.0f64; 3];
+                // Local quadratic fit: normal equations in (1, τ, τ²), M = Σ z zᵀ with the moments
+                // Σ τ^i (i = 0…4), solved for c₀, c₁ by the cofactor formula (written out: in
+                // the size-optimised wasm build nalgebra's 3×3 inverse is a slow call per sample).
+                let (mut s0, mut s1, mut s2, mut s3, mut s4) = (0.0f64, 0.0, 0.0, 0.0, 0.0);
+                let (mut b0, mut b1, mut b2) = (0.0f64, 0.0, 0.0);
                 for j in lo..hi {
                     let tau = data.t[j] - tk;
-                    let z = [1.0, tau, tau * tau];
-                    for r in 0..3 {
-                        b[r] += z[r] * data.v[j];
-                        for c in 0..3 {
-                            m[r][c] += z[r] * z[c];
-                        }
-                    }
+                    let t2 = tau * tau;
+                    let vj = data.v[j];
+                    s0 += 1.0;
+                    s1 += tau;
+                    s2 += t2;
+                    s3 += tau * t2;
+                    s4 += t2 * t2;
+                    b0 += vj;
+                    b1 += tau * vj;
+                    b2 += t2 * vj;
                 }
-                let mm = nalgebra::Matrix3::from_fn(|r, c| m[r][c]);
-                let Some(sol) = mm
-                    .try_inverse()
-                    .map(|inv| inv * nalgebra::Vector3::new(b[0], b[1], b[2]))
-                else {
+                // M = [[s0, s1, s2], [s1, s2, s3], [s2, s3, s4]].
+                let c00 = s2 * s4 - s3 * s3;
+                let c01 = s1 * s4 - s2 * s3;
+                let c02 = s1 * s3 - s2 * s2;
+                let det = s0 * c00 - s1 * c01 + s2 * c02;
+                if det == 0.0 {
                     continue;
-                };
+                }
+                let c11 = s0 * s4 - s2 * s2;
+                let c12 = s0 * s3 - s1 * s2;
+                let sol = [
+                    (c00 * b0 - c01 * b1 + c02 * b2) / det,
+                    (-c01 * b0 + c11 * b1 - c12 * b2) / det,
+                ];
                 if !sol.iter().all(|x| x.is_finite()) {
                     continue;
                 }
                 v_smooth[k] = sol[0];
+                windows.push((k, lo, hi));
                 let mut ksum = 0.0;
                 let mut acc = vec![0.0; terms.len()];
                 for j in lo..hi {
@@ -102,7 +118,54 @@ impl Regression {
                 y.push(sol[1]);
             }
         }
-        Regression { phi, y, v_smooth }
+        Regression {
+            phi,
+            y,
+            v_smooth,
+            windows,
+        }
+    }
+
+    /// The same regression (rows, v̇, smoothed speed and input-free columns) with the input
+    /// columns of `terms` recomputed from `input` (e.g. u_m for another lag): equal to
+    /// [`Regression::new`] with that input, without refitting the local quadratics.
+    pub(crate) fn with_input(
+        &self,
+        data: &Data,
+        terms: &[Term],
+        w: f64,
+        input: &[f64],
+    ) -> Regression {
+        let power = terms.iter().any(|t| t.needs_min_speed());
+        let mut phi = self.phi.clone();
+        let cols: Vec<usize> = (0..terms.len()).filter(|&i| terms[i].is_input()).collect();
+        for (row, &(k, lo, hi)) in self.windows.iter().enumerate() {
+            let tk = data.t[k];
+            let mut ksum = 0.0;
+            let mut acc = [0.0; 2];
+            for j in lo..hi {
+                let tau = data.t[j] - tk;
+                let kw = (w * w - tau * tau).max(0.0) + 1e-12 * w * w;
+                ksum += kw;
+                let vj = if power {
+                    data.v[j].max(data.vmin)
+                } else {
+                    data.v[j]
+                };
+                for (a, &i) in acc.iter_mut().zip(&cols) {
+                    *a += kw * terms[i].eval(input[j], vj, data.alpha[j]);
+                }
+            }
+            for (a, &i) in acc.iter().zip(&cols) {
+                phi[i][row] = a / ksum;
+            }
+        }
+        Regression {
+            phi,
+            y: self.y.clone(),
+            v_smooth: self.v_smooth.clone(),
+            windows: self.windows.clone(),
+        }
     }
 
     /// Number of rows.
@@ -195,15 +258,17 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// The input after a first-order lag T [s] under a zero-order hold, started at u_m(t_s) = u_s at
-/// each segment start s: u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}.
+/// The input after a first-order lag T [s] under a zero-order hold, started at u_m = u at the
+/// log's first sample (and at each piece of a sub-log) and run on through every sample (as the
+/// simulation does): u_m,k+1 = u_k + (u_m,k − u_k) e^{−(t_{k+1}−t_k)/T}.
 pub(crate) fn lag_filter(data: &Data, lag: f64) -> Vec<f64> {
     let mut um = data.u.clone();
-    for &(s0, s1) in &data.segments {
-        for k in s0 + 1..s1 {
-            let e = libm::exp(-(data.t[k] - data.t[k - 1]) / lag);
-            um[k] = data.u[k - 1] + (um[k - 1] - data.u[k - 1]) * e;
+    for k in 1..data.len() {
+        if data.break_in(k - 1, k) {
+            continue;
         }
+        let e = libm::exp(-(data.t[k] - data.t[k - 1]) / lag);
+        um[k] = data.u[k - 1] + (um[k - 1] - data.u[k - 1]) * e;
     }
     um
 }
