@@ -210,3 +210,44 @@ fn a_bad_model_plant_is_an_error() {
     });
     assert!(simulate(&SimRequest::new(plant, model, ctrl, reference)).is_err());
 }
+
+/// A plan that ends a sliver (1e-7 s) after a control step: its reference ends at the plan's
+/// end without a sliver of an interval, so the smoothed v̇ stays within the plan's limits
+/// (the page found `OUT_OF_RANGE reference.vdot` = −1.6e5 m/s² here).
+#[test]
+fn a_plan_ending_just_after_a_step_gives_a_smooth_reference() {
+    let route = flat_route();
+    let model = TruckParams::default().true_model();
+    let limits = Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX);
+    let tmin = minimum_time(&route, &model, &limits, 20.0).unwrap().time;
+    for sliver in [0.0, 1e-7, 0.03, 0.07] {
+        let tf = (1.1 * tmin / 0.1).round() * 0.1 + sliver;
+        let plan = plan_speed(
+            &route,
+            &model,
+            &PlanOptions {
+                final_time: Some(tf),
+                limits,
+                spacing: 20.0,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let end = plan.t[plan.t.len() - 1];
+        assert!((end - tf).abs() < 1e-6, "plan ends at {end}, asked {tf}");
+        let r = Reference::from_plan(&plan, &route, &model, 0.1, None).unwrap();
+        assert!((r.t[r.t.len() - 1] - end).abs() < 1e-9);
+        let gaps = r.t.windows(2).map(|w| w[1] - w[0]);
+        assert!(
+            gaps.clone().all(|g| g > 0.099 && g < 0.2),
+            "sliver {sliver}"
+        );
+        let worst = r.vdot.iter().map(|a| a.abs()).fold(0.0, f64::max);
+        // The moving average's shrinking window at the end leaves a few % over the planned
+        // deceleration (9 % with a 0.17 s last interval); a sliver gave five orders of magnitude.
+        assert!(
+            worst <= CASE_A_ACCEL_MAX * 1.1,
+            "|v̇| {worst} m/s², sliver {sliver}"
+        );
+    }
+}

@@ -57,7 +57,8 @@ pub struct TimePlan {
     pub alpha: Vec<f64>,
 }
 
-/// Samples `plan` every `dt` [s] (last sample at the end of the resampled duration), with the
+/// Samples `plan` every `dt` [s] (the last sample at the end of the plan, in place of the last
+/// regular sample: the last interval is dt … 2 dt), with the
 /// boundary speeds of `route`. Errors: dt not finite or ≤ 0 or giving more than 10⁷ samples
 /// (`dt`); an infeasible or malformed plan (`plan`); an invalid route
 /// ([`super::grid::validate_route`]) or model ([`Model::validate`]).
@@ -114,10 +115,19 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
         u: Vec::with_capacity(count + 2),
         alpha: Vec::with_capacity(count + 2),
     };
+    // The end of the plan is the last sample, in place of the last regular sample (the last
+    // interval is then dt … 2 dt): a shorter one turns rounding into a large v̇ in the
+    // smoothed reference (a 1e-7 s interval gave |v̇| = 1.6e5 m/s², 0.07 s 14 % over the
+    // planned deceleration).
+    let merge_end = count > 0;
     let (mut i, mut start) = (0, 0.0);
     for j in 0..=count + 1 {
-        let t = if j <= count { j as f64 * dt } else { total };
-        if j == count + 1 && (total - count as f64 * dt) < 1e-9 * dt.max(1.0) {
+        let t = match j {
+            j if j == count && merge_end => total,
+            j if j <= count => j as f64 * dt,
+            _ => total,
+        };
+        if j == count + 1 && merge_end {
             break;
         }
         while i + 1 < dur.len() && start + dur[i] <= t {
