@@ -468,7 +468,10 @@ fn resampled_plan_is_continuous_within_the_limits_and_reaches_the_end() {
     );
     // Every dt, and the plan's end in place of the last regular sample (dt … 2 dt).
     let last = tp.t[n - 1] - tp.t[n - 2];
-    assert!(last >= dt - 1e-12 && last < 2.0 * dt, "last interval {last}");
+    assert!(
+        last >= dt - 1e-12 && last < 2.0 * dt,
+        "last interval {last}"
+    );
     assert!(tp.t[..n - 1]
         .windows(2)
         .all(|w| w[1] > w[0] && (w[1] - w[0] - dt).abs() <= 1e-9));
