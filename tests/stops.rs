@@ -99,10 +99,12 @@ fn a_stop_brings_the_plan_to_rest_and_costs_time_and_energy() {
             .collect();
     assert!(!near.is_empty() && near.iter().copied().fold(f64::INFINITY, f64::min) < 0.1);
     assert!(tp.x.windows(2).all(|w| w[1] >= w[0] - 1e-9));
+    // |Δv| ≤ v̇_max Δt over each interval (the last one is dt … 2 dt long).
     assert!(tp
         .v
         .windows(2)
-        .all(|w| (w[1] - w[0]).abs() <= CASE_A_ACCEL_MAX * 0.1 + 1e-9));
+        .zip(tp.t.windows(2))
+        .all(|(w, t)| (w[1] - w[0]).abs() <= CASE_A_ACCEL_MAX * (t[1] - t[0]) + 1e-9));
 }
 
 #[test]
