@@ -209,17 +209,7 @@ export async function runLoop() {
     const { plant: p, name } = plant();
     const d = disturbance();
     const args = { plant: p, model: live.fit.model, plan, controller: live.controller, route: live.route, seed: 1, disturbance: d };
-    let note = "";
-    let trace;
-    try {
-      trace = await looper.request(() => [args]);
-    } catch (e) {
-      // The 2 s reference smoothing can fail at the plan's last sample (an interval of ~1e-7 s);
-      // the unsmoothed reference is then simulated, and the page says so.
-      if (e.code !== "OUT_OF_RANGE" || !/reference/.test(e.message)) throw e;
-      trace = await looper.request(() => [{ ...args, smoothing: 0 }]);
-      note = " (reference not smoothed: the smoothing failed at the plan's end)";
-    }
+    const trace = await looper.request(() => [args]);
     if (!trace || live.plan !== plan) return;
     live.trace = trace;
     const dn = d.massFactor !== 1 || d.extraMotorLag || d.unknownSlope
@@ -233,7 +223,7 @@ export async function runLoop() {
       [{ label: "u applied", stroke: "#1f5fa8" }, { label: "u^r feedforward", stroke: "#27ae60", dash: [6, 3] }, { label: "Δu feedback", stroke: "#c0392b", dash: [2, 2] }],
       { yLabel: `input u [${unitOf(live.fit.model.input)}]` });
     const ms = performance.now() - t0;
-    $("loop-status").textContent = `closed loop simulated in ${fixed(ms, 0)} ms (${trace.t.length} steps)${note}`;
+    $("loop-status").textContent = `closed loop simulated in ${fixed(ms, 0)} ms (${trace.t.length} steps)`;
     $("loop-status").dataset.loopMs = ms.toFixed(1);
   } catch (e) {
     if (live.plan === plan) showError("route-error", e);
