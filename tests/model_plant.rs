@@ -5,7 +5,7 @@ use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::{Log, Route};
 use ecodrive::estimate::fit_ev;
 use ecodrive::model::Model;
-use ecodrive::plan::{minimum_time, plan_speed, Limits, PlanOptions, PlanStatus};
+use ecodrive::plan::{minimum_time, plan_speed, Limits, Plan, PlanOptions, PlanStatus};
 use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
 use ecodrive::sim::{simulate, ModelPlant, SimRequest, Trace, TruckParams, TruthPlant};
 
@@ -15,6 +15,17 @@ fn flat_route() -> Route {
     let mut r = presets::case_a_route();
     r.slope.iter_mut().for_each(|a| *a = 0.0);
     r
+}
+
+/// The spatial plan at `final_time` on a `spacing` grid (the defaults otherwise).
+fn plan_at(route: &Route, model: &Model, limits: Limits, final_time: f64, spacing: f64) -> Plan {
+    let opts = PlanOptions {
+        final_time: Some(final_time),
+        limits,
+        spacing,
+        ..Default::default()
+    };
+    plan_speed(route, model, &opts).unwrap()
 }
 
 fn run(plant: TruthPlant, model: &Model, reference: &Reference, route: &Route, mf: f64) -> Trace {
@@ -41,17 +52,7 @@ fn the_trucks_model_as_plant_drives_like_the_truck() {
     let model = truck.true_model();
     let limits = Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX);
     let tmin = minimum_time(&route, &model, &limits, 20.0).unwrap().time;
-    let plan = plan_speed(
-        &route,
-        &model,
-        &PlanOptions {
-            final_time: Some(1.05 * tmin),
-            limits,
-            spacing: 20.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let plan = plan_at(&route, &model, limits, 1.05 * tmin, 20.0);
     assert_eq!(plan.status, PlanStatus::Optimal);
     let reference = Reference::from_plan(&plan, &route, &model, 0.1, None).unwrap();
     for mf in [1.0, 1.25] {
@@ -103,17 +104,7 @@ fn a_fitted_ev_as_plant_realises_its_plan() {
         power_max: Some(pmax),
     };
     let tmin = minimum_time(&route, &model, &limits, 10.0).unwrap().time;
-    let plan = plan_speed(
-        &route,
-        &model,
-        &PlanOptions {
-            final_time: Some(1.1 * tmin),
-            limits,
-            spacing: 10.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let plan = plan_at(&route, &model, limits, 1.1 * tmin, 10.0);
     assert_eq!(plan.status, PlanStatus::Optimal);
     // The losses are booked after the optimisation: the lossless model plans the same speeds,
     // and its energy is the plan's less the loss energy.
@@ -127,17 +118,7 @@ fn a_fitted_ev_as_plant_realises_its_plan() {
     );
     let mut lossless = model.clone();
     lossless.losses = None;
-    let plain = plan_speed(
-        &route,
-        &lossless,
-        &PlanOptions {
-            final_time: Some(1.1 * tmin),
-            limits,
-            spacing: 10.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let plain = plan_at(&route, &lossless, limits, 1.1 * tmin, 10.0);
     assert_eq!(plain.loss_energy, None);
     assert!((plain.energy - (plan.energy - loss)).abs() < 1e-9 * plan.energy);
     let ctrl = design_controller(
@@ -222,17 +203,7 @@ fn a_plan_ending_just_after_a_step_gives_a_smooth_reference() {
     let tmin = minimum_time(&route, &model, &limits, 20.0).unwrap().time;
     for sliver in [0.0, 1e-7, 0.03, 0.07] {
         let tf = (1.1 * tmin / 0.1).round() * 0.1 + sliver;
-        let plan = plan_speed(
-            &route,
-            &model,
-            &PlanOptions {
-                final_time: Some(tf),
-                limits,
-                spacing: 20.0,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let plan = plan_at(&route, &model, limits, tf, 20.0);
         let end = plan.t[plan.t.len() - 1];
         assert!((end - tf).abs() < 1e-6, "plan ends at {end}, asked {tf}");
         let r = Reference::from_plan(&plan, &route, &model, 0.1, None).unwrap();
