@@ -74,6 +74,8 @@ pub struct Target {
     pub short_execs: u64,
     /// Longest random input [bytes].
     pub max_len: usize,
+    /// Share of executions on fresh random bytes (the rest mutate the corpus).
+    pub fresh: f64,
     /// Tokens the mutator inserts.
     pub dictionary: &'static [&'static str],
 }
@@ -269,7 +271,7 @@ pub fn run(t: &Target, corpus_dir: &Path, budget: &Budget, failure_dir: &Path) -
         }
         let data: Vec<u8> = if i < seed_count {
             corpus[i as usize].clone()
-        } else if corpus.is_empty() || rng.random_bool(0.2) {
+        } else if corpus.is_empty() || rng.random_bool(t.fresh) {
             let n = rng.random_range(0..=t.max_len);
             (0..n).map(|_| rng.random()).collect()
         } else {

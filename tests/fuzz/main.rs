@@ -60,7 +60,7 @@ fn main() {
         }
         let budget = driver::Budget {
             execs: execs.unwrap_or(if full { t.full_execs } else { t.short_execs }),
-            seconds: seconds.unwrap_or(if full { 3600.0 } else { 4.0 }),
+            seconds: seconds.unwrap_or(if full || execs.is_some() { 3600.0 } else { 4.0 }),
             seed,
             save_corpus: save.clone(),
         };

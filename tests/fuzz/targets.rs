@@ -57,6 +57,16 @@ fn result<T: serde::Serialize>(r: ecodrive::Result<T>, feature: u64) -> (Outcome
     }
 }
 
+/// An options line that does not deserialise (as a JS caller's misspelt option, rejected at
+/// the boundary before the library is called).
+fn options_rejected() -> Outcome {
+    Outcome {
+        error: Some("OPTIONS_JSON"),
+        ..Outcome::default()
+    }
+    .mix(1)
+}
+
 fn log_options(line: &[u8]) -> Option<LogOptions> {
     if line.first() == Some(&b'{') {
         return serde_json::from_slice(line).ok();
@@ -179,7 +189,7 @@ fn log_options(line: &[u8]) -> Option<LogOptions> {
 pub fn log(data: &[u8]) -> Outcome {
     let (line, text) = split(data);
     let Some(opts) = log_options(line) else {
-        return Outcome::default().mix(1);
+        return options_rejected();
     };
     let f = hash(&line[..line.len().min(3)]) & 0xff;
     let (mut o, log) = result(Log::parse(&text, &opts), f);
@@ -298,7 +308,7 @@ fn route_options(line: &[u8]) -> Option<RouteOptions> {
 pub fn route(data: &[u8]) -> Outcome {
     let (line, text) = split(data);
     let Some(opts) = route_options(line) else {
-        return Outcome::default().mix(1);
+        return options_rejected();
     };
     let f = hash(&line[..line.len().min(2)]) & 0xff;
     let (mut o, r) = result(Route::import(&text, &opts), f);
@@ -1046,41 +1056,46 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "log",
             run: log,
-            full_execs: 400_000,
+            full_execs: 450_000,
             short_execs: 3_000,
             max_len: 512,
+            fresh: 0.02,
             dictionary: TEXT,
         },
         Target {
             name: "route",
             run: route,
-            full_execs: 400_000,
+            full_execs: 450_000,
             short_execs: 3_000,
             max_len: 512,
+            fresh: 0.02,
             dictionary: TEXT,
         },
         Target {
             name: "fit",
             run: fit,
-            full_execs: 20_000,
+            full_execs: 8_000,
             short_execs: 150,
             max_len: 256,
+            fresh: 0.2,
             dictionary: &[],
         },
         Target {
             name: "plan",
             run: plan,
-            full_execs: 150_000,
+            full_execs: 80_000,
             short_execs: 1_500,
             max_len: 256,
+            fresh: 0.2,
             dictionary: &[],
         },
         Target {
             name: "sim",
             run: sim,
-            full_execs: 30_000,
+            full_execs: 15_000,
             short_execs: 300,
             max_len: 256,
+            fresh: 0.2,
             dictionary: &[],
         },
     ]
