@@ -133,7 +133,12 @@ pub(crate) fn greatest(
             grid.x[k]
         ),
     };
-    for _ in 0..200 {
+    // Affine rows settle in two passes; power rows can creep for a thousand or more (a power
+    // floor also bounds a braking segment's end from below, which the passes do not see), so
+    // allow up to 2 000 passes within 2·10⁷ segment visits (at least 200).
+    let max_passes = (2e7 / n.max(1) as f64).clamp(200.0, 2000.0) as usize;
+    let mut settled = false;
+    for _ in 0..max_passes {
         let mut moved = false;
         for k in 0..n {
             let r = &rows.seg[k * m..(k + 1) * m];
@@ -178,12 +183,33 @@ pub(crate) fn greatest(
             }
         }
         if !moved {
+            settled = true;
             break;
         }
     }
     for k in 0..n {
         if e[k] <= 0.0 && e[k + 1] <= 0.0 {
             return Err(fail(k));
+        }
+    }
+    if !settled {
+        // The last pass still moved: a row of the other side may be broken (found by the fuzz
+        // target `plan`: |a| 3.6e-4 above the limit after 200 passes). Never return that as
+        // the greatest feasible profile.
+        for k in 0..n {
+            let r = &rows.seg[k * m..(k + 1) * m];
+            let (dx, al) = (grid.dx[k], grid.slope[k]);
+            if r.iter().any(|row| {
+                row.side != Side::Energy && row_value(row, ph, dx, al, e[k], e[k + 1]) > 1e-9
+            }) {
+                return Err(Error::InvalidRoute {
+                    index: k,
+                    message: format!(
+                        "the minimum-time profile did not settle in {max_passes} passes near                          x = {:.1} m (segment {k}): the power limits interact with the                          acceleration limit there; relax powerMin/powerMax or change the grid                          spacing",
+                        grid.x[k]
+                    ),
+                });
+            }
         }
     }
     Ok(e)
