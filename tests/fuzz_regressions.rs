@@ -154,3 +154,42 @@ fn minimum_time_profile_keeps_the_acceleration_limit_when_power_limits_make_the_
         }
     }
 }
+
+/// Fuzz target `fit`: a log whose power column falls as the mechanical power rises (here the
+/// battery power with the wrong sign) gave θ7 < 0 and θ8 < 0, and `fit` returned a model that
+/// fails its own check ("efficiencies must be positive"), so every planner call rejected it.
+/// Now each such side keeps its default efficiency with a note.
+#[test]
+fn a_power_column_of_the_wrong_sign_keeps_the_default_efficiency() {
+    use ecodrive::estimate::{self, FitSpec};
+    use ecodrive::sim::{generate_log, LogGenOptions, TruthPlant};
+    let mut log = generate_log(
+        &TruthPlant::truck(),
+        &LogGenOptions {
+            cycle: "us06".into(),
+            duration: 120.0,
+            ..LogGenOptions::default()
+        },
+    )
+    .expect("log");
+    for p in log.power.as_mut().expect("a power column") {
+        *p = -*p;
+    }
+    let r = estimate::fit(&log, &FitSpec::default()).expect("fit");
+    r.model
+        .validate()
+        .expect("the fitted model passes its own check");
+    let eff = r
+        .efficiency
+        .expect("the efficiency is fitted from the power column");
+    assert_eq!(
+        (eff.drive, eff.regen),
+        (Efficiency::default().drive, Efficiency::default().regen)
+    );
+    assert!(eff.drive_stderr.is_none() && eff.regen_stderr.is_none());
+    let note = eff.note.expect("a note");
+    assert!(
+        note.contains("not positive") && note.contains("currentSign"),
+        "{note}"
+    );
+}

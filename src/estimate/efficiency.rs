@@ -12,7 +12,8 @@
 //! whose two columns are orthogonal, so θ7 = Σ P_k P⁺_k / Σ (P⁺_k)², θ8 likewise, with
 //! se(θ7) = σ̂ / √Σ(P⁺)², σ̂² = Σ e² / (N − 2). A side with fewer than [`MIN_SIDE_SAMPLES`]
 //! samples (e.g. a log that never regenerates) keeps the default (1.1 or 0.9), has no standard
-//! error, and `note` says so.
+//! error, and `note` says so; so does a side whose estimate is not positive (a power column
+//! that falls as the mechanical power rises: a wrong sign or channel).
 
 use crate::data::Log;
 use crate::model::{Efficiency, InputKind};
@@ -123,6 +124,21 @@ pub fn fit_efficiency(
         ));
         def.regen
     };
+    // A power column that does not rise with the mechanical power (the wrong `currentSign`,
+    // another channel) gives θ ≤ 0, which no model may carry (found by the fuzz target `fit`:
+    // the fitted model failed its own check): keep the default and say so.
+    let kept = |name: &str, est: f64, dflt: f64, notes: &mut Vec<String>| {
+        if est.is_finite() && est > 0.0 {
+            return (est, true);
+        }
+        notes.push(format!(
+            "{name} efficiency estimate {est} is not positive: kept at {dflt}; check the power \
+             column and its sign (currentSign)"
+        ));
+        (dflt, false)
+    };
+    let (drive, drive_fitted) = kept("drive", drive, def.drive, &mut notes);
+    let (regen, regen_fitted) = kept("regen", regen, def.regen, &mut notes);
     let mut sse = 0.0;
     for &(pm, p) in &rows {
         let e = p - if pm > 0.0 { drive * pm } else { regen * pm };
@@ -133,8 +149,10 @@ pub fn fit_efficiency(
     Ok(EfficiencyFit {
         drive,
         regen,
-        drive_stderr: (np >= MIN_SIDE_SAMPLES && spp > 0.0).then(|| sigma / spp.sqrt()),
-        regen_stderr: (nn >= MIN_SIDE_SAMPLES && snn > 0.0).then(|| sigma / snn.sqrt()),
+        drive_stderr: (drive_fitted && np >= MIN_SIDE_SAMPLES && spp > 0.0)
+            .then(|| sigma / spp.sqrt()),
+        regen_stderr: (regen_fitted && nn >= MIN_SIDE_SAMPLES && snn > 0.0)
+            .then(|| sigma / snn.sqrt()),
         samples_drive: np,
         samples_regen: nn,
         rmse: (sse / rows.len() as f64).sqrt(),
