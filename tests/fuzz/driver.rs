@@ -103,7 +103,8 @@ pub struct Report {
     pub features: usize,
     pub corpus: usize,
     pub slowest_ms: f64,
-    pub failures: Vec<String>,
+    /// (class, count, first message with its input's path).
+    pub failures: Vec<(String, u64, String)>,
     pub codes: Vec<(&'static str, u64)>,
 }
 
@@ -122,7 +123,10 @@ impl Report {
         let fails: Vec<String> = self
             .failures
             .iter()
-            .map(|f| format!("\"{}\"", f.replace('\\', "\\\\").replace('"', "\\\"")))
+            .map(|(_, n, f)| {
+                let f = f.replace('\\', "\\\\").replace('"', "\\\"");
+                format!("{{\"count\":{n},\"first\":\"{f}\"}}")
+            })
             .collect();
         write!(
             s,
@@ -259,7 +263,6 @@ pub fn run(t: &Target, corpus_dir: &Path, budget: &Budget, failure_dir: &Path) -
     };
     let mut seen: HashSet<u64> = HashSet::new();
     let mut codes: std::collections::BTreeMap<&'static str, u64> = Default::default();
-    let mut kinds_saved: HashSet<&'static str> = HashSet::new();
     let started = Instant::now();
     let deadline = Duration::from_secs_f64(budget.seconds);
     let seed_count = corpus.len() as u64;
@@ -286,14 +289,28 @@ pub fn run(t: &Target, corpus_dir: &Path, budget: &Budget, failure_dir: &Path) -
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         rep.slowest_ms = rep.slowest_ms.max(ms);
         rep.execs += 1;
-        let mut fail = |kind: &'static str, what: String, rep: &mut Report| {
-            if kinds_saved.insert(kind) || rep.failures.len() < 8 {
-                std::fs::create_dir_all(failure_dir).ok();
-                let path = failure_dir.join(format!("{}-{kind}-{:016x}", t.name, hash(&data)));
-                std::fs::write(&path, &data).ok();
-                rep.failures
-                    .push(format!("{kind}: {what} (input {})", path.display()));
+        // Failures by class (the message without its numbers): a count and the first input.
+        let fail = |kind: &'static str, what: String, rep: &mut Report| {
+            let class: String = format!("{kind}: {what}")
+                .chars()
+                .filter(|c| !c.is_ascii_digit() && *c != '.' && *c != '-')
+                .take(90)
+                .collect();
+            if let Some(e) = rep.failures.iter_mut().find(|e| e.0 == class) {
+                e.1 += 1;
+                return;
             }
+            if rep.failures.len() >= 20 {
+                return;
+            }
+            std::fs::create_dir_all(failure_dir).ok();
+            let path = failure_dir.join(format!("{}-{kind}-{:016x}", t.name, hash(&data)));
+            std::fs::write(&path, &data).ok();
+            rep.failures.push((
+                class,
+                1,
+                format!("{kind}: {what} (input {})", path.display()),
+            ));
         };
         match r {
             Err(_) => {

@@ -42,6 +42,20 @@ fn main() {
             "--seed" => seed = val().parse().unwrap_or(seed),
             "--save-corpus" => save = Some(PathBuf::from(val())),
             "--list" => return,
+            "--replay" => {
+                // --replay FILE: run the target named by --target on one input and print it.
+                let file = val();
+                let data = std::fs::read(&file).expect("replay input");
+                let name = only.first().cloned().unwrap_or_default();
+                let t = targets::all()
+                    .into_iter()
+                    .find(|t| t.name == name)
+                    .expect("--target first");
+                std::env::set_var("FUZZ_DEBUG", "1");
+                let o = (t.run)(&data);
+                println!("{o:?}");
+                return;
+            }
             s if s.starts_with('-') => {} // libtest flags (--nocapture, --test-threads …)
             s => filters.push(s.to_string()),
         }

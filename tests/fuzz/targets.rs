@@ -34,9 +34,11 @@ fn split(data: &[u8]) -> (&[u8], String) {
     (&data[..cut], String::from_utf8_lossy(rest).into_owned())
 }
 
-/// Option byte `i` (0 when the line is shorter), as an index into `n` choices.
+/// Option byte `i` (0 when the line is shorter), as an index into `n` choices: bytes below
+/// 128 keep the first (the default), so a mutated line changes an option or two at a time.
 fn pick(line: &[u8], i: usize, n: usize) -> usize {
-    line.get(i).map_or(0, |&b| b as usize % n)
+    line.get(i)
+        .map_or(0, |&b| if b < 128 { 0 } else { b as usize % n })
 }
 
 fn of<T: Clone>(line: &[u8], i: usize, xs: &[T]) -> T {
@@ -53,7 +55,9 @@ fn result<T: serde::Serialize>(r: ecodrive::Result<T>, feature: u64) -> (Outcome
             };
             (o, Some(v))
         }
-        Err(e) => (Outcome::err(&e).mix(feature), None),
+        // An error's feature is its code and the call (`feature >> 32`): options that only
+        // reach the same error add nothing to the corpus.
+        Err(e) => (Outcome::err(&e).mix(feature >> 32), None),
     }
 }
 
@@ -176,7 +180,7 @@ fn log_options(line: &[u8]) -> Option<LogOptions> {
                 Some(10.0),
                 Some(100.0),
                 Some(1e-3),
-                Some(1e4),
+                Some(1e3),
                 Some(0.5),
                 Some(0.0),
             ],
@@ -194,7 +198,10 @@ pub fn log(data: &[u8]) -> Outcome {
     let f = hash(&line[..line.len().min(3)]) & 0xff;
     let (mut o, log) = result(Log::parse(&text, &opts), f);
     if let Some(l) = &log {
-        o = o.mix((l.len() as f64).log2() as u64);
+        o = o
+            .mix((l.len() as f64).log2() as u64)
+            .mix(l.warnings.len().min(4) as u64)
+            .mix(u64::from(l.alpha.is_some()) | u64::from(l.power.is_some()) << 1);
         let n = l.len();
         let lens = [
             l.v.len(),
@@ -315,7 +322,8 @@ pub fn route(data: &[u8]) -> Outcome {
     if let Some(r) = r {
         o = o
             .mix(r.format as u64)
-            .mix((r.route.x.len() as f64).log2() as u64);
+            .mix((r.route.x.len() as f64).log2() as u64)
+            .mix(r.warnings.len().min(4) as u64);
         if let Err(e) = r.route.validate() {
             o.violation = Some(format!("imported route fails its own check: {e}"));
         }
@@ -617,6 +625,9 @@ pub fn plan(data: &[u8]) -> Outcome {
     let m = model(u);
     let limits = limits_of(u, &m);
     let spacing = spacing_of(u, *route.x.last().unwrap());
+    if std::env::var_os("FUZZ_DEBUG").is_some() {
+        eprintln!("route {route:?}\nmodel {m:?}\nlimits {limits:?}\nspacing {spacing}");
+    }
     let mode = u.int_in_range(0u8..=7).unwrap_or(0);
     let f = u64::from(mode) << 8
         | u64::from(!route.stops.is_empty()) << 4
@@ -1072,6 +1083,24 @@ pub fn all() -> Vec<super::driver::Target> {
             dictionary: TEXT,
         },
         Target {
+            name: "log_table",
+            run: log_table,
+            full_execs: 150_000,
+            short_execs: 1_500,
+            max_len: 1024,
+            fresh: 0.2,
+            dictionary: &[],
+        },
+        Target {
+            name: "route_table",
+            run: route_table,
+            full_execs: 150_000,
+            short_execs: 1_500,
+            max_len: 1024,
+            fresh: 0.2,
+            dictionary: &[],
+        },
+        Target {
             name: "fit",
             run: fit,
             full_execs: 8_000,
@@ -1099,4 +1128,380 @@ pub fn all() -> Vec<super::driver::Target> {
             dictionary: &[],
         },
     ]
+}
+
+// ---------------------------------------------------------------------------------------------
+// Structured text: tables, GPX and GeoJSON written from the bytes, so that most inputs are
+// well formed and the readers' numeric paths (units, decimal comma, repairs, checks) are
+// reached; the mutation targets above cover the malformed ones.
+
+/// A number as text: plausible, or with probability `p` a special spelling.
+fn num(u: U, x: f64, comma: bool, p: f64) -> String {
+    let s = if coin(u, p) {
+        match u.int_in_range(0u8..=9).unwrap_or(0) {
+            0 => String::new(),
+            1 => "NaN".into(),
+            2 => "inf".into(),
+            3 => "1e400".into(),
+            4 => "-0".into(),
+            5 => "abc".into(),
+            6 => format!("{x:e}"),
+            7 => format!("{}", x * 1e6),
+            8 => format!("{}", -x),
+            _ => format!(" {x} "),
+        }
+    } else {
+        format!("{}", (x * 1e4).round() / 1e4)
+    };
+    if comma {
+        s.replace('.', ",")
+    } else {
+        s
+    }
+}
+
+/// How often a cell or step is odd in one generated text.
+fn noise(u: U) -> f64 {
+    choose(u, &[0.0, 0.0, 1e-3, 0.01, 0.1])
+}
+
+fn pick_name(u: U, names: &[&'static str]) -> &'static str {
+    choose(u, names)
+}
+
+/// Options for a generated text: the byte-per-option line of the mutation targets.
+fn option_line(u: U, len: usize) -> Vec<u8> {
+    (0..len).map(|_| u.arbitrary::<u8>().unwrap_or(0)).collect()
+}
+
+/// `parseLog` on a generated CSV or JSON log (and `inspectLog` on it).
+pub fn log_table(data: &[u8]) -> Outcome {
+    let mut u = Unstructured::new(data);
+    let u = &mut u;
+    let line = option_line(u, 12);
+    let cols: Vec<(&str, u8)> = {
+        let mut c = vec![
+            (pick_name(u, &["t", "t_s", "time", "t_ms", "time_ms"]), 0u8),
+            (
+                pick_name(u, &["v", "v_mps", "speed", "speed_kmh", "v_mph"]),
+                1,
+            ),
+            (
+                pick_name(u, &["u", "force_N", "torque_Nm", "u_W", "u_kW", "input"]),
+                2,
+            ),
+        ];
+        for (names, kind) in [
+            (
+                &[
+                    "alpha",
+                    "slope",
+                    "grade_pct",
+                    "slope_deg",
+                    "grade",
+                    "alpha_rad",
+                ][..],
+                3u8,
+            ),
+            (&["power", "power_W", "power_kW", "batt_power_W"][..], 4),
+            (&["voltage", "V", "batt_voltage_V"][..], 5),
+            (&["current", "I", "batt_current_A"][..], 6),
+            (&["elevation", "altitude_m", "elevation_m"][..], 7),
+            (&["rpm", "eng_speed_rpm"][..], 8),
+            (&["note", "x"][..], 9),
+        ] {
+            if coin(u, 0.25) {
+                c.push((pick_name(u, names), kind));
+            }
+        }
+        if coin(u, 0.05) {
+            c.remove(u.int_in_range(0..=c.len() - 1).unwrap_or(0));
+        }
+        c
+    };
+    let n = u.int_in_range(0usize..=80).unwrap_or(0);
+    let p = noise(u);
+    let dt = choose(u, &[0.1, 1.0, 0.5, 1e-3, 0.05, 3.0]);
+    let t0 = choose(u, &[0.0, 0.0, 1e9, -5.0, 3600.0]);
+    let ms = |name: &str| name.ends_with("_ms");
+    let mut t = t0;
+    let mut v: f64 = 0.0;
+    let mut z: f64 = 100.0;
+    let rows: Vec<Vec<f64>> = (0..n)
+        .map(|_| {
+            t += if coin(u, p) {
+                choose(u, &[0.0, -dt, dt * 100.0])
+            } else if coin(u, 0.2) {
+                dt * (0.5 + unit(u))
+            } else {
+                dt
+            };
+            v = (v + (unit(u) - 0.45) * 2.0).max(if coin(u, 0.05) { -0.5 } else { 0.0 });
+            z += unit(u) - 0.5;
+            cols.iter()
+                .map(|&(name, kind)| match kind {
+                    0 => {
+                        if ms(name) {
+                            t * 1000.0
+                        } else {
+                            t
+                        }
+                    }
+                    1 => v,
+                    2 => 2000.0 * (unit(u) - 0.3),
+                    3 => 0.05 * (unit(u) - 0.5),
+                    4 => 2e4 * (unit(u) - 0.3),
+                    5 => 350.0 + 10.0 * unit(u),
+                    6 => -50.0 * (unit(u) - 0.3),
+                    7 => z.round(),
+                    8 => 800.0 + 1500.0 * unit(u),
+                    _ => unit(u),
+                })
+                .collect()
+        })
+        .collect();
+    let form = u.int_in_range(0u8..=5).unwrap_or(0);
+    let text = match form {
+        0..=2 => {
+            let (sep, comma) = match form {
+                0 => (",", false),
+                1 => (";", coin(u, 0.6)),
+                _ => ("\t", coin(u, 0.3)),
+            };
+            let mut s = cols.iter().map(|c| c.0).collect::<Vec<_>>().join(sep);
+            for r in &rows {
+                s.push(if coin(u, 0.1) { '\r' } else { '\n' });
+                if coin(u, 0.1) {
+                    s.push('\n');
+                }
+                let cells: Vec<String> = r.iter().map(|&x| num(u, x, comma, p)).collect();
+                s.push_str(&cells.join(sep));
+            }
+            if coin(u, 0.5) {
+                s.push('\n');
+            }
+            s
+        }
+        3 | 4 => {
+            // JSON: an object of arrays, or an array of row objects.
+            let cell = |u: U, x: f64| {
+                if coin(u, p) {
+                    choose(u, &["null", "\"1.5\"", "1e400", "true"]).to_string()
+                } else {
+                    format!("{x}")
+                }
+            };
+            if form == 3 {
+                let body: Vec<String> = cols
+                    .iter()
+                    .enumerate()
+                    .map(|(j, c)| {
+                        let xs: Vec<String> = rows.iter().map(|r| cell(u, r[j])).collect();
+                        format!("\"{}\":[{}]", c.0, xs.join(","))
+                    })
+                    .collect();
+                format!("{{{}}}", body.join(","))
+            } else {
+                let body: Vec<String> = rows
+                    .iter()
+                    .map(|r| {
+                        let f: Vec<String> = cols
+                            .iter()
+                            .zip(r)
+                            .map(|(c, &x)| format!("\"{}\":{}", c.0, cell(u, x)))
+                            .collect();
+                        format!("{{{}}}", f.join(","))
+                    })
+                    .collect();
+                format!("[{}]", body.join(","))
+            }
+        }
+        _ => {
+            let k = u.len();
+            String::from_utf8_lossy(u.bytes(k).unwrap_or(&[])).into_owned()
+        }
+    };
+    let mut input = line;
+    input.retain(|&b| b != b'\n' && b != b'{');
+    input.push(b'\n');
+    input.extend_from_slice(text.as_bytes());
+    log(&input).mix(u64::from(form) << 40)
+}
+
+/// `parseRoute` on a generated CSV or JSON table, JSON segment form, GPX or GeoJSON text.
+pub fn route_table(data: &[u8]) -> Outcome {
+    let mut u = Unstructured::new(data);
+    let u = &mut u;
+    let line = option_line(u, 13);
+    let n = u.int_in_range(0usize..=50).unwrap_or(0);
+    let p = noise(u);
+    let step = choose(u, &[10.0, 100.0, 1.0, 1e-3, 5000.0, 0.0]);
+    let mut x: f64 = 0.0;
+    let pts: Vec<(f64, f64, f64, f64)> = (0..n)
+        .map(|i| {
+            if i > 0 {
+                x += if coin(u, p) {
+                    choose(u, &[0.0, -step, step * 1e4])
+                } else if coin(u, 0.2) {
+                    step * (0.1 + 2.0 * unit(u))
+                } else {
+                    step
+                };
+            }
+            let lim = if coin(u, p) {
+                choose(u, &[0.0, 1e-3, 1e4])
+            } else {
+                choose(u, &[50.0, 80.0, 30.0, 130.0])
+            };
+            let slope = 0.03 * (unit(u) - 0.5);
+            let ele = 100.0 + 20.0 * unit(u);
+            (x, lim, slope, ele)
+        })
+        .collect();
+    let form = u.int_in_range(0u8..=5).unwrap_or(0);
+    let text = match form {
+        0 => {
+            let hx = pick_name(u, &["x", "x_m", "distance_m", "s", "position"]);
+            let hl = pick_name(
+                u,
+                &[
+                    "speed_limit_kmh",
+                    "limit",
+                    "v_max",
+                    "speed_limit_mps",
+                    "speedLimit",
+                ],
+            );
+            let hs = pick_name(
+                u,
+                &[
+                    "slope",
+                    "grade_pct",
+                    "slope_deg",
+                    "grade",
+                    "elevation",
+                    "alpha",
+                ],
+            );
+            let mut s = format!("{hx},{hl},{hs}");
+            for &(x, l, a, e) in &pts {
+                let third = if hs == "elevation" { e } else { a };
+                s.push_str(&format!(
+                    "\n{},{},{}",
+                    num(u, x, false, p),
+                    num(u, l, false, p),
+                    num(u, third, false, p)
+                ));
+            }
+            s
+        }
+        1 => {
+            let f = |i: usize| -> Vec<String> {
+                pts.iter()
+                    .map(|p| [p.0, p.1 / 3.6, p.2][i].to_string())
+                    .collect()
+            };
+            format!(
+                "{{\"x\":[{}],\"speedLimit\":[{}],\"slope\":[{}]{}}}",
+                f(0).join(","),
+                f(1).join(","),
+                f(2).join(","),
+                if coin(u, 0.3) {
+                    ",\"stops\":[100],\"startSpeed\":1"
+                } else {
+                    ""
+                }
+            )
+        }
+        2 => {
+            let segs: Vec<String> = pts
+                .iter()
+                .map(|p| format!("{{\"from\":{},\"limitKmh\":{}}}", p.0, p.1))
+                .collect();
+            format!(
+                "{{\"segments\":[{}],\"length\":{},\"slope\":{}}}",
+                segs.join(","),
+                x + choose(u, &[100.0, 0.0, -1.0]),
+                if coin(u, 0.5) {
+                    "0.01".to_string()
+                } else {
+                    "[[0,0],[500,0.02]]".to_string()
+                }
+            )
+        }
+        3 => {
+            // GPX: x as metres north of 48°N 11°E, segments now and then, elevation optional.
+            let deg = 1.0 / 111_132.0;
+            let ele = coin(u, 0.7);
+            let rte = coin(u, 0.2);
+            let mut body = String::new();
+            for (i, &(x, _, _, e)) in pts.iter().enumerate() {
+                if !rte && i > 0 && coin(u, 0.05) {
+                    body.push_str("</trkseg><trkseg>");
+                }
+                let lat = 48.0 + x * deg;
+                let lon = 11.0 + 1e-5 * unit(u);
+                let tag = if rte { "rtept" } else { "trkpt" };
+                let e = if ele {
+                    format!("<ele>{}</ele>", num(u, e, false, p))
+                } else {
+                    String::new()
+                };
+                body.push_str(&format!(
+                    "<{tag} lat=\"{}\" lon=\"{lon}\">{e}</{tag}>\n",
+                    num(u, lat, false, p)
+                ));
+            }
+            if rte {
+                format!("<gpx version=\"1.1\"><rte>{body}</rte></gpx>")
+            } else {
+                format!("<gpx version=\"1.1\"><trk><trkseg>{body}</trkseg></trk></gpx>")
+            }
+        }
+        4 => {
+            let deg = 1.0 / 111_132.0;
+            let coords: Vec<String> = pts
+                .iter()
+                .map(|&(x, _, _, e)| format!("[11.0,{},{e}]", 48.0 + x * deg))
+                .collect();
+            let maxspeed = choose(
+                u,
+                &[
+                    "\"50\"",
+                    "\"50 mph\"",
+                    "\"none\"",
+                    "\"signals\"",
+                    "30",
+                    "\"\"",
+                    "null",
+                ],
+            );
+            let half = coords.len() / 2;
+            let multi = coin(u, 0.3);
+            let geometry = if multi {
+                format!(
+                    "{{\"type\":\"MultiLineString\",\"coordinates\":[[{}],[{}]]}}",
+                    coords[..half].join(","),
+                    coords[half..].join(",")
+                )
+            } else {
+                format!(
+                    "{{\"type\":\"LineString\",\"coordinates\":[{}]}}",
+                    coords.join(",")
+                )
+            };
+            format!(
+                "{{\"type\":\"FeatureCollection\",\"features\":[{{\"type\":\"Feature\",\"properties\":{{\"maxspeed\":{maxspeed}}},\"geometry\":{geometry}}}]}}"
+            )
+        }
+        _ => {
+            let k = u.len();
+            String::from_utf8_lossy(u.bytes(k).unwrap_or(&[])).into_owned()
+        }
+    };
+    let mut input = line;
+    input.retain(|&b| b != b'\n' && b != b'{');
+    input.push(b'\n');
+    input.extend_from_slice(text.as_bytes());
+    route(&input).mix(u64::from(form) << 40)
 }
