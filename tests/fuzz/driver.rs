@@ -74,6 +74,8 @@ pub struct Target {
     pub short_execs: u64,
     /// Longest random input [bytes].
     pub max_len: usize,
+    /// An execution slower than this [ms] counts as a failure (`slow`): a hang-like input.
+    pub slow_ms: f64,
     /// Share of executions on fresh random bytes (the rest mutate the corpus).
     pub fresh: f64,
     /// Tokens the mutator inserts.
@@ -100,6 +102,7 @@ pub struct Report {
     pub panics: u64,
     pub non_finite: u64,
     pub violations: u64,
+    pub slow: u64,
     pub features: usize,
     pub corpus: usize,
     pub slowest_ms: f64,
@@ -110,7 +113,7 @@ pub struct Report {
 
 impl Report {
     pub fn failed(&self) -> bool {
-        self.panics + self.non_finite + self.violations > 0
+        self.panics + self.non_finite + self.violations + self.slow > 0
     }
 
     pub fn json(&self, name: &str) -> String {
@@ -132,7 +135,7 @@ impl Report {
             s,
             "{{\"target\":\"{name}\",\"execs\":{},\"seeds\":{},\"seconds\":{:.2},\"execsPerSecond\":{:.0},\
              \"ok\":{},\"typedErrors\":{},\"optimalOrCompleted\":{},\"panics\":{},\"nonFinite\":{},\
-             \"limitViolations\":{},\"features\":{},\"corpus\":{},\"slowestMs\":{:.1},\
+             \"limitViolations\":{},\"slow\":{},\"features\":{},\"corpus\":{},\"slowestMs\":{:.1},\
              \"errorCodes\":{{{}}},\"failures\":[{}]}}",
             self.execs,
             self.seeds,
@@ -144,6 +147,7 @@ impl Report {
             self.panics,
             self.non_finite,
             self.violations,
+            self.slow,
             self.features,
             self.corpus,
             self.slowest_ms,
@@ -312,6 +316,14 @@ pub fn run(t: &Target, corpus_dir: &Path, budget: &Budget, failure_dir: &Path) -
                 format!("{kind}: {what} (input {})", path.display()),
             ));
         };
+        if ms > t.slow_ms {
+            rep.slow += 1;
+            fail(
+                "slow",
+                format!("{ms:.0} ms (limit {} ms)", t.slow_ms),
+                &mut rep,
+            );
+        }
         match r {
             Err(_) => {
                 rep.panics += 1;

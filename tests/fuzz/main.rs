@@ -87,10 +87,11 @@ fn main() {
         total.panics += r.panics;
         total.non_finite += r.non_finite;
         total.violations += r.violations;
+        total.slow += r.slow;
     }
     println!(
-        "{{\"target\":\"total\",\"execs\":{},\"seconds\":{:.1},\"panics\":{},\"nonFinite\":{},\"limitViolations\":{}}}",
-        total.execs, total.seconds, total.panics, total.non_finite, total.violations
+        "{{\"target\":\"total\",\"execs\":{},\"seconds\":{:.1},\"panics\":{},\"nonFinite\":{},\"limitViolations\":{},\"slow\":{}}}",
+        total.execs, total.seconds, total.panics, total.non_finite, total.violations, total.slow
     );
     if failed {
         eprintln!("fuzz: failures found; inputs in {}", failures.display());

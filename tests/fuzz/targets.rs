@@ -1067,6 +1067,7 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "log",
             run: log,
+            slow_ms: 2000.0,
             full_execs: 450_000,
             short_execs: 3_000,
             max_len: 512,
@@ -1076,6 +1077,7 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "route",
             run: route,
+            slow_ms: 2000.0,
             full_execs: 450_000,
             short_execs: 3_000,
             max_len: 512,
@@ -1085,6 +1087,7 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "log_table",
             run: log_table,
+            slow_ms: 2000.0,
             full_execs: 150_000,
             short_execs: 1_500,
             max_len: 1024,
@@ -1094,6 +1097,7 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "route_table",
             run: route_table,
+            slow_ms: 2000.0,
             full_execs: 150_000,
             short_execs: 1_500,
             max_len: 1024,
@@ -1103,6 +1107,7 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "fit",
             run: fit,
+            slow_ms: 10000.0,
             full_execs: 8_000,
             short_execs: 150,
             max_len: 256,
@@ -1112,6 +1117,7 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "plan",
             run: plan,
+            slow_ms: 20000.0,
             full_execs: 80_000,
             short_execs: 1_500,
             max_len: 256,
@@ -1121,6 +1127,7 @@ pub fn all() -> Vec<super::driver::Target> {
         Target {
             name: "sim",
             run: sim,
+            slow_ms: 10000.0,
             full_execs: 15_000,
             short_execs: 300,
             max_len: 256,
@@ -1325,6 +1332,12 @@ pub fn log_table(data: &[u8]) -> Outcome {
     input.retain(|&b| b != b'\n' && b != b'{');
     input.push(b'\n');
     input.extend_from_slice(text.as_bytes());
+    if std::env::var_os("FUZZ_DEBUG").is_some() {
+        eprintln!(
+            "options {:?}\n{text}",
+            log_options(&input[..input.len() - text.len() - 1])
+        );
+    }
     log(&input).mix(u64::from(form) << 40)
 }
 
@@ -1503,5 +1516,11 @@ pub fn route_table(data: &[u8]) -> Outcome {
     input.retain(|&b| b != b'\n' && b != b'{');
     input.push(b'\n');
     input.extend_from_slice(text.as_bytes());
+    if std::env::var_os("FUZZ_DEBUG").is_some() {
+        eprintln!(
+            "options {:?}\n{text}",
+            route_options(&input[..input.len() - text.len() - 1])
+        );
+    }
     route(&input).mix(u64::from(form) << 40)
 }
