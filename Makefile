@@ -5,7 +5,7 @@ PORT ?= 8080
 BATCH_PLANS ?= 2000
 WASM := target/wasm32-unknown-unknown/wasm/ecodrive.wasm
 
-.PHONY: setup lint wasm pkg test test-native test-wasm test-js test-e2e demo bench bench-plan bench-batch clean
+.PHONY: setup lint wasm pkg test test-native test-wasm test-js test-e2e demo bench bench-plan bench-batch bench-memory bench-long fuzz clean
 
 setup:
 	@bash scripts/setup.sh
@@ -58,6 +58,15 @@ bench: pkg
 	node benches/node.mjs target/bench/native.json
 	$(MAKE) --no-print-directory bench-plan
 	node benches/batch.mjs --plans $(BATCH_PLANS)
+	$(MAKE) --no-print-directory bench-memory bench-long
+
+# Wasm memory under 10 000 calls of each heavy function (growth within 2 MB after 100 calls).
+bench-memory: pkg
+	node benches/memory.mjs --calls 10000
+
+# Long inputs through the package: a 24 h log at 20 Hz parsed and fitted, the 805 km route at 10 m planned.
+bench-long: pkg
+	node --max-old-space-size=4096 benches/long.mjs
 
 # The planner alone (issue 17's targets), native then wasm on the same inputs.
 bench-plan: pkg
@@ -68,6 +77,12 @@ bench-plan: pkg
 # The batch throughput alone: `make bench-batch BATCH_PLANS=100`.
 bench-batch: pkg
 	node benches/batch.mjs --plans $(BATCH_PLANS)
+
+# Native fuzzing on stable (tests/fuzz/main.rs): >= 10^6 executions over seven targets, one JSON
+# line per target (executions, time, panics, non-finite results, limit violations, slow inputs);
+# failing inputs in target/fuzz/failures/. `make test` runs the short pass (cargo test).
+fuzz: setup
+	cargo test --release --test fuzz -- --full
 
 clean:
 	cargo clean; rm -rf pkg node_modules
