@@ -193,3 +193,33 @@ fn a_power_column_of_the_wrong_sign_keeps_the_default_efficiency() {
         "{note}"
     );
 }
+
+/// Fuzz target `log`: a finite input cell times `inputScale` overflowed to infinity
+/// (3e21 × 1e300), and `parseLog` returned a log with u = inf; so did a kW column near the
+/// largest double and a V·I product. Each is now `NON_FINITE` naming the row and column.
+#[test]
+fn values_that_overflow_in_their_conversion_are_non_finite_errors() {
+    use ecodrive::data::{Log, LogColumns, LogOptions};
+    let text = "t,v,u\n0,1,4\n3,3,3333333333333333333333\n";
+    let o = LogOptions {
+        input_scale: Some(1e300),
+        ..LogOptions::default()
+    };
+    match Log::parse(text, &o) {
+        Err(ecodrive::Error::NonFinite { row, column }) => {
+            assert_eq!((row, column.as_str()), (2, "u"))
+        }
+        other => panic!("{other:?}"),
+    }
+    let kw = "t,v,u,power_kW\n0,1,4,1\n1,2,4,1e306\n2,2,4,1\n";
+    let e = Log::parse(kw, &LogOptions::default()).unwrap_err();
+    assert_eq!(e.code(), "NON_FINITE", "{e}");
+    let vi = "t,v,u,voltage,current\n0,1,4,1e200,-1e200\n1,2,4,350,-10\n2,2,4,350,-10\n";
+    let o = LogOptions {
+        power_from_voltage_current: true,
+        columns: LogColumns::default(),
+        ..LogOptions::default()
+    };
+    let e = Log::parse(vi, &o).unwrap_err();
+    assert_eq!(e.code(), "NON_FINITE", "{e}");
+}

@@ -241,6 +241,23 @@ impl Log {
             (a, None)
         };
 
+        // A finite cell can overflow in its conversion (inputScale, kW, V·I, T·ω): as unusable
+        // as a NaN cell (found by the fuzz target `log`: u = 3e21 × inputScale 1e300 = inf).
+        for (head, col) in [
+            (&t_head, Some(&t)),
+            (&v_head, Some(&v)),
+            (&u_head, Some(&u)),
+        ]
+        .into_iter()
+        .chain([(&p_head, power.as_ref())])
+        {
+            if let Some(k) = col.and_then(|c| c.iter().position(|x| !x.is_finite())) {
+                return Err(Error::NonFinite {
+                    row: k + 1,
+                    column: head.clone(),
+                });
+            }
+        }
         let mut warnings = Vec::new();
         check_speeds(&mut v, &v_head, v_scale, &mut warnings)?;
 
