@@ -5,8 +5,8 @@
 //! other work in between and once on another thread, and the two results must serialise to
 //! the same JSON: serde_json writes each f64 as its shortest round-trip decimal, so equal text
 //! is equal bits. Only the wall-clock fields (`solveTimeMs`) are removed first. The same
-//! computations in wasm are compared with native by `tests/wasm.rs` (bit for bit where its
-//! report says so).
+//! computations in wasm, through the npm package, are compared with these bit for bit by
+//! `tests/js/determinism.test.mjs`, from the `target/determinism/native.json` this test writes.
 
 use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::Log;
@@ -33,9 +33,14 @@ fn bits<T: serde::Serialize>(v: &T) -> String {
     j.to_string()
 }
 
+/// Case A's truck, as `cases()` gives it to JS.
+fn truck() -> TruthPlant {
+    TruthPlant::Truck(presets::case_a_truck())
+}
+
 fn truck_log() -> Log {
     sim::generate_log(
-        &TruthPlant::truck(),
+        &truck(),
         &LogGenOptions {
             cycle: "wltc_class3b".into(),
             duration: 600.0,
@@ -100,12 +105,13 @@ fn run_all() -> Vec<(&'static str, String)> {
     )
     .expect("controller");
     let reference = Reference::from_plan(&p, &route, &model, 0.1, None).expect("reference");
-    let mut req = SimRequest::new(TruthPlant::truck(), model, ctrl, reference);
+    let mut req = SimRequest::new(truck(), model, ctrl, reference);
     req.route = Some(route);
     req.noise_speed = 0.05;
     req.seed = 3;
     let trace = sim::simulate(&req).expect("simulate");
     vec![
+        ("log", bits(&log)),
         ("fit", bits(&fit)),
         ("fitEv", bits(&ev)),
         ("minimumTime", bits(&mt)),
@@ -124,6 +130,14 @@ fn the_same_inputs_give_bit_identical_results_in_one_process_and_on_another_thre
     estimate::fit(&other, &FitSpec::default()).expect("other fit");
     let second = run_all();
     let third = std::thread::spawn(run_all).join().expect("thread");
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/target/determinism");
+    std::fs::create_dir_all(dir).expect("target/determinism");
+    let doc: Vec<String> = first.iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
+    std::fs::write(
+        format!("{dir}/native.json"),
+        format!("{{{}}}", doc.join(",")),
+    )
+    .expect("native.json");
     for ((name, a), ((_, b), (_, c))) in first.iter().zip(second.iter().zip(&third)) {
         assert!(a.len() > 100, "{name}: {a}");
         assert!(a == b, "{name}: the second run differs from the first");
