@@ -19,8 +19,9 @@ fn accel_excess(p: &plan::Plan, l: &Limits) -> f64 {
 /// Fuzz target `plan`: the minimum-time passes stopped after 200 passes while still moving
 /// (a braking power floor interacting with the acceleration limit), and the "greatest
 /// feasible profile" broke the acceleration limit by 3.6e-4 (EV split power model, regen
-/// power floor −966 W) and 3.9e-5 (truck, −5.2 kW) relative, reported `optimal`. They
-/// settle after 1 456 and 1 874 passes.
+/// power floor −966 W) and 3.9e-5 (truck, −5.2 kW) relative, reported `optimal`. The EV
+/// case settles after 1 456 passes; the truck case (2 000 segments) needs 1 874, beyond the
+/// 1 000 its budget of 2·10⁶ segment visits allows, and is a typed error.
 #[test]
 fn minimum_time_profile_keeps_the_acceleration_limit_when_power_limits_make_the_passes_creep() {
     let ev = Model {
@@ -131,17 +132,20 @@ fn minimum_time_profile_keeps_the_acceleration_limit_when_power_limits_make_the_
         power_min: Some(-5225.5258442341255),
         power_max: Some(9145448.321463376),
     };
-    for (name, route, model, limits, spacing) in [
-        ("EV", &ev_route, &ev, &ev_limits, 18.61221240007639),
+    for (name, route, model, limits, spacing, settles) in [
+        ("EV", &ev_route, &ev, &ev_limits, 18.61221240007639, true),
         (
             "truck",
             &truck_route,
             &truck,
             &truck_limits,
             7.303148407613304,
+            false,
         ),
     ] {
-        match plan::minimum_time(route, model, limits, spacing) {
+        let r = plan::minimum_time(route, model, limits, spacing);
+        assert_eq!(r.is_ok(), settles, "{name}: {:?}", r.as_ref().err());
+        match r {
             Ok(mt) => {
                 let excess = accel_excess(&mt.plan, limits);
                 assert!(

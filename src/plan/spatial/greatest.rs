@@ -135,8 +135,10 @@ pub(crate) fn greatest(
     };
     // Affine rows settle in two passes; power rows can creep for a thousand or more (a power
     // floor also bounds a braking segment's end from below, which the passes do not see), so
-    // allow up to 2 000 passes within 2·10⁷ segment visits (at least 200).
-    let max_passes = (2e7 / n.max(1) as f64).clamp(200.0, 2000.0) as usize;
+    // allow up to 2 000 passes within 2·10⁶ segment visits (at least 200, as before): about
+    // 2.5 s at most with bisected power rows (a 2 000-segment input of the fuzz target took
+    // 5 s per call at 2 000 passes).
+    let max_passes = (2e6 / n.max(1) as f64).clamp(200.0, 2000.0) as usize;
     let mut settled = false;
     for _ in 0..max_passes {
         let mut moved = false;
