@@ -201,9 +201,11 @@ pub fn violation(route: &Route, model: &Model, l: &Limits, p: &Plan) -> Option<S
             return Some(format!("{what} speed {} instead of {v}", w[j]));
         }
     }
+    // The node at position p: the nearest, within rounding (a grid node can lie millimetres
+    // from a stop: found as a false alarm of this check).
     let node = |p: f64| {
-        x.iter()
-            .position(|&xj| (xj - p).abs() <= 1e-6 * length.max(1.0))
+        let j = (0..=n).min_by(|&a, &b| (x[a] - p).abs().total_cmp(&(x[b] - p).abs()))?;
+        ((x[j] - p).abs() <= 1e-9 * length.max(1.0)).then_some(j)
     };
     for &s in &route.stops {
         match node(s) {
