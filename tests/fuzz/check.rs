@@ -124,11 +124,11 @@ pub fn violation(route: &Route, model: &Model, l: &Limits, p: &Plan) -> Option<S
     let mut times = vec![0.0];
     for k in 0..n {
         let dx = x[k + 1] - x[k];
-        if !(dx > 0.0) {
+        if dx.is_nan() || dx <= 0.0 {
             return Some(format!("nodes {k}, {} do not increase", k + 1));
         }
         let (w0, w1) = (w[k], w[k + 1]);
-        if !(w0 + w1 > 0.0) {
+        if (w0 + w1).is_nan() || w0 + w1 <= 0.0 {
             return Some(format!("segment {k} at rest at both ends"));
         }
         let tau = 2.0 * dx / (w0 + w1);

@@ -349,15 +349,13 @@ pub fn run(t: &Target, corpus_dir: &Path, budget: &Budget, failure_dir: &Path) -
                     rep.violations += 1;
                     fail("violation", w, &mut rep);
                 }
-                if seen.insert(o.feature) {
-                    if i > seed_count && corpus.len() < 4096 {
-                        if let Some(dir) = &budget.save_corpus {
-                            let d = dir.join(t.name);
-                            std::fs::create_dir_all(&d).ok();
-                            std::fs::write(d.join(format!("{:016x}", hash(&data))), &data).ok();
-                        }
-                        corpus.push(data);
+                if seen.insert(o.feature) && i > seed_count && corpus.len() < 4096 {
+                    if let Some(dir) = &budget.save_corpus {
+                        let d = dir.join(t.name);
+                        std::fs::create_dir_all(&d).ok();
+                        std::fs::write(d.join(format!("{:016x}", hash(&data))), &data).ok();
                     }
+                    corpus.push(data);
                 }
             }
         }

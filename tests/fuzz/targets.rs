@@ -212,7 +212,10 @@ pub fn log(data: &[u8]) -> Outcome {
         if lens.iter().any(|&k| k != n) {
             o.violation = Some(format!("log columns of lengths {n}, {lens:?}"));
         }
-        if l.t.windows(2).any(|w| !(w[1] > w[0])) {
+        if l.t
+            .windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             o.violation = Some("log time not strictly increasing".into());
         }
     }
