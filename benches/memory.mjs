@@ -2,9 +2,9 @@
 // (fitModel, planSpeed, sweepFinalTime, simulate, fitEv) called CALLS times on small inputs.
 // WebAssembly.Memory only grows, so a leak shows as growth after the first WARMUP calls (by
 // then the allocator holds its working set). Target: growth within 2 MB. Prints JSON (bytes,
-// ms per call). Usage: node benches/memory.mjs [--calls 10000] (`make bench`: 10 000, about
-// 5 min on the 2-core machine); tests/js/memory.test.mjs runs measure() on 1 000 calls of the
-// `tiny` inputs.
+// ms per call). Usage: node benches/memory.mjs [--calls 10000] (`make bench`: 10 000, 526 s on
+// the 2-core machine under a load of 4–6, most of it the 10⁴ default fits); tests/js/memory.test.mjs
+// runs measure() on 1 000 calls of the `tiny` inputs.
 import { readFileSync } from "node:fs";
 import { pathToFileURL } from "node:url";
 
