@@ -93,6 +93,20 @@ def longhaul(src, dst, step=100.0):
             w.writerow([fmt(x, 1), fmt(sum(win) / len(win), 6), e, v])
 
 
+def speed_column(src, dst):
+    """The recorded bus run's `v_mps` column alone (1 Hz from t = 0): the built-in case embeds
+    it, and its positions are the trapezoidal integral (the source's `distance_m` to 1e-10 m)."""
+    with open(src, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for i, r in enumerate(rows):
+        if abs(float(r["t_s"]) - i) > 1e-9:
+            raise SystemExit(f"{src}: row {i + 2} is not at t = {i} s")
+    with open(dst, "w", newline="") as f:
+        f.write("v_mps\n")
+        for r in rows:
+            f.write(r["v_mps"] + "\n")
+
+
 def main():
     src, dst = (sys.argv[1:3] + ["/work/shared/data", "data"][len(sys.argv[1:3]):])[:2]
     os.makedirs(os.path.join(dst, "logs"), exist_ok=True)
@@ -106,6 +120,8 @@ def main():
     for name in ("singapore_bus185_tum_profile.csv", "singapore_bus185_tum_events.csv",
                  "singapore_bus185_tum_measured.csv"):
         shutil.copyfile(os.path.join(src, "routes", name), os.path.join(dst, "routes", name))
+    speed_column(os.path.join(src, "routes", "singapore_bus185_tum_measured.csv"),
+                 os.path.join(dst, "routes", "singapore_bus185_tum_measured_speed.csv"))
 
 
 if __name__ == "__main__":

@@ -386,6 +386,7 @@ fn reference_builder_rejects_bad_input_without_panicking() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        signals: Vec::new(),
         time_windows: Vec::new(),
     };
     assert!(matches!(

@@ -19,8 +19,8 @@
 mod checker;
 
 use checker::check_plan as check_spatial;
-use ecodrive::data::Route;
 use ecodrive::data::TimeWindow;
+use ecodrive::data::{Route, Stop};
 use ecodrive::model::{Efficiency, Model};
 use ecodrive::plan::{
     self, IpmSettings, Limits, Method, Objective, Plan, PlanOptions, PlanStatus, SweepOptions,
@@ -324,6 +324,7 @@ fn every_bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        signals: Vec::new(),
         time_windows: Vec::new(),
     });
     let mut r = good.clone();
@@ -349,6 +350,7 @@ fn every_bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        signals: Vec::new(),
         time_windows: Vec::new(),
     };
     assert!(matches!(
@@ -556,7 +558,10 @@ mod random_routes {
                 .collect();
             let slope = |x: f64| amp * (x / wave * std::f64::consts::TAU).sin();
             let mut route = presets::route_from_signs(length, &signs, slope, 10.0);
-            route.stops = stop.map(|f| (f * length).round()).into_iter().collect();
+            route.stops = stop
+                .map(|f| Stop::at((f * length).round()))
+                .into_iter()
+                .collect();
             let (model, limits) = if use_car { (car(), car_limits()) } else { (truck(), truck_limits()) };
             let mt = match plan::minimum_time(&route, &model, &limits, spacing) {
                 Ok(m) => m,
@@ -687,7 +692,7 @@ fn greatest_profile(route: &Route, l: &Limits, p: &Plan, c: &checker::Check) {
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1.0);
     #[allow(clippy::needless_range_loop)] // j indexes w, x, a and u alike
     for j in 1..n {
-        if route.stops.iter().any(|&s| (s - p.x[j]).abs() < 1e-3) {
+        if route.stops.iter().any(|s| (s.x - p.x[j]).abs() < 1e-3) {
             continue;
         }
         let cap = route
@@ -903,7 +908,7 @@ mod dp {
                 if j == n {
                     return (Some(route.end_speed), route.end_speed);
                 }
-                if route.stops.iter().any(|&s| (s - x[j]).abs() < 1e-3) {
+                if route.stops.iter().any(|s| (s.x - x[j]).abs() < 1e-3) {
                     return (Some(0.0), 0.0);
                 }
                 let cap = route
@@ -1081,7 +1086,7 @@ fn spatial_plans_match_an_independent_dynamic_programme() {
     // and the car with its power limits (non-convex: the solver's optimum is local).
     let hill = |x: f64| 0.03 * (x / 400.0 * std::f64::consts::TAU).sin();
     let mut stop = presets::route_from_signs(300.0, &[(0.0, 40.0)], |x| -0.02 + 1e-5 * x, 10.0);
-    stop.stops = vec![150.0];
+    stop.stops = vec![Stop::at(150.0)];
     let cases: [(&str, Route, Model, Limits, f64); 3] = [
         (
             "truck, hill",
@@ -1277,7 +1282,7 @@ fn spatial_time_windows_that_bind_are_met() {
     }
     // two windows, both binding, in a plan with a stop between them
     let mut route = free_route.clone();
-    route.stops = vec![2000.0];
+    route.stops = vec![Stop::at(2000.0)];
     let stop_free = plan_at(&route, &model, limits, tf);
     let sc = check_spatial(&route, &model, &limits, &stop_free);
     let (a, b) = (

@@ -30,7 +30,7 @@ fn route(stops: Vec<f64>) -> Route {
         presets::case_a_slope,
         10.0,
     );
-    r.stops = stops;
+    r.stops = stops.into_iter().map(ecodrive::data::Stop::at).collect();
     r
 }
 

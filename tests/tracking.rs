@@ -475,6 +475,7 @@ fn bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        signals: Vec::new(),
         time_windows: Vec::new(),
     });
     assert!(matches!(simulate(&r), Err(Error::Empty { .. })));
@@ -486,6 +487,7 @@ fn bad_input_is_a_typed_error() {
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        signals: Vec::new(),
         time_windows: Vec::new(),
     });
     assert!(matches!(

@@ -1,7 +1,8 @@
 //! Reproduction entry point:
-//! `cargo run --release --example paper -- <fit|fit-family|plan|track|robust|case-b|real>`.
+//! `cargo run --release --example paper -- <bus|fit|fit-family|plan|track|robust|case-b|real>`.
 //! Each subcommand prints one JSON object with the paper's figures beside ours.
 
+mod bus;
 mod case_b;
 mod fit;
 mod fit_family;
@@ -24,6 +25,7 @@ fn main() {
             ),
             None => fit_family::run(),
         },
+        "bus" => bus::run(),
         "case-b" => case_b::run(),
         "plan" => plan::run(),
         "robust" => robust::run(),
@@ -31,7 +33,7 @@ fn main() {
         "real" => real::run(),
         "real-truck" => real::run_truck(),
         _ => {
-            eprintln!("unknown or not yet implemented study `{which}`; expected one of fit, fit-family, real-truck, plan, track, robust, case-b, real");
+            eprintln!("unknown or not yet implemented study `{which}`; expected one of bus, fit, fit-family, real-truck, plan, track, robust, case-b, real");
             std::process::exit(2);
         }
     };

@@ -378,7 +378,7 @@ impl Reference {
         // nearest to it (where the reference is at rest), so the stops keep their speed 0.
         let mut barriers: Vec<usize> = vec![0];
         if let Some(r) = route {
-            for &stop in &r.stops {
+            for stop in r.stops.iter().map(|s| s.x) {
                 let i = self.x.partition_point(|&x| x < stop).min(n - 1);
                 let j = if i > 0 && (self.x[i - 1] - stop).abs() <= (self.x[i] - stop).abs() {
                     i - 1
@@ -467,7 +467,7 @@ mod smoothing_tests {
         // without the stop the 2 s average lifts the minimum to about 0.5 m/s ...
         assert!(near_stop(&r.smoothed(2.0, Some(&route)).unwrap()) > 0.3);
         // ... with it the window ends at the stop, which stays at rest
-        route.stops = vec![50.0];
+        route.stops = vec![crate::data::Stop::at(50.0)];
         let s = r.smoothed(2.0, Some(&route)).unwrap();
         assert!(near_stop(&s) < 1e-9, "{}", near_stop(&s));
     }

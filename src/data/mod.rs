@@ -31,6 +31,7 @@ mod route_read;
 mod route_segments;
 mod route_validate;
 mod table;
+mod traffic;
 
 pub use log::Log;
 pub use log_checks::{HELD_SHARE, MAX_GAP, MIN_PLAUSIBLE_POWER, MOVING_SPEED};
@@ -45,3 +46,4 @@ pub use route::{Route, TimeWindow};
 pub use route_from_log::{trip_from_log, Trip, TripOptions, TripSegment};
 pub use route_import::{ImportedRoute, LimitSign, RouteWarning, TrackSummary, WarningCode};
 pub use route_validate::{MAX_SLOPE, STOP_GAP};
+pub use traffic::{Signal, Stop};

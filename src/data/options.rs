@@ -4,6 +4,7 @@
 //! `speed_kmh` → km/h, `t_ms` → ms, `power_kW` → kW, `grade_pct` → percent) and, when the header
 //! says nothing, the SI unit. An explicit unit always wins over the suffix.
 
+use super::{Signal, Stop};
 use crate::model::InputKind;
 use serde::{Deserialize, Serialize};
 
@@ -279,7 +280,7 @@ pub struct RouteColumns {
 /// Defaults: `columns` all `None`; `speedUnit`: detected from the suffix (`_kmh`, `_mph`), else
 /// m/s; `slopeUnit`: detected (`_pct`/`_percent` percent, `_deg` degrees, a column named
 /// exactly `grade` a rise/run fraction), else rad; `startSpeed` = `endSpeed` = 0 m/s (at rest);
-/// `constantSpeedLimit`: none (a limit column is required); `format`: auto; `stops`: none.
+/// `constantSpeedLimit`: none (a limit column is required); `format`: auto; `stops`, `signals`: none.
 /// Imported tracks (GPX, GeoJSON, see `crate::data::route_import`): `spacing` 10 m,
 /// `elevationWindow` 200 m, `maxGap` 5000 m, `unlimitedSpeed` 130 km/h; `speedLimits`: none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -300,9 +301,14 @@ pub struct RouteOptions {
     pub constant_speed_limit: Option<f64>,
     /// Reader: `auto`, `csv`, `json`, `gpx` or `geojson`.
     pub format: RouteFormat,
-    /// Positions [m] where the vehicle must come to rest (see [`crate::data::Route::stops`]);
-    /// a JSON document's own `stops` take precedence. Default none.
-    pub stops: Vec<f64>,
+    /// Stops: positions [m] or `{x, dwell, arriveAfter?, departBy?}` (see
+    /// [`crate::data::Route::stops`]); a JSON document's own `stops` take precedence. Default
+    /// none.
+    pub stops: Vec<Stop>,
+    /// Traffic signals `{x, cycle, greenStart, greenDuration}` laid over the route (see
+    /// [`crate::data::Route::signals`]); a JSON document's own `signals` take precedence.
+    /// Default none.
+    pub signals: Vec<Signal>,
     /// Node spacing [m] of an imported track (GPX, GeoJSON); default 10 m. GPS fixes closer
     /// than min(spacing, 10 m) are merged.
     pub spacing: f64,
@@ -330,6 +336,7 @@ impl Default for RouteOptions {
             constant_speed_limit: None,
             format: RouteFormat::Auto,
             stops: Vec::new(),
+            signals: Vec::new(),
             spacing: super::route_import::track::DEFAULT_SPACING,
             elevation_window: super::route_import::smoothing::DEFAULT_ELEVATION_WINDOW,
             max_gap: super::route_import::track::DEFAULT_MAX_GAP,

@@ -1,5 +1,6 @@
 //! A route: speed limits and slope along position.
 
+use super::{Signal, Stop};
 use serde::{de::IgnoredAny, Deserialize, Serialize};
 
 /// A route in SI units.
@@ -27,11 +28,15 @@ pub struct Route {
     /// Speed at the end [m/s] (default 0: stop at the end).
     #[serde(default)]
     pub end_speed: f64,
-    /// Positions [m] strictly inside the route where the vehicle must come to rest (bus stops,
-    /// stop signs), increasing; each becomes a grid node with speed 0 (default none). Dwell
-    /// time there is not part of the plan: subtract it from the final time.
+    /// Stops strictly inside the route where the vehicle must come to rest (bus stops, stop
+    /// signs), increasing in x; each becomes a grid node with speed 0 (default none). A stop's
+    /// dwell is part of the final time; its timetable is a time window ([`Stop`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub stops: Vec<f64>,
+    pub stops: Vec<Stop>,
+    /// Traffic signals with fixed timing, increasing in x (default none): a plan crosses each
+    /// inside a green phase ([`Signal`], [`crate::plan::plan_speed`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub signals: Vec<Signal>,
     /// Time windows: positions [m] the plan must pass within [earliest, latest] seconds after
     /// departure (default none). Each becomes a grid node; a window outside the route, with
     /// latest < earliest or that no plan can meet is a plan status `infeasible` with the
@@ -68,7 +73,9 @@ struct RouteWire {
     #[serde(default)]
     end_speed: f64,
     #[serde(default)]
-    stops: Vec<f64>,
+    stops: Vec<Stop>,
+    #[serde(default)]
+    signals: Vec<Signal>,
     #[serde(default)]
     time_windows: Vec<TimeWindow>,
     #[serde(default, rename = "lat")]
@@ -94,6 +101,7 @@ impl From<RouteWire> for Route {
             start_speed: w.start_speed,
             end_speed: w.end_speed,
             stops: w.stops,
+            signals: w.signals,
             time_windows: w.time_windows,
         }
     }
@@ -103,6 +111,17 @@ impl Route {
     /// Route length [m].
     pub fn length(&self) -> f64 {
         self.x.last().copied().unwrap_or(0.0)
+    }
+
+    /// Positions [m] of the stops.
+    pub fn stop_positions(&self) -> Vec<f64> {
+        self.stops.iter().map(|s| s.x).collect()
+    }
+
+    /// Whether the route needs the traffic layer of the planner: signals, or stops with dwell
+    /// or a timetable.
+    pub fn has_traffic(&self) -> bool {
+        !self.signals.is_empty() || self.stops.iter().any(|s| !s.is_plain())
     }
 
     /// Index of the last route point at or before position `p` (0 before the start).
@@ -151,6 +170,7 @@ mod tests {
             start_speed: 0.0,
             end_speed: 0.0,
             stops: Vec::new(),
+            signals: Vec::new(),
             time_windows: Vec::new(),
         };
         assert_eq!(r.limit_at(99.9), 10.0);

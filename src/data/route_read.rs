@@ -22,7 +22,7 @@ use super::options::{
     slope_unit_from_header, speed_unit_from_header, RouteOptions, SlopeUnit, SpeedUnit,
 };
 use super::table::Table;
-use super::Route;
+use super::{Route, Signal, Stop};
 use crate::{Error, Result};
 use serde::Deserialize;
 use serde_json::Value;
@@ -60,7 +60,8 @@ struct SegmentsDoc {
     slope: Option<SlopeJs>,
     start_speed: Option<f64>,
     end_speed: Option<f64>,
-    stops: Option<Vec<f64>>,
+    stops: Option<Vec<Stop>>,
+    signals: Option<Vec<Signal>>,
 }
 
 #[derive(Deserialize)]
@@ -178,6 +179,7 @@ fn from_segments_doc(doc: SegmentsDoc, o: &RouteOptions) -> Result<Route> {
     r.start_speed = doc.start_speed.unwrap_or(o.start_speed);
     r.end_speed = doc.end_speed.unwrap_or(o.end_speed);
     r.stops = doc.stops.unwrap_or_else(|| o.stops.clone());
+    r.signals = doc.signals.unwrap_or_else(|| o.signals.clone());
     r.validate()?;
     Ok(r)
 }
@@ -247,6 +249,7 @@ fn from_table(table: &Table, o: &RouteOptions) -> Result<Route> {
         start_speed: number("startSpeed", o.start_speed)?,
         end_speed: number("endSpeed", o.end_speed)?,
         stops: o.stops.clone(),
+        signals: o.signals.clone(),
         time_windows: Vec::new(),
     };
     route.validate()?;

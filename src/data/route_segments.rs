@@ -84,6 +84,7 @@ impl Route {
             start_speed: 0.0,
             end_speed: 0.0,
             stops: Vec::new(),
+            signals: Vec::new(),
             time_windows: Vec::new(),
         };
         route.validate()?;

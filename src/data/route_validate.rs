@@ -104,26 +104,82 @@ impl Route {
         self.check_stops()
     }
 
-    /// Checks `stops`: each finite, at least [`STOP_GAP`] inside the route and after the
-    /// previous stop. Error: `InvalidRoute` at the route point before the stop, naming it.
+    /// Checks `stops` (each finite, at least [`STOP_GAP`] inside the route and after the
+    /// previous stop; dwell finite ≥ 0; timetable times finite), `signals` (inside the route,
+    /// cycle > 0, 0 < greenDuration ≤ cycle, greenStart finite) and the time windows (finite).
+    /// Error: `InvalidRoute` at the route point before the element, naming it (0-based index
+    /// in its list). A timetable that cannot be kept is not an error but a plan status.
     pub(crate) fn check_stops(&self) -> Result<()> {
         let n = self.x.len();
         let length = self.length();
-        for (i, &p) in self.stops.iter().enumerate() {
-            let at = self.x.partition_point(|&xi| xi <= p).saturating_sub(1);
-            let prev = if i > 0 { self.stops[i - 1] } else { 0.0 };
+        let point = |p: f64| {
+            self.x
+                .partition_point(|&xi| xi <= p)
+                .saturating_sub(1)
+                .min(n.saturating_sub(1))
+        };
+        let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
+        for (i, s) in self.stops.iter().enumerate() {
+            let p = s.x;
+            let prev = if i > 0 { self.stops[i - 1].x } else { 0.0 };
             if !(p.is_finite() && p >= prev + STOP_GAP && p <= length - STOP_GAP) {
                 return Err(Error::InvalidRoute {
-                    index: at.min(n.saturating_sub(1)),
+                    index: point(p),
                     message: format!(
                         "stop {i} at x = {p} m must lie inside (0, {length}) m and after the \
                          previous stop, by 1 mm at least"
                     ),
                 });
             }
+            if !(s.dwell.is_finite() && s.dwell >= 0.0) {
+                return Err(Error::InvalidRoute {
+                    index: point(p),
+                    message: format!(
+                        "stop {i} at x = {p} m: dwell {} s must be a finite number ≥ 0",
+                        s.dwell
+                    ),
+                });
+            }
+            if !(finite(s.arrive_after) && finite(s.depart_by)) {
+                return Err(Error::InvalidRoute {
+                    index: point(p),
+                    message: format!(
+                        "stop {i} at x = {p} m: arriveAfter and departBy must be finite \
+                         numbers [s] (or absent)"
+                    ),
+                });
+            }
+        }
+        for (i, g) in self.signals.iter().enumerate() {
+            let fail = |what: String| {
+                Err(Error::InvalidRoute {
+                    index: point(g.x),
+                    message: format!("signal {i} at x = {} m: {what}", g.x),
+                })
+            };
+            if !(g.x.is_finite() && g.x > 0.0 && g.x < length) {
+                return fail(format!("must lie inside the route (0, {length}) m"));
+            }
+            if !(g.cycle.is_finite() && g.cycle > 0.0) {
+                return fail(format!("cycle {} s must be a finite number > 0", g.cycle));
+            }
+            if !(g.green_duration.is_finite()
+                && g.green_duration > 0.0
+                && g.green_duration <= g.cycle)
+            {
+                return fail(format!(
+                    "greenDuration {} s must be > 0 and at most the cycle ({} s)",
+                    g.green_duration, g.cycle
+                ));
+            }
+            if !(g.green_start.is_finite() && g.green_start.abs() <= 1e9) {
+                return fail(format!(
+                    "greenStart {} s must be a finite number of seconds",
+                    g.green_start
+                ));
+            }
         }
         for (i, w) in self.time_windows.iter().enumerate() {
-            let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
             if !(w.x.is_finite() && finite(w.earliest) && finite(w.latest)) {
                 return Err(Error::InvalidRoute {
                     index: self.x.partition_point(|&xi| xi <= w.x).saturating_sub(1),

@@ -142,8 +142,12 @@ impl Model {
             }
         }
         let e = self.efficiency;
-        if !(e.drive.is_finite() && e.regen.is_finite() && e.drive > 0.0 && e.regen > 0.0) {
-            return bad("efficiencies must be positive".into());
+        if !(e.drive.is_finite() && e.regen.is_finite() && e.drive > 0.0 && e.regen >= 0.0) {
+            return bad(format!(
+                "efficiency.drive must be > 0 and efficiency.regen ≥ 0 (0: no regeneration), \
+                 got {} and {}",
+                e.drive, e.regen
+            ));
         }
         Ok(())
     }

@@ -65,7 +65,7 @@ pub fn validate_route(route: &Route) -> Result<()> {
 pub(crate) fn stop_nodes(route: &Route, x: &[f64]) -> Result<Vec<bool>> {
     let mut rest = vec![false; x.len()];
     let tol = 1e-9 * route.length().max(1.0);
-    for (i, &p) in route.stops.iter().enumerate() {
+    for (i, p) in route.stops.iter().map(|s| s.x).enumerate() {
         let k = x.partition_point(|&xk| xk < p - tol);
         if k == 0 || k + 1 >= x.len() || (x[k] - p).abs() > tol {
             return Err(Error::InvalidRoute {
@@ -114,7 +114,8 @@ impl Grid {
             }
         }
         xs.push(length);
-        xs.extend(route.stops.iter().copied());
+        xs.extend(route.stops.iter().map(|s| s.x));
+        xs.extend(route.signals.iter().map(|s| s.x));
         let inside = |p: f64| p > 0.0 && p <= length;
         xs.extend(
             route
@@ -125,7 +126,7 @@ impl Grid {
         );
         xs.sort_by(f64::total_cmp);
         let tol = MERGE * spacing;
-        let is_stop = |p: f64| route.stops.contains(&p);
+        let is_stop = |p: f64| route.stops.iter().any(|s| s.x == p);
         let mut x: Vec<f64> = Vec::with_capacity(xs.len());
         for p in xs {
             let len = x.len();
@@ -233,6 +234,7 @@ mod tests {
             start_speed: 0.0,
             end_speed: 0.0,
             stops: Vec::new(),
+            signals: Vec::new(),
             time_windows: Vec::new(),
         }
     }
@@ -293,6 +295,7 @@ mod tests {
             start_speed: 0.0,
             end_speed: 0.0,
             stops: Vec::new(),
+            signals: Vec::new(),
             time_windows: Vec::new(),
         };
         assert!(matches!(Grid::new(&empty, 10.0), Err(Error::Empty { .. })));

@@ -36,6 +36,7 @@ pub mod spatial;
 pub mod sweep;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod temporal;
+pub mod traffic;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub use evaluate::{evaluate, Evaluation, Violations};
@@ -46,5 +47,6 @@ pub use planner::{
     minimum_time, minimum_time_by, plan_speed, MinTime, Plan, PlanStatus, ReferenceGap,
 };
 pub use resample::{resample, TimePlan};
-pub use spatial::IpmSettings;
+pub use spatial::{trajectory_energy, IpmSettings};
 pub use sweep::{sweep_final_time, Sweep, SweepRow};
+pub use traffic::{SignalCrossing, SignalSearch};

@@ -37,7 +37,7 @@ pub enum Method {
 /// Defaults: `finalTime` none (= the minimum time), `limits` [`Limits::default`],
 /// `objective` `"energy"`, `method` `"spatial"`, `spacing` 10 m, `gamma` none (the rule
 /// γ = 10 / u_scale, see [`crate::plan::temporal`]), `tolerance` 1e-6, `maxIterations` 100,
-/// `reference` false, `ipm` [`IpmSettings::default`], `warmStart` none.
+/// `reference` false, `ipm` [`IpmSettings::default`], `warmStart` none, `maxSignalPlans` 64.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct PlanOptions {
@@ -71,6 +71,9 @@ pub struct PlanOptions {
     /// plan's `nodeSpeed`, e.g. for a new final time or a changed limit); ignored when the
     /// count differs.
     pub warm_start: Option<Vec<f64>>,
+    /// Routes with signals: the most interior-point solves the choice of greens may take
+    /// (≥ 1; see [`crate::plan::traffic`]). Default 64.
+    pub max_signal_plans: usize,
 }
 
 impl Default for PlanOptions {
@@ -87,6 +90,7 @@ impl Default for PlanOptions {
             reference: false,
             ipm: IpmSettings::default(),
             warm_start: None,
+            max_signal_plans: 64,
         }
     }
 }

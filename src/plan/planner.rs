@@ -10,6 +10,7 @@ use super::options::{Method, Objective, PlanOptions};
 use super::reference;
 #[cfg(not(target_arch = "wasm32"))]
 use super::temporal::{default_gamma, Goal, Problem, SqpResult, SqpStatus};
+use super::traffic::{self, SignalCrossing, SignalSearch};
 use super::{spatial, Limits};
 use crate::data::Route;
 use crate::model::Model;
@@ -94,6 +95,17 @@ pub struct Plan {
     pub reference: Option<ReferenceGap>,
     /// Why the plan is `infeasible` (or why the solver stopped), in words; `None` otherwise.
     pub reason: Option<String>,
+    /// Dwell [s] at each node (N + 1 values: the vehicle arrives at node j at `t[j]` and
+    /// leaves at `t[j] + dwell[j]`); empty when the route's stops have no dwell.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dwell: Vec<f64>,
+    /// Each traffic signal's crossing and the green it falls in (route order); empty without
+    /// signals.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub signals: Vec<SignalCrossing>,
+    /// How the greens were chosen (routes with signals).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub signal_search: Option<SignalSearch>,
 }
 
 /// Minimum time and the plan that achieves it.
@@ -156,6 +168,9 @@ pub(crate) fn assemble(
         reference: None,
         loss_energy: None,
         reason: None,
+        dwell: Vec::new(),
+        signals: Vec::new(),
+        signal_search: None,
     })
 }
 
@@ -211,6 +226,9 @@ fn infeasible(final_time: f64, min_time: f64, iterations: usize, started: Instan
         reason: Some(format!(
             "the final time {final_time} s is below the minimum time {min_time:.3} s"
         )),
+        dwell: Vec::new(),
+        signals: Vec::new(),
+        signal_search: None,
     }
 }
 
@@ -231,6 +249,9 @@ fn check_options(o: &PlanOptions) -> Result<()> {
     }
     if o.max_iterations == 0 {
         return Err(Error::option("maxIterations", "must be at least 1"));
+    }
+    if o.max_signal_plans == 0 {
+        return Err(Error::option("maxSignalPlans", "must be at least 1"));
     }
     o.ipm.validate()?;
     check_objective(o)?;
@@ -285,6 +306,18 @@ pub fn minimum_time_by(
 ) -> Result<MinTime> {
     let started = Instant::now();
     check_common(model, limits)?;
+    if route.has_traffic() {
+        route.validate()?;
+        check_traffic_method(method)?;
+        let opts = PlanOptions {
+            limits: *limits,
+            spacing,
+            ..PlanOptions::default()
+        };
+        let plan = traffic::plan(route, model, &opts)?;
+        let time = plan.min_time.unwrap_or(plan.final_time);
+        return Ok(MinTime { time, plan });
+    }
     let grid = Grid::new(route, spacing)?;
     if method != Method::Temporal {
         let setup = spatial::Setup::new(&grid, model, limits)?;
@@ -369,6 +402,11 @@ pub(crate) fn temporal_unavailable() -> Error {
 pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Plan> {
     check_options(opts)?;
     check_common(model, &opts.limits)?;
+    if route.has_traffic() {
+        route.validate()?;
+        check_traffic_method(opts.method)?;
+        return traffic::plan(route, model, opts);
+    }
     let grid = Grid::new(route, opts.spacing)?;
     match opts.method {
         Method::Spatial => {
@@ -381,6 +419,18 @@ pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Pl
         #[cfg(target_arch = "wasm32")]
         Method::Temporal => Err(temporal_unavailable()),
     }
+}
+
+/// Signals, dwell and timetables are planned by the spatial method only.
+fn check_traffic_method(method: Method) -> Result<()> {
+    if method == Method::Spatial {
+        return Ok(());
+    }
+    Err(Error::option(
+        "method",
+        "a route with signals, or stops with dwell or a timetable, is planned by method \
+         \"spatial\" (the default) only",
+    ))
 }
 
 /// `method: "reference"` and `reference: true` (the Clarabel certificate) are not compiled

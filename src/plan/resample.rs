@@ -58,7 +58,8 @@ pub struct TimePlan {
 }
 
 /// Samples `plan` every `dt` [s] (the last sample at the end of the plan, in place of the last
-/// regular sample: the last interval is dt … 2 dt), with the
+/// regular sample: the last interval is dt … 2 dt), holding speed 0 for each stop's `dwell`,
+/// with the
 /// boundary speeds of `route`. Errors: dt not finite or ≤ 0 or giving more than 10⁷ samples
 /// (`dt`); an infeasible or malformed plan (`plan`); an invalid route
 /// ([`super::grid::validate_route`]) or model ([`Model::validate`]).
@@ -85,10 +86,19 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
         }
         _ => knots(plan, route.start_speed, route.end_speed, &rest),
     };
-    // Piece durations and accelerations.
-    let mut dur = Vec::with_capacity(s.len() - 1);
-    let mut acc = Vec::with_capacity(s.len() - 1);
+    // Pieces: (start position, start speed, acceleration, duration), with a hold of speed 0
+    // for each stop's dwell (spatial plans: the knots are the nodes, `plan.dwell` per node).
+    let hold = |i: usize| {
+        plan.dwell
+            .get(i)
+            .copied()
+            .filter(|_| s.len() == plan.x.len())
+    };
+    let mut pieces: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(s.len());
     for i in 0..s.len() - 1 {
+        if let Some(d) = hold(i).filter(|&d| d > 0.0) {
+            pieces.push((s[i], 0.0, 0.0, d));
+        }
         let ds = s[i + 1] - s[i];
         if !(w[i] + w[i + 1] > 0.0 && ds > 0.0) {
             return Err(Error::option(
@@ -96,9 +106,16 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
                 format!("stands still between x = {} m and {} m", s[i], s[i + 1]),
             ));
         }
-        dur.push(2.0 * ds / (w[i] + w[i + 1]));
-        acc.push((w[i + 1] * w[i + 1] - w[i] * w[i]) / (2.0 * ds));
+        let a = (w[i + 1] * w[i + 1] - w[i] * w[i]) / (2.0 * ds);
+        pieces.push((s[i], w[i], a, 2.0 * ds / (w[i] + w[i + 1])));
     }
+    let ends: Vec<f64> = pieces
+        .iter()
+        .skip(1)
+        .map(|p| p.0)
+        .chain(std::iter::once(s[s.len() - 1]))
+        .collect();
+    let dur: Vec<f64> = pieces.iter().map(|p| p.3).collect();
     let total: f64 = dur.iter().sum();
     if !(dt.is_finite() && dt > 0.0) || total / dt > 1e7 {
         return Err(Error::option(
@@ -135,9 +152,9 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
             i += 1;
         }
         let tau = (t - start).clamp(0.0, dur[i]);
-        let a = acc[i];
-        let v = (w[i] + a * tau).max(0.0);
-        let x = (s[i] + w[i] * tau + 0.5 * a * tau * tau).min(s[i + 1]);
+        let (s0, w0, a, _) = pieces[i];
+        let v = (w0 + a * tau).max(0.0);
+        let x = (s0 + w0 * tau + 0.5 * a * tau * tau).min(ends[i]);
         let alpha = route.slope_at(x);
         out.t.push(t);
         out.x.push(x);

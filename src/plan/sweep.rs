@@ -81,7 +81,7 @@ pub fn sweep_final_time(
             ));
         }
     }
-    let grid = Grid::new(route, opts.spacing)?;
+    let grid = Grid::new(&super::traffic::Motion::of(route).route, opts.spacing)?;
     let total = opts.slowdowns.len() + 1;
     let base = PlanOptions {
         limits: opts.limits,
@@ -136,6 +136,13 @@ pub fn sweep_final_time(
 /// greatest-profile pass for all rows), the temporal
 /// one from its segment speeds (one minimum-time solve and one reference minimum time).
 enum RowSolver<'a> {
+    /// A route with signals or dwell: each row is a full traffic plan (the search of greens
+    /// starts afresh at each final time).
+    Traffic {
+        route: &'a Route,
+        model: &'a Model,
+        base: &'a PlanOptions,
+    },
     Spatial {
         route: &'a Route,
         grid: &'a Grid,
@@ -194,6 +201,11 @@ impl<'a> RowSolver<'a> {
             };
             return Ok((s, tmin));
         }
+        if route.has_traffic() {
+            let tmin =
+                super::minimum_time_by(route, model, &base.limits, base.spacing, base.method)?.time;
+            return Ok((RowSolver::Traffic { route, model, base }, tmin));
+        }
         let setup = spatial::Setup::new(grid, model, &base.limits)?;
         let tmin = setup.min_time();
         let s = RowSolver::Spatial {
@@ -210,6 +222,13 @@ impl<'a> RowSolver<'a> {
 
     fn solve(&mut self, final_time: f64) -> Result<Plan> {
         match self {
+            RowSolver::Traffic { route, model, base } => {
+                let o = PlanOptions {
+                    final_time: Some(final_time),
+                    ..(*base).clone()
+                };
+                super::plan_speed(route, model, &o)
+            }
             RowSolver::Spatial {
                 route,
                 grid,

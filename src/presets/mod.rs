@@ -8,6 +8,8 @@
 //!   and a sinusoidal slope.
 //! * **Case B** (section 7.2): the BMW i3 on the 1000 m LongiControl deterministic track.
 
+pub mod bus185;
+
 use crate::data::Route;
 use crate::sim::{CarParams, TruckParams};
 
@@ -45,6 +47,7 @@ pub fn route_from_signs(
         start_speed: 0.0,
         end_speed: 0.0,
         stops: Vec::new(),
+        signals: Vec::new(),
         time_windows: Vec::new(),
     }
 }
@@ -229,6 +232,12 @@ pub struct CaseInfo {
     /// Reader options of the case's shipped real logs ([`RealLog::options`]; `carReal` only).
     #[serde(default)]
     pub log_options: Option<RealLogOptions>,
+    /// The model to plan with when the case has no log to fit (`bus185`: the source's bus).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<crate::model::Model>,
+    /// A recorded run on the route (`bus185`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recorded: Option<bus185::RecordedRun>,
 }
 
 /// The paper's reported figures for a case (absent fields: the paper gives none).
@@ -323,6 +332,8 @@ pub fn all() -> Vec<CaseInfo> {
             },
             ev_preset: None,
             log_options: None,
+            model: None,
+            recorded: None,
         },
         CaseInfo {
             id: "carB".into(),
@@ -342,6 +353,8 @@ pub fn all() -> Vec<CaseInfo> {
             },
             ev_preset: None,
             log_options: None,
+            model: None,
+            recorded: None,
         },
         CaseInfo {
             id: "carReal".into(),
@@ -359,8 +372,38 @@ pub fn all() -> Vec<CaseInfo> {
                 road: RealLog::Road.options(),
                 dyno: RealLog::Dyno.options(),
             }),
+            model: None,
+            recorded: None,
         },
+        bus185_case(),
     ]
+}
+
+/// The bus route 185 case ([`bus185`]): the source's bus as the model and as the plant, the
+/// recorded run beside the plans.
+pub fn bus185_case() -> CaseInfo {
+    let model = bus185::bus185_model();
+    // the closed loop's force range: ±2 m/s² on the bus (the source sets no force limit)
+    let force = 2.0 * bus185::BUS_MASS;
+    CaseInfo {
+        id: "bus185".into(),
+        title: "Singapore bus route 185 (TUM FTM): 15.9 km, 34 signals, 28 stops with dwell".into(),
+        section: "TUMFTM/Eco-Driving".into(),
+        plant: crate::sim::TruthPlant::Model(crate::sim::ModelPlant {
+            model: model.clone(),
+            input_limits: Some([-force, force]),
+        }),
+        route: bus185::bus185_route(),
+        accel_max: bus185::BUS_ACCEL_MAX,
+        input_limits: (-force, force),
+        power_limits: None,
+        slowdowns: vec![0.0, 0.05, 0.1, 0.2],
+        paper: PaperFigures::default(),
+        ev_preset: None,
+        log_options: None,
+        model: Some(model),
+        recorded: Some(bus185::bus185_recorded()),
+    }
 }
 
 /// Real-car case route: 2000 m flat, 50 km/h to 500 m, 80 km/h to 1500 m, 50 km/h to the end,

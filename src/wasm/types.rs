@@ -98,12 +98,29 @@ export interface Route {
   x: Series; speedLimit: Series; slope: Series;
   /** Speed at the start [m/s], default 0. */ startSpeed?: number;
   /** Speed at the end [m/s], default 0. */ endSpeed?: number;
-  /** Positions [m] strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing; default none. Dwell time is not planned: subtract it from finalTime. */ stops?: number[];
+  /** Stops strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing in x; default none. A number is a stop without dwell; the dwell is part of finalTime. */ stops?: (number | Stop)[];
+  /** Traffic signals with fixed timing, increasing in x; default none: a plan crosses each inside a green (see `Plan.signals`). */ signals?: Signal[];
   /** Time windows: position x [m] passed between earliest and latest [s] after departure (either may be null); default none. A window outside the route, closing before it opens or that no plan can meet makes the plan `infeasible` with a `reason`. */
   timeWindows?: TimeWindow[];
   /** Drawing fields of an `ImportedRoute`: accepted, and ignored, by every function that takes a route. */
   format?: RouteFormat; lat?: Series | null; lon?: Series | null; elevation?: Series | null;
   warnings?: RouteWarning[]; track?: TrackSummary | null;
+}
+
+/** A stop with dwell and timetable: arrival ≥ arriveAfter, arrival + dwell ≤ departBy [s after departure]. */
+export interface Stop { x: number; /** [s], default 0 */ dwell?: number; arriveAfter?: number | null; departBy?: number | null }
+
+/** A signal with fixed timing: green on [greenStart + k·cycle, greenStart + k·cycle + greenDuration] for every integer k [s]; red (and yellow) otherwise. */
+export interface Signal { x: number; cycle: number; greenStart: number; greenDuration: number }
+
+/** A signal's crossing in a plan: the green it falls in (the nearest one when `onGreen` is false). */
+export interface SignalCrossing { index: number; x: number; time: number; greenStart: number; greenEnd: number; onGreen: boolean; speed: number }
+
+/** How a plan chose the green of each signal (a branch and bound over the two greens around each red crossing). */
+export interface SignalSearch {
+  /** Interior-point solves. */ plans: number; /** Branches closed without a solve. */ pruned: number;
+  /** Every branch explored or bounded (false: maxSignalPlans ran out; the plan is the best found). */ complete: boolean;
+  /** Energy [J] of the same plan without signals: a lower bound. */ lowerBound: number;
 }
 
 /** A format `parseRoute` reads. */
@@ -144,7 +161,8 @@ export interface RouteOptions {
   /** default 0 */ startSpeed?: number; /** default 0 */ endSpeed?: number;
   /** Limit [m/s] where the file has none (tables without a limit column; GPX; GeoJSON lines without a usable maxspeed, default 50 km/h with a warning). */ constantSpeedLimit?: number;
   /** default "auto": `<` → gpx, JSON with a GeoJSON `type` → geojson, other JSON → json, else csv. */ format?: "auto" | RouteFormat;
-  /** Stops [m] for the parsed route (a JSON document's own `stops` win); default none. */ stops?: number[];
+  /** Stops for the parsed route (a JSON document's own `stops` win); default none. */ stops?: (number | Stop)[];
+  /** Signals for the parsed route (a JSON document's own `signals` win); default none. */ signals?: Signal[];
   /** Node spacing [m] of an imported track, default 10; GPS fixes closer than min(spacing, 10 m) are merged. */ spacing?: number;
   /** Elevation smoothing window [m] (least-squares gradient over ±window/2), default 200; 0 = none. */ elevationWindow?: number;
   /** Longest jump [m] between consecutive points or parts before the track is rejected, default 5000. */ maxGap?: number;
@@ -344,6 +362,7 @@ export interface PlanOptions {
   /** Also solve the Clarabel reference and report the gap (default false): the certificate of the spatial method (or its convex relaxation, with power limits or a `v` term). */ reference?: boolean;
   /** Spatial method: interior-point settings. */ ipm?: IpmSettings;
   /** Spatial method: node speeds [m/s] to start from (a previous plan's `nodeSpeed` on the same grid, e.g. for a new final time); ignored when the length differs. */ warmStart?: Series | null;
+  /** Routes with signals: the most interior-point solves the choice of greens may take (default 64). */ maxSignalPlans?: number;
 }
 
 /** Solver outcome of a plan: never an exception. */
@@ -361,6 +380,9 @@ export interface Plan {
   lossEnergy: number | null;
   iterations: number; constraintViolation: number; solveTimeMs: number;
   reference: { energy: number; finalTime: number; gap: number } | null;
+  /** Dwell [s] per node (N + 1; arrival t[j], departure t[j] + dwell[j]); absent when no stop has a dwell. */ dwell?: Series;
+  /** Each signal's crossing (routes with signals). */ signals?: SignalCrossing[];
+  /** How the greens were chosen (routes with signals). */ signalSearch?: SignalSearch;
 }
 
 /** Result of `minimumTime`. */

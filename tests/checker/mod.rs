@@ -258,7 +258,7 @@ pub fn check(route: &Route, model: &Model, l: &Limits, tf: f64, x: &[f64], w: &[
             format!("node {j}: speed {} instead of the route's {v}", w[j])
         });
     }
-    for &s in &route.stops {
+    for s in route.stops.iter().map(|s| s.x) {
         match node_of(x, s) {
             Some(j) => c.note(w[j].abs() / vmax, || {
                 format!("stop at {s} m: speed {}", w[j])

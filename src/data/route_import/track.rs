@@ -550,6 +550,7 @@ pub(crate) fn build(
             start_speed: o.start_speed,
             end_speed: o.end_speed,
             stops: o.stops.clone(),
+            signals: o.signals.clone(),
             time_windows: Vec::new(),
         },
         lat,

@@ -598,8 +598,10 @@ impl<'a> Ipm<'a> {
                 l.g1 = r.p * w.d1 + r.q * t.d1 + r.l1;
                 sums.row(l, r);
             }
+            // the curvature of the time rows that sum this segment; a lower time bound's
+            // (−τ, concave) is left out, which keeps the matrix positive definite
             let gl: f64 = (self.rows.global.iter().zip(&self.glob))
-                .filter(|(row, _)| k < row.end)
+                .filter(|(row, _)| k < row.end && row.tangent.is_none() && row.sign > 0.0)
                 .map(|(row, st)| st.lam * row.sign / ts)
                 .sum();
             let [h00, h01, h11, a0, a1, ass] = sums.block(&w, &t, gl);
@@ -657,15 +659,26 @@ impl<'a> Ipm<'a> {
         for (g, row) in self.rows.global.iter().enumerate() {
             let f = row.sign / ts;
             let st = &mut self.glob[g];
-            st.c = f * self.times[row.end] + row.r;
-            acc.pinf = larger(acc.pinf, (st.c + st.sig).abs());
-            acc.gap += st.sig * st.lam;
             let gr = &mut self.gg[g * nn..(g + 1) * nn];
             gr.fill(0.0);
-            for (k, t) in self.tau[..row.end].iter().enumerate() {
-                gr[k] += f * t.d0;
-                gr[k + 1] += f * t.d1;
+            match &row.tangent {
+                None => {
+                    st.c = f * self.times[row.end] + row.r;
+                    for (k, t) in self.tau[..row.end].iter().enumerate() {
+                        gr[k] += f * t.d0;
+                        gr[k + 1] += f * t.d1;
+                    }
+                }
+                Some((c0, grad)) => {
+                    let lin: f64 = c0 + grad.iter().zip(&self.e).map(|(a, b)| a * b).sum::<f64>();
+                    st.c = f * lin + row.r;
+                    for (gj, a) in gr.iter_mut().zip(grad) {
+                        *gj = f * a;
+                    }
+                }
             }
+            acc.pinf = larger(acc.pinf, (st.c + st.sig).abs());
+            acc.gap += st.sig * st.lam;
             for &j in &self.pinned {
                 gr[j] = 0.0;
             }
@@ -960,6 +973,7 @@ impl<'a> Ipm<'a> {
         let mut it = 0;
         let mut best = (f64::INFINITY, self.e.clone());
         let mut short_steps = 0;
+        let mut a_last = 0.0;
         let mut step = None;
         loop {
             let Measures { pinf, dinf, gap, f } = self.evaluate(step);
@@ -980,7 +994,10 @@ impl<'a> Ipm<'a> {
                 break;
             }
             let mu = gap / count;
-            if rel_gap < 1e-2 * st.tolerance || short_steps >= 3 {
+            // a gap far below the tolerance ends the run unless the rows are still being met
+            // (nonlinear rows: the linearised slacks leave a residual that full steps remove)
+            let converging = pinf > st.tolerance && a_last > 0.5;
+            if (rel_gap < 1e-2 * st.tolerance && !converging) || short_steps >= 3 {
                 status = if best.0 <= st.tolerance_reduced {
                     IpmStatus::Optimal
                 } else {
@@ -999,11 +1016,16 @@ impl<'a> Ipm<'a> {
             let (ap, ad, af) = self.predictor();
             let mu_aff = (gap + ad * af.sl + ap * af.ls + ap * ad * af.ss) / count;
             let sc = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
-            let (ap, ad) = self.corrector(sc * mu, st.step_fraction);
+            // the centring target never below a small share of the tolerance's gap: a target
+            // of 1e-40 on a converged gap while the rows are still being met makes the
+            // system singular in its multipliers
+            let target = (sc * mu).max(1e-3 * st.tolerance * f.abs().max(1.0) / count);
+            let (ap, ad) = self.corrector(target, st.step_fraction);
             let a = ap.min(ad);
             short_steps = if a < 1e-3 { short_steps + 1 } else { 0 };
+            a_last = a;
             self.take(a);
-            step = Some((a, sc * mu));
+            step = Some((a, target));
         }
         let e = if status == IpmStatus::Optimal && best.0 > st.tolerance {
             best.1

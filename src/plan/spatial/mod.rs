@@ -28,6 +28,7 @@ mod greatest;
 pub(crate) mod ipm;
 pub(crate) mod physics;
 pub(crate) mod rows;
+mod start;
 mod tridiag;
 
 use super::planner::{Plan, PlanStatus};
@@ -219,6 +220,22 @@ pub(crate) fn plan_state(
         let p = assemble(grid, &setup.ph, &rows, e, tf, tmin, st, 0, started);
         return Ok((p, None));
     }
+    let warm = req
+        .warm
+        .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
+    let start: Vec<f64> = match warm {
+        Some(w) => w.iter().map(|v| 0.5 * v * v).collect(),
+        None => {
+            // windows: a start that passes each inside it ([`start`]), else the uniform one
+            let within = (!wins.is_empty())
+                .then(|| start::window_start(grid, setup, &rows, &wins, tf))
+                .flatten();
+            within.unwrap_or_else(|| {
+                let c2 = tmin / tf;
+                setup.emax.iter().map(|e| e * c2).collect()
+            })
+        }
+    };
     let mut ipm = Ipm::new(
         grid,
         &setup.ph,
@@ -227,20 +244,23 @@ pub(crate) fn plan_state(
         &setup.fixed,
         req.settings,
     );
-    let warm = req
-        .warm
-        .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
-    let start: Vec<f64> = match warm {
-        Some(w) => w.iter().map(|v| 0.5 * v * v).collect(),
-        None => {
-            let c2 = tmin / tf;
-            setup.emax.iter().map(|e| e * c2).collect()
-        }
-    };
     if !req.state.is_some_and(|st| ipm.start_from(st)) {
         ipm.start(&start, warm.is_some());
     }
-    let r = ipm.run();
+    let mut r = ipm.run();
+    // lower time bounds (non-convex): the run above drops their negative curvature and may
+    // end near, not at, the optimum; the convex-concave rounds from its point finish it
+    if rows.has_lower_time_bounds()
+        && r.status != IpmStatus::Optimal
+        && r.e.iter().all(|v| v.is_finite())
+    {
+        let polished = convex_concave(grid, setup, &rows, req.settings, r.e.clone(), true);
+        if polished.status == IpmStatus::Optimal {
+            let it = r.iterations + polished.iterations;
+            r = polished;
+            r.iterations = it;
+        }
+    }
     let status = match r.status {
         IpmStatus::Optimal => PlanStatus::Optimal,
         IpmStatus::IterationLimit => PlanStatus::IterationLimit,
@@ -269,6 +289,64 @@ pub(crate) fn plan_state(
     };
     let state = (status == PlanStatus::Optimal).then_some(r.state);
     Ok((plan, state))
+}
+
+/// Outer iterations of the convex–concave procedure at most.
+pub const CCP_MAX_ROUNDS: usize = 6;
+/// The procedure stops when no node energy moves by more than this share of its cap.
+pub const CCP_TOLERANCE: f64 = 1e-3;
+
+/// The interior-point method on a problem with lower time bounds (an `earliest` of a time
+/// window: earliest − Σ τ_k(E) ≤ 0 is concave, since τ is convex in E), by the convex–concave
+/// procedure: each round replaces those rows by their tangents at the last solution (a convex
+/// inner approximation: its solutions meet the true rows) and solves it from the previous
+/// round's state; the rounds' energies never increase, and the procedure stops at a fixed
+/// point (a KKT point of the true problem), after [`CCP_MAX_ROUNDS`], or when a round does not
+/// end `optimal`. The iterations of all rounds are summed. The first tangent point is the
+/// start, which should meet the windows ([`start::window_start`]) for the first round to be
+/// feasible.
+fn convex_concave(
+    grid: &Grid,
+    setup: &Setup,
+    rows: &Rows,
+    settings: IpmSettings,
+    start: Vec<f64>,
+    warm: bool,
+) -> ipm::IpmResult {
+    let mut point = start;
+    let mut iterations = 0;
+    let mut round = 0;
+    loop {
+        let tangent = rows.with_tangents(grid, &point);
+        let mut ipm = Ipm::new(
+            grid,
+            &setup.ph,
+            &tangent,
+            &setup.cap,
+            &setup.fixed,
+            settings,
+        );
+        ipm.start(&point, round > 0 || warm);
+        let mut r = ipm.run();
+        iterations += r.iterations;
+        round += 1;
+        let moved =
+            r.e.iter()
+                .zip(&point)
+                .zip(&setup.cap)
+                .fold(0.0_f64, |m, ((a, b), c)| {
+                    m.max((a - b).abs() / c.max(1e-12))
+                });
+        let done = r.status != IpmStatus::Optimal
+            || moved <= CCP_TOLERANCE
+            || round >= CCP_MAX_ROUNDS
+            || r.e.iter().any(|v| !v.is_finite());
+        if done {
+            r.iterations = iterations;
+            return r;
+        }
+        point.copy_from_slice(&r.e);
+    }
 }
 
 /// Largest row value max(0, c_i(E)) over every row but the energy pieces: the relative
@@ -379,5 +457,46 @@ fn assemble(
         reference: None,
         loss_energy: None,
         reason: None,
+        dwell: Vec::new(),
+        signals: Vec::new(),
+        signal_search: None,
     }
+}
+
+/// Battery energy [J] of a driven trajectory by the planner's own energy function: the
+/// samples (x_i, v_i) in time order, each stretch between two samples driven at constant
+/// acceleration (w² linear in x), its energy max(drive·N, regen·N) of the input work N
+/// exactly as a plan's segment ([`physics`]). Stretches without movement (x_{i+1} ≤ x_i,
+/// standing still) cost nothing; the slope is the route's at each stretch's midpoint. For
+/// comparing a recorded run with a plan on one energy function.
+///
+/// Errors: arrays of unequal length or with a non-finite value or a negative speed
+/// (`INVALID_OPTION` naming `x`/`v`), a model the spatial formulation does not take.
+pub fn trajectory_energy(route: &Route, model: &Model, x: &[f64], v: &[f64]) -> Result<f64> {
+    if x.len() != v.len() {
+        return Err(crate::Error::option(
+            "v",
+            format!("has {} values but x has {}", v.len(), x.len()),
+        ));
+    }
+    if let Some(i) = (0..x.len()).find(|&i| !(x[i].is_finite() && v[i].is_finite() && v[i] >= 0.0))
+    {
+        return Err(crate::Error::option(
+            "x",
+            format!("sample {i}: x and v must be finite and v ≥ 0"),
+        ));
+    }
+    let ph = Physics::of(model)?;
+    let mut energy = 0.0;
+    for i in 1..x.len() {
+        let dx = x[i] - x[i - 1];
+        if dx <= 0.0 {
+            continue;
+        }
+        let (e0, e1) = (0.5 * v[i - 1] * v[i - 1], 0.5 * v[i] * v[i]);
+        let alpha = route.slope_at(x[i - 1] + 0.5 * dx);
+        let tau = duration(dx, e0, e1);
+        energy += ph.energy(ph.work(dx, alpha, e0, e1, &tau).v);
+    }
+    Ok(energy)
 }

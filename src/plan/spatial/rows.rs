@@ -60,8 +60,9 @@ pub(crate) enum Side {
     Lower,
 }
 
-/// A global row: sign·(Σ_{k<end} τ_k)/T_s + r ≤ 0.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A global row: sign·(Σ_{k<end} τ_k)/T_s + r ≤ 0, or with `tangent` the same row with the
+/// time replaced by its tangent at a point E⁰ (see [`Rows::with_tangents`]).
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Global {
     /// Segments 0 … end−1 are summed.
     pub end: usize,
@@ -69,6 +70,9 @@ pub(crate) struct Global {
     pub sign: f64,
     /// Constant.
     pub r: f64,
+    /// The tangent t⁰ + gᵀ(E − E⁰) = c₀ + gᵀE of Σ_{k<end} τ_k at E⁰, as (c₀, g over nodes
+    /// 0 … end): a linear row with no curvature.
+    pub tangent: Option<(f64, Vec<f64>)>,
 }
 
 /// The rows of one problem.
@@ -229,6 +233,7 @@ impl Rows {
             end: n,
             sign: 1.0,
             r: -1.0,
+            tangent: None,
         }];
         for w in windows {
             if let Some(l) = w.latest {
@@ -236,6 +241,7 @@ impl Rows {
                     end: w.node,
                     sign: 1.0,
                     r: -l / ts,
+                    tangent: None,
                 });
             }
             if let Some(e) = w.earliest {
@@ -243,6 +249,7 @@ impl Rows {
                     end: w.node,
                     sign: -1.0,
                     r: e / ts,
+                    tangent: None,
                 });
             }
         }
@@ -253,5 +260,34 @@ impl Rows {
             time_scale: ts,
             global,
         }
+    }
+}
+
+impl Rows {
+    /// Whether a row bounds a passing time from below (an `earliest`): with τ convex in E
+    /// such a row is concave, the one non-convexity time windows bring.
+    pub fn has_lower_time_bounds(&self) -> bool {
+        self.global.iter().any(|g| g.sign < 0.0)
+    }
+
+    /// The rows with every lower time bound earliest − Σ τ_k ≤ 0 replaced by its tangent at
+    /// `e0`, earliest − (t⁰ + gᵀ(E − E⁰)) ≤ 0. τ is convex in E, so the tangent lies below
+    /// Σ τ_k everywhere: a point that meets the tangent row meets the true one, and the
+    /// problem with tangents is convex (the convex–concave procedure of
+    /// [`super::plan_state`]).
+    pub fn with_tangents(&self, grid: &Grid, e0: &[f64]) -> Rows {
+        let mut out = self.clone();
+        for g in out.global.iter_mut().filter(|g| g.sign < 0.0) {
+            let mut grad = vec![0.0; g.end + 1];
+            let mut c0 = 0.0;
+            for k in 0..g.end {
+                let t = super::physics::duration(grid.dx[k], e0[k], e0[k + 1]);
+                c0 += t.v - t.d0 * e0[k] - t.d1 * e0[k + 1];
+                grad[k] += t.d0;
+                grad[k + 1] += t.d1;
+            }
+            g.tangent = Some((c0, grad));
+        }
+        out
     }
 }

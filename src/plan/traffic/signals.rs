@@ -1,0 +1,268 @@
+//! Which green each signal is crossed in: a depth-first branch and bound with the spatial
+//! planner inside.
+//!
+//! A node of the search fixes a green window for some of the signals; its plan (the spatial
+//! planner with those windows, the other signals free) is a relaxation of every plan below
+//! it, so its energy bounds theirs from below. The root fixes none: its energy is the
+//! energy of the route without signals. At a node whose plan crosses some signal on red, the
+//! first such signal (in x) branches into the two greens around the crossing, the green that
+//! ended before it and the one that starts after it, the nearer in time explored first; the
+//! nearer branch also fixes every other signal crossed on red to its nearest green (a dive:
+//! a candidate in a few plans; the branches it skips are not searched). A
+//! plan that crosses every signal on green is a candidate; the best candidate is kept and
+//! every node whose bound is not below it is closed. A green no plan can reach or leave in
+//! time closes its node without an interior-point solve (the windows' feasibility check of
+//! [`crate::plan::spatial`]).
+//!
+//! **Bound on the work**: at most `maxSignalPlans` interior-point solves
+//! ([`crate::plan::PlanOptions::max_signal_plans`], default 64); with S signals the first
+//! candidate is found after at most S + 1 solves when no branch is closed on the way. When the
+//! budget ends first, the best candidate so far is returned and the search reports
+//! `complete: false`; with no candidate the plan is `infeasible`, naming the last signal
+//! branched on. Each branch adds a window, so a branch is at most S deep.
+
+use super::choose;
+use super::earliest::Least;
+use super::{crossing_times, solve, Motion, SignalSearch};
+use crate::data::{Route, Stop};
+use crate::plan::grid::Grid;
+use crate::plan::options::PlanOptions;
+use crate::plan::planner::{Plan, PlanStatus};
+use crate::plan::spatial::Setup;
+use crate::Result;
+use web_time::Instant;
+
+/// The phase index of the green nearer in time to a red crossing at `t` (the one that ended
+/// before it or the one that starts after it).
+fn nearest(g: &crate::data::Signal, t: f64) -> i64 {
+    let k = g.phase_index(t);
+    if t - g.green(k).1 <= g.green(k + 1).0 - t {
+        k
+    } else {
+        k + 1
+    }
+}
+
+/// A node of the search: the windows fixed so far and the bound inherited from its parent.
+struct Branch {
+    greens: Vec<Option<(f64, f64)>>,
+    bound: f64,
+}
+
+/// The children of a plan whose crossings `times` include reds (see the module doc), pushed
+/// so that the nearer green is explored first; `None` when every red signal already has a
+/// window (the plan did not converge to its windows).
+fn push_children(
+    motion: &Motion,
+    stack: &mut Vec<Branch>,
+    greens: &[Option<(f64, f64)>],
+    times: &[f64],
+    bound: f64,
+) -> Option<usize> {
+    let n = motion.signals.len();
+    let red: Vec<usize> = (0..n)
+        .filter(|&i| !motion.signals[i].is_green(times[i]))
+        .collect();
+    let i = red.iter().copied().find(|&i| greens[i].is_none())?;
+    let g = &motion.signals[i];
+    let k = g.phase_index(times[i]);
+    let near = nearest(g, times[i]);
+    let far = if near == k { k + 1 } else { k };
+    // the far green fixes signal i alone; the near one (explored first) also fixes every
+    // other red crossing to its nearest green, so that a dive reaches a candidate in few
+    // plans
+    let mut far_greens = greens.to_vec();
+    far_greens[i] = Some(motion.green_window(i, far));
+    stack.push(Branch {
+        greens: far_greens,
+        bound,
+    });
+    let mut near_greens = greens.to_vec();
+    near_greens[i] = Some(motion.green_window(i, near));
+    for &j in red.iter().filter(|&&j| j != i && greens[j].is_none()) {
+        near_greens[j] = Some(motion.green_window(j, nearest(&motion.signals[j], times[j])));
+    }
+    stack.push(Branch {
+        greens: near_greens,
+        bound,
+    });
+    Some(i)
+}
+
+/// Whether a plan crosses every signal on green.
+fn all_green(motion: &Motion, times: &[f64]) -> bool {
+    motion
+        .signals
+        .iter()
+        .zip(times)
+        .all(|(g, &t)| g.is_green(t))
+}
+
+/// The search of the module doc at motion time `tf`.
+pub(crate) fn search(
+    motion: &Motion,
+    grid: &Grid,
+    setup: &Setup,
+    opts: &PlanOptions,
+    least: &Least,
+    tf: f64,
+) -> Result<(Plan, SignalSearch, Option<Motion>)> {
+    let started = Instant::now();
+    let n = motion.signals.len();
+    let budget = opts.max_signal_plans.max(1);
+    let (mut plans, mut pruned) = (0, 0);
+    let mut best: Option<(Plan, Option<Motion>)> = None;
+    let mut lower_bound = 0.0;
+    let mut last_branched: Option<usize> = None;
+    let mut complete = true;
+    let mut stack = Vec::new();
+    let keep = |p: Plan, best: &mut Option<(Plan, Option<Motion>)>| {
+        if best.as_ref().is_none_or(|q| p.energy < q.0.energy) {
+            *best = Some((p, None));
+        }
+    };
+    if tf <= least.time * (1.0 + 1e-6) {
+        // at the least final time only the earliest-arrival greens can be met
+        let greens: Vec<_> = (0..n)
+            .map(|i| Some(motion.green_window(i, least.greens[i])))
+            .collect();
+        stack.push(Branch {
+            greens,
+            bound: f64::NEG_INFINITY,
+        });
+    } else {
+        // the root (no signal windows: the lower bound), the greens of the dynamic program
+        // ([`choose`]) as the first candidate, then the branches of the root
+        let none = vec![None; n];
+        let root = solve(motion, grid, setup, opts, &none, tf)?;
+        if root.status == PlanStatus::Infeasible {
+            let reason = root.reason.clone();
+            let mut p = root;
+            p.reason = reason;
+            let search = SignalSearch {
+                plans,
+                pruned: 1,
+                complete: true,
+                lower_bound,
+            };
+            return Ok((p, search, None));
+        }
+        plans += 1;
+        let optimal = root.status == PlanStatus::Optimal;
+        if optimal {
+            lower_bound = root.energy;
+        }
+        let times = crossing_times(motion, grid, &root);
+        if optimal && all_green(motion, &times) {
+            let search = SignalSearch {
+                plans,
+                pruned,
+                complete: true,
+                lower_bound,
+            };
+            return Ok((root, search, None));
+        }
+        if let Some(c) = choose::choose(motion, grid, setup, &times, tf) {
+            let route = Route {
+                stops: motion
+                    .source
+                    .stops
+                    .iter()
+                    .zip(&c.stop_holds)
+                    .map(|(s, h)| Stop {
+                        dwell: s.dwell + h,
+                        ..*s
+                    })
+                    .collect(),
+                ..motion.source.clone()
+            };
+            let held = Motion::held(&route, c.start_hold);
+            let greens: Vec<_> = (0..n)
+                .map(|i| Some(held.green_window(i, c.greens[i])))
+                .collect();
+            let tf_held = tf - (held.total_dwell - motion.total_dwell);
+            let p = solve(&held, grid, setup, opts, &greens, tf_held)?;
+            if p.status != PlanStatus::Infeasible {
+                plans += 1;
+                let t = crossing_times(&held, grid, &p);
+                if p.status == PlanStatus::Optimal && all_green(&held, &t) {
+                    best = Some((p, Some(held)));
+                }
+            }
+        }
+        let bound = if optimal {
+            root.energy
+        } else {
+            f64::NEG_INFINITY
+        };
+        last_branched = push_children(motion, &mut stack, &none, &times, bound);
+    }
+    while let Some(b) = stack.pop() {
+        if let Some((best, _)) = &best {
+            if b.bound >= best.energy - 1e-9 * best.energy.abs() {
+                pruned += 1;
+                continue;
+            }
+        }
+        if plans >= budget {
+            complete = false;
+            break;
+        }
+        let p = solve(motion, grid, setup, opts, &b.greens, tf)?;
+        if p.status == PlanStatus::Infeasible {
+            pruned += 1;
+            continue;
+        }
+        plans += 1;
+        let optimal = p.status == PlanStatus::Optimal;
+        let times = crossing_times(motion, grid, &p);
+        if all_green(motion, &times) {
+            if optimal {
+                keep(p, &mut best);
+            }
+            continue;
+        }
+        let bound = if optimal { p.energy } else { b.bound };
+        match push_children(motion, &mut stack, &b.greens, &times, bound) {
+            Some(i) => last_branched = Some(i),
+            None => pruned += 1,
+        }
+    }
+    let search = SignalSearch {
+        plans,
+        pruned,
+        complete,
+        lower_bound,
+    };
+    let (plan, used) = match best {
+        Some(pm) => pm,
+        None => {
+            let which = last_branched.map_or_else(String::new, |i| {
+                format!(
+                    " (signal {i} at x = {} m was the last crossed on red)",
+                    motion.signals[i].x
+                )
+            });
+            let reason = if complete {
+                format!(
+                    "no plan at this final time crosses every signal on green{which}: every \
+                     choice of greens is too early or too late; try another final time"
+                )
+            } else {
+                format!(
+                    "no plan crossing every signal on green was found within maxSignalPlans = \
+                     {budget} plans{which}; raise maxSignalPlans or change the final time"
+                )
+            };
+            let p = Plan::infeasible(
+                tf + motion.total_dwell,
+                least.time + motion.total_dwell,
+                Some(reason),
+                opts.method,
+                started,
+            );
+            (p, None)
+        }
+    };
+    Ok((plan, search, used))
+}
