@@ -218,6 +218,10 @@ export interface Case {
   evPreset?: EvPresetOptions | null;
   /** Reader options of the case's shipped real logs (`carReal` only), as `realLogOptions` gives them. */
   logOptions?: { road: LogOptions; dyno: LogOptions } | null;
+  /** The model to plan with when the case has no log to fit (`bus185`: the source's bus, force input). */
+  model?: Model;
+  /** A recorded run on the route (`bus185`: 3 760 s at 1 Hz): times [s], positions [m], speeds [m/s]. */
+  recorded?: { t: Series; x: Series; v: Series };
 }
 
 /** Kinds of shipped real log (`realLogOptions`): BEV on the road or the chassis dyno, or the class-4 truck. */
