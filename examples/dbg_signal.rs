@@ -1,52 +1,17 @@
-use ecodrive::data::{Route, TimeWindow};
-use ecodrive::plan::{plan_speed, Limits, PlanOptions};
+use ecodrive::data::{Route, Stop};
+use ecodrive::plan::{plan_speed, resample, Limits, PlanOptions};
 use ecodrive::presets::bus185::bus185_model;
 fn main() {
     let model = bus185_model();
-    let args: Vec<f64> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().unwrap())
-        .collect();
     let route = Route {
-        x: vec![0.0, 400.0],
-        speed_limit: vec![13.9, 13.9],
-        slope: vec![0.0, 0.0],
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: vec![],
-        signals: vec![],
-        time_windows: vec![
-            TimeWindow {
-                x: 52.0,
-                earliest: Some(-29.0),
-                latest: Some(args[0]),
-            },
-            TimeWindow {
-                x: 138.0,
-                earliest: Some(args[1]),
-                latest: Some(args[1] + 23.0),
-            },
-        ],
+        x: vec![0.0, 2000.0], speed_limit: vec![13.9, 13.9], slope: vec![0.0, 0.0],
+        start_speed: 0.0, end_speed: 0.0,
+        stops: vec![Stop { dwell: 20.0, depart_by: Some(100.0), ..Stop::at(600.0) }],
+        signals: vec![], time_windows: vec![],
     };
-    let limits = Limits::default();
-    let p = plan_speed(
-        &route,
-        &model,
-        &PlanOptions {
-            final_time: Some(args[2]),
-            limits,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    println!(
-        "{:?} it={} E={:.0} viol={:.2e} t52={:.2} t138={:.2} {:?}",
-        p.status,
-        p.iterations,
-        p.energy,
-        p.constraint_violation,
-        p.t[p.x.iter().position(|&x| x == 52.0).unwrap()],
-        p.t[p.x.iter().position(|&x| x == 138.0).unwrap()],
-        p.reason
-    );
+    let p = plan_speed(&route, &model, &PlanOptions { final_time: Some(300.0), limits: Limits::default(), ..Default::default() }).unwrap();
+    let j = p.x.iter().position(|&x| x == 600.0).unwrap();
+    println!("{:?} t={} dwell={:?} ns={:?}", p.status, p.t[j], p.dwell.get(j), p.node_speed.as_ref().map(|n| n[j]));
+    let tp = resample(&p, &route, &model, 0.05).unwrap();
+    for i in 0..tp.t.len() { if (tp.x[i]-600.0).abs() < 0.05 { println!("{} {} {}", tp.t[i], tp.x[i], tp.v[i]); } }
 }

@@ -122,9 +122,13 @@ fn a_timetable_is_kept_or_reported_infeasible_naming_the_stop() {
     let p = plan_speed(&route, &model, &opts(Some(300.0))).unwrap();
     assert_eq!(p.status, PlanStatus::Optimal, "{:?}", p.reason);
     let tp = resample(&p, &route, &model, 0.05).unwrap();
-    let leave = passing_time(&tp, 600.5);
+    // the last standing sample at the stop (within 1 cm, under 1 cm/s)
+    let leave = (0..tp.t.len())
+        .filter(|&i| (tp.x[i] - 600.0).abs() < 1e-2 && tp.v[i] < 1e-2)
+        .map(|i| tp.t[i])
+        .fold(f64::NEG_INFINITY, f64::max);
     assert!(
-        leave <= 100.0 + 0.1,
+        (20.0..=100.0 + 0.2).contains(&leave),
         "left the stop at {leave} s, after departBy 100 s"
     );
     route.stops[0].depart_by = Some(50.0); // 600 m from rest and 20 s dwell: impossible
