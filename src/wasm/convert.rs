@@ -1,9 +1,23 @@
 //! JS ↔ Rust conversions shared by the exported functions.
+//!
+//! Input: [`strict`] / [`from_js`] read a JS value with a serde `Deserializer` over the value
+//! itself ([`De`]): objects are read by all their own keys, so `deny_unknown_fields` sees every
+//! key (serde-wasm-bindgen asks an object only for the fields a struct names, so a misspelt
+//! option would pass), numbers must be finite, and numeric arrays, plain or typed, are copied in
+//! one piece (`Float64Array` to `Vec<f64>`; a plain array after a `Number.isFinite` check of
+//! every element by JS itself) instead of one JS call per element.
+//!
+//! Output: [`to_js`] writes plain objects and arrays with a `Serializer` ([`Ser`]) whose rule
+//! for typed arrays is the Rust type: every `Vec<f64>` / `[f64]` (any length, also empty) is a
+//! `Float64Array`, everything else (tuples, `[f64; N]`, vectors of other types) a plain value.
 
 use crate::Error;
 use js_sys::{Array, Float64Array, Object, Reflect};
-use serde::{de::DeserializeOwned, Serialize};
+use serde::de::{self, DeserializeOwned, Unexpected};
+use serde::ser::{self, Serialize};
+use std::fmt;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 /// Builds the JS `Error` thrown for a core [`Error`]: `message` from `Display`, `code` stable.
 pub(crate) fn js_error(e: Error) -> JsValue {
@@ -30,10 +44,7 @@ pub(crate) fn text_arg(v: &JsValue, what: &str) -> Result<String, JsValue> {
 }
 
 /// Reads an options object into `T`; `undefined`/`null` gives `T::default()` when
-/// `allow_default`.
-///
-/// Goes through `serde_json::Value` so that `deny_unknown_fields` is enforced (serde-wasm-bindgen
-/// reads only the fields a struct asks for, so a misspelt option would pass silently).
+/// `allow_default`. Otherwise as [`strict`].
 pub(crate) fn from_js<T: DeserializeOwned + Default>(
     v: JsValue,
     what: &str,
@@ -46,77 +57,1083 @@ pub(crate) fn from_js<T: DeserializeOwned + Default>(
 }
 
 /// A required value (options, logs, models, routes, plans alike), with unknown fields rejected
-/// at every level (see [`from_js`]). Numbers must be finite: JSON has no NaN, so a NaN reaches
-/// the core as `null` and is a type error naming the field.
+/// at every level. Numbers must be finite: a NaN or ±Infinity (JSON has neither: `JSON.stringify`
+/// writes `null`) is an error naming the field and index, also where the field is optional. An
+/// error names the argument and the path inside it (`invalid \`log.v[7]\`: …`).
 pub(crate) fn strict<T: DeserializeOwned>(v: JsValue, what: &str) -> Result<T, JsValue> {
     if v.is_undefined() || v.is_null() {
         return Err(shape_error(what, "is required"));
     }
-    let json: serde_json::Value =
-        serde_wasm_bindgen::from_value(plain_arrays(v)).map_err(|e| shape_error(what, e))?;
-    serde_json::from_value(json).map_err(|e| shape_error(what, e))
+    T::deserialize(De(v)).map_err(|e| shape_error(&e.field(what), &e.msg))
 }
 
-/// Typed arrays → plain arrays, recursively (for the JSON path of [`strict`]).
-fn plain_arrays(v: JsValue) -> JsValue {
-    if v.has_type::<Float64Array>() {
-        return Array::from(&v).into();
+// ---------------------------------------------------------------------------------------------
+// JS bindings the conversion needs beyond js-sys.
+
+#[wasm_bindgen]
+extern "C" {
+    /// `Number.isFinite`: true only for a number (no coercion) that is finite.
+    #[wasm_bindgen(thread_local_v2, js_namespace = Number, js_name = isFinite)]
+    static IS_FINITE: js_sys::Function;
+
+    /// A JS array, for [`JsArray::every_js`].
+    #[wasm_bindgen(extends = Array)]
+    type JsArray;
+
+    /// `array.every(f)` with a JS function (no Rust closure: no call back into wasm per element).
+    #[wasm_bindgen(method, js_name = every)]
+    fn every_js(this: &JsArray, f: &js_sys::Function) -> bool;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Input: a serde Deserializer over a JsValue.
+
+/// A deserialisation error with the path (keys and indices) at which it happened.
+#[derive(Debug)]
+pub(crate) struct DeError {
+    msg: String,
+    /// Innermost segment first (pushed while the error travels outwards).
+    path: Vec<Segment>,
+}
+
+#[derive(Debug)]
+enum Segment {
+    Key(String),
+    Index(usize),
+}
+
+impl DeError {
+    fn at(mut self, s: Segment) -> Self {
+        self.path.push(s);
+        self
     }
-    if js_sys::ArrayBuffer::is_view(&v) {
-        return Array::from(&v).into();
-    }
-    if Array::is_array(&v) {
-        let arr = Array::from(&v);
-        return arr.iter().map(plain_arrays).collect::<Array>().into();
-    }
-    if v.is_object() && !v.is_function() {
-        let obj = Object::from(v.clone());
-        let out = Object::new();
-        for key in Object::keys(&obj).iter() {
-            if let Ok(val) = Reflect::get(&obj, &key) {
-                let _ = Reflect::set(&out, &key, &plain_arrays(val));
+
+    /// `what` followed by the path: `log.v[7]`.
+    fn field(&self, what: &str) -> String {
+        let mut f = what.to_string();
+        for s in self.path.iter().rev() {
+            match s {
+                Segment::Key(k) => {
+                    f.push('.');
+                    f.push_str(k);
+                }
+                Segment::Index(i) => f.push_str(&format!("[{i}]")),
             }
         }
-        return out.into();
+        f
     }
-    v
 }
 
-/// Writes `T` as a plain JS object (maps as objects, `None` as `null` as the `.d.ts` types
-/// say, NaN kept as NaN) and turns long numeric arrays into `Float64Array`s.
+impl fmt::Display for DeError {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(&self.msg)
+    }
+}
+
+impl std::error::Error for DeError {}
+
+impl de::Error for DeError {
+    fn custom<T: fmt::Display>(msg: T) -> Self {
+        DeError {
+            msg: msg.to_string(),
+            path: Vec::new(),
+        }
+    }
+
+    // As serde_json (which the boundary used before): a JS null or undefined is "null".
+    fn invalid_type(unexp: Unexpected, exp: &dyn de::Expected) -> Self {
+        match unexp {
+            Unexpected::Unit => Self::custom(format_args!("invalid type: null, expected {exp}")),
+            u => Self::custom(format_args!("invalid type: {u}, expected {exp}")),
+        }
+    }
+
+    fn invalid_value(unexp: Unexpected, exp: &dyn de::Expected) -> Self {
+        match unexp {
+            Unexpected::Unit => Self::custom(format_args!("invalid value: null, expected {exp}")),
+            u => Self::custom(format_args!("invalid value: {u}, expected {exp}")),
+        }
+    }
+}
+
+type DeResult<T> = Result<T, DeError>;
+
+/// The error for a NaN or infinite number.
+fn not_finite(x: f64, exp: &dyn de::Expected) -> DeError {
+    de::Error::custom(format_args!(
+        "{x} is not a finite number (JSON has no {x}: it reads as null), expected {exp}"
+    ))
+}
+
+/// Largest integer a JS number holds exactly (`Number.MAX_SAFE_INTEGER`).
+const MAX_SAFE: f64 = 9_007_199_254_740_991.0;
+
+/// A finite JS number as serde sees it: a safe integer is an integer (as serde_json read it),
+/// anything else a float.
+fn visit_number<'de, V: de::Visitor<'de>>(x: f64, visitor: V) -> DeResult<V::Value> {
+    if !x.is_finite() {
+        return Err(not_finite(x, &visitor));
+    }
+    if x.fract() == 0.0 && x.abs() <= MAX_SAFE {
+        if x >= 0.0 {
+            visitor.visit_u64(x as u64)
+        } else {
+            visitor.visit_i64(x as i64)
+        }
+    } else {
+        visitor.visit_f64(x)
+    }
+}
+
+/// One number of a numeric array (already copied out of JS).
+struct Num(f64);
+
+impl<'de> de::Deserializer<'de> for Num {
+    type Error = DeError;
+
+    fn deserialize_any<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        visit_number(self.0, visitor)
+    }
+
+    fn deserialize_f64<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        if self.0.is_finite() {
+            visitor.visit_f64(self.0)
+        } else {
+            Err(not_finite(self.0, &visitor))
+        }
+    }
+
+    fn deserialize_f32<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_f64(visitor)
+    }
+
+    fn deserialize_option<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        visitor.visit_some(self)
+    }
+
+    fn deserialize_newtype_struct<V: de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> DeResult<V::Value> {
+        visitor.visit_newtype_struct(self)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 char str string
+        bytes byte_buf unit unit_struct seq tuple tuple_struct map struct enum identifier
+        ignored_any
+    }
+}
+
+/// The elements of a numeric array.
+struct NumSeq {
+    values: std::vec::IntoIter<f64>,
+    index: usize,
+}
+
+impl<'de> de::SeqAccess<'de> for NumSeq {
+    type Error = DeError;
+
+    fn next_element_seed<S: de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: S,
+    ) -> DeResult<Option<S::Value>> {
+        let Some(x) = self.values.next() else {
+            return Ok(None);
+        };
+        let i = self.index;
+        self.index += 1;
+        seed.deserialize(Num(x))
+            .map(Some)
+            .map_err(|e| e.at(Segment::Index(i)))
+    }
+
+    fn size_hint(&self) -> Option<usize> {
+        Some(self.values.len())
+    }
+}
+
+/// The elements of a plain JS array, one at a time.
+struct JsSeq {
+    array: Array,
+    len: u32,
+    index: u32,
+}
+
+impl<'de> de::SeqAccess<'de> for JsSeq {
+    type Error = DeError;
+
+    fn next_element_seed<S: de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: S,
+    ) -> DeResult<Option<S::Value>> {
+        if self.index >= self.len {
+            return Ok(None);
+        }
+        let i = self.index;
+        self.index += 1;
+        seed.deserialize(De(self.array.get(i)))
+            .map(Some)
+            .map_err(|e| e.at(Segment::Index(i as usize)))
+    }
+
+    fn size_hint(&self) -> Option<usize> {
+        Some((self.len - self.index) as usize)
+    }
+}
+
+/// The own enumerable string keys of a JS object and their values.
+struct JsMap {
+    object: JsValue,
+    keys: Array,
+    len: u32,
+    index: u32,
+    /// The key whose value comes next.
+    key: Option<(String, JsValue)>,
+}
+
+impl<'de> de::MapAccess<'de> for JsMap {
+    type Error = DeError;
+
+    fn next_key_seed<K: de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> DeResult<Option<K::Value>> {
+        if self.index >= self.len {
+            return Ok(None);
+        }
+        let key_js = self.keys.get(self.index);
+        self.index += 1;
+        let key = key_js.as_string().unwrap_or_default();
+        let k = seed.deserialize(de::value::StrDeserializer::<DeError>::new(&key))?;
+        self.key = Some((key, key_js));
+        Ok(Some(k))
+    }
+
+    fn next_value_seed<V: de::DeserializeSeed<'de>>(&mut self, seed: V) -> DeResult<V::Value> {
+        let (key, key_js) = self
+            .key
+            .take()
+            .ok_or_else(|| <DeError as de::Error>::custom("a value without its key"))?;
+        let value = Reflect::get(&self.object, &key_js).map_err(|e| {
+            <DeError as de::Error>::custom(format_args!("reading the field threw {e:?}"))
+                .at(Segment::Key(key.clone()))
+        })?;
+        seed.deserialize(De(value))
+            .map_err(|e| e.at(Segment::Key(key)))
+    }
+
+    fn size_hint(&self) -> Option<usize> {
+        Some((self.len - self.index) as usize)
+    }
+}
+
+/// An enum read from a string (a unit variant) or from an object with one key (the variant and
+/// its content), as serde_json reads enums.
+struct JsEnum {
+    variant: String,
+    content: Option<JsValue>,
+}
+
+impl<'de> de::EnumAccess<'de> for JsEnum {
+    type Error = DeError;
+    type Variant = JsVariant;
+
+    fn variant_seed<S: de::DeserializeSeed<'de>>(self, seed: S) -> DeResult<(S::Value, JsVariant)> {
+        let v = seed.deserialize(de::value::StrDeserializer::<DeError>::new(&self.variant))?;
+        Ok((
+            v,
+            JsVariant {
+                variant: self.variant,
+                content: self.content,
+            },
+        ))
+    }
+}
+
+struct JsVariant {
+    variant: String,
+    content: Option<JsValue>,
+}
+
+impl JsVariant {
+    fn content(self, exp: &dyn de::Expected) -> DeResult<(De, String)> {
+        match self.content {
+            Some(c) => Ok((De(c), self.variant)),
+            None => Err(de::Error::invalid_type(Unexpected::UnitVariant, exp)),
+        }
+    }
+}
+
+impl<'de> de::VariantAccess<'de> for JsVariant {
+    type Error = DeError;
+
+    fn unit_variant(self) -> DeResult<()> {
+        match self.content {
+            None => Ok(()),
+            Some(c) => de::Deserialize::deserialize(De(c))
+                .map_err(|e: DeError| e.at(Segment::Key(self.variant))),
+        }
+    }
+
+    fn newtype_variant_seed<S: de::DeserializeSeed<'de>>(self, seed: S) -> DeResult<S::Value> {
+        let (d, key) = self.content(&"newtype variant")?;
+        seed.deserialize(d).map_err(|e| e.at(Segment::Key(key)))
+    }
+
+    fn tuple_variant<V: de::Visitor<'de>>(self, _len: usize, visitor: V) -> DeResult<V::Value> {
+        let (d, key) = self.content(&"tuple variant")?;
+        de::Deserializer::deserialize_seq(d, visitor).map_err(|e| e.at(Segment::Key(key)))
+    }
+
+    fn struct_variant<V: de::Visitor<'de>>(
+        self,
+        _fields: &'static [&'static str],
+        visitor: V,
+    ) -> DeResult<V::Value> {
+        let (d, key) = self.content(&"struct variant")?;
+        de::Deserializer::deserialize_map(d, visitor).map_err(|e| e.at(Segment::Key(key)))
+    }
+}
+
+/// A serde `Deserializer` over one JS value (see the module docs).
+struct De(JsValue);
+
+impl De {
+    fn is_nullish(&self) -> bool {
+        self.0.is_undefined() || self.0.is_null()
+    }
+
+    /// What the value is, for an "invalid type" message.
+    #[cold]
+    fn invalid<'de, V: de::Visitor<'de>>(&self, visitor: V) -> DeResult<V::Value> {
+        let v = &self.0;
+        let s;
+        let unexp = if self.is_nullish() {
+            Unexpected::Unit
+        } else if let Some(b) = v.as_bool() {
+            Unexpected::Bool(b)
+        } else if let Some(x) = v.as_f64() {
+            Unexpected::Float(x)
+        } else if let Some(t) = v.as_string() {
+            s = t;
+            Unexpected::Str(&s)
+        } else if Array::is_array(v) || js_sys::ArrayBuffer::is_view(v) {
+            Unexpected::Seq
+        } else if v.is_object() {
+            Unexpected::Map
+        } else {
+            s = v.js_typeof().as_string().unwrap_or_default();
+            Unexpected::Other(&s)
+        };
+        Err(de::Error::invalid_type(unexp, &visitor))
+    }
+
+    /// The numbers of a typed array or of a plain array of finite numbers, copied in one piece;
+    /// `None` for anything else (then read element by element, which names a bad element).
+    fn numbers(&self) -> Option<DeResult<Vec<f64>>> {
+        let v = &self.0;
+        if let Some(a) = v.dyn_ref::<Float64Array>() {
+            return Some(Ok(a.to_vec()));
+        }
+        if js_sys::ArrayBuffer::is_view(v) {
+            // BigInt arrays do not convert to numbers (the constructor would throw) and a
+            // DataView is no array of numbers.
+            if v.has_type::<js_sys::BigInt64Array>()
+                || v.has_type::<js_sys::BigUint64Array>()
+                || v.has_type::<js_sys::DataView>()
+            {
+                let name = Reflect::get(v, &"constructor".into())
+                    .ok()
+                    .and_then(|c| Reflect::get(&c, &"name".into()).ok())
+                    .and_then(|n| n.as_string())
+                    .unwrap_or_else(|| "typed array".into());
+                return Some(Err(de::Error::custom(format_args!(
+                    "invalid type: {name}, expected numbers (an array, Float64Array, Float32Array or an integer typed array)"
+                ))));
+            }
+            return Some(Ok(Float64Array::new(v).to_vec()));
+        }
+        let array = v.dyn_ref::<Array>()?;
+        if array.length() == 0 || !IS_FINITE.with(|f| array.unchecked_ref::<JsArray>().every_js(f))
+        {
+            return None;
+        }
+        let values = Float64Array::new(array).to_vec();
+        // `every` skips holes, which the copy reads as NaN.
+        values.iter().all(|x| x.is_finite()).then_some(Ok(values))
+    }
+
+    fn num_seq<'de, V: de::Visitor<'de>>(values: Vec<f64>, visitor: V) -> DeResult<V::Value> {
+        visitor.visit_seq(NumSeq {
+            values: values.into_iter(),
+            index: 0,
+        })
+    }
+
+    fn seq<'de, V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        if let Some(values) = self.numbers() {
+            return Self::num_seq(values?, visitor);
+        }
+        match self.0.dyn_into::<Array>() {
+            Ok(array) => {
+                let len = array.length();
+                visitor.visit_seq(JsSeq {
+                    array,
+                    len,
+                    index: 0,
+                })
+            }
+            Err(v) => De(v).any(visitor),
+        }
+    }
+
+    fn map<'de, V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        let keys = Object::keys(self.0.unchecked_ref::<Object>());
+        let len = keys.length();
+        visitor.visit_map(JsMap {
+            object: self.0,
+            keys,
+            len,
+            index: 0,
+            key: None,
+        })
+    }
+
+    fn any<'de, V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        let v = &self.0;
+        if self.is_nullish() {
+            return visitor.visit_unit();
+        }
+        if let Some(x) = v.as_f64() {
+            return visit_number(x, visitor);
+        }
+        if let Some(b) = v.as_bool() {
+            return visitor.visit_bool(b);
+        }
+        if let Some(s) = v.as_string() {
+            return visitor.visit_string(s);
+        }
+        if Array::is_array(v) || js_sys::ArrayBuffer::is_view(v) {
+            return self.seq(visitor);
+        }
+        if v.is_object() {
+            return self.map(visitor);
+        }
+        self.invalid(visitor)
+    }
+}
+
+impl<'de> de::Deserializer<'de> for De {
+    type Error = DeError;
+
+    fn deserialize_any<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.any(visitor)
+    }
+
+    fn deserialize_f64<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        match self.0.as_f64() {
+            Some(x) if x.is_finite() => visitor.visit_f64(x),
+            Some(x) => Err(not_finite(x, &visitor)),
+            None => self.invalid(visitor),
+        }
+    }
+
+    fn deserialize_f32<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_f64(visitor)
+    }
+
+    fn deserialize_option<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        if self.is_nullish() {
+            visitor.visit_none()
+        } else {
+            visitor.visit_some(self)
+        }
+    }
+
+    fn deserialize_unit<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        if self.is_nullish() {
+            visitor.visit_unit()
+        } else {
+            self.invalid(visitor)
+        }
+    }
+
+    fn deserialize_unit_struct<V: de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> DeResult<V::Value> {
+        self.deserialize_unit(visitor)
+    }
+
+    fn deserialize_newtype_struct<V: de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> DeResult<V::Value> {
+        visitor.visit_newtype_struct(self)
+    }
+
+    fn deserialize_seq<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.seq(visitor)
+    }
+
+    fn deserialize_tuple<V: de::Visitor<'de>>(self, _len: usize, visitor: V) -> DeResult<V::Value> {
+        self.seq(visitor)
+    }
+
+    fn deserialize_tuple_struct<V: de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _len: usize,
+        visitor: V,
+    ) -> DeResult<V::Value> {
+        self.seq(visitor)
+    }
+
+    fn deserialize_enum<V: de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _variants: &'static [&'static str],
+        visitor: V,
+    ) -> DeResult<V::Value> {
+        if let Some(variant) = self.0.as_string() {
+            return visitor.visit_enum(JsEnum {
+                variant,
+                content: None,
+            });
+        }
+        if self.0.is_object() && !Array::is_array(&self.0) && !js_sys::ArrayBuffer::is_view(&self.0)
+        {
+            let keys = Object::keys(self.0.unchecked_ref::<Object>());
+            if keys.length() != 1 {
+                return Err(de::Error::invalid_value(
+                    Unexpected::Map,
+                    &"map with a single key",
+                ));
+            }
+            let key = keys.get(0);
+            let content = Reflect::get(&self.0, &key).unwrap_or(JsValue::UNDEFINED);
+            return visitor.visit_enum(JsEnum {
+                variant: key.as_string().unwrap_or_default(),
+                content: Some(content),
+            });
+        }
+        let s;
+        let unexp = if self.is_nullish() {
+            Unexpected::Unit
+        } else if let Some(x) = self.0.as_f64() {
+            Unexpected::Float(x)
+        } else if let Some(b) = self.0.as_bool() {
+            Unexpected::Bool(b)
+        } else if Array::is_array(&self.0) || js_sys::ArrayBuffer::is_view(&self.0) {
+            Unexpected::Seq
+        } else {
+            s = self.0.js_typeof().as_string().unwrap_or_default();
+            Unexpected::Other(&s)
+        };
+        Err(de::Error::invalid_type(unexp, &"string or map"))
+    }
+
+    fn deserialize_ignored_any<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        // Accepted unread (as the drawing fields of an imported route).
+        visitor.visit_unit()
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 char str string
+        bytes byte_buf map struct identifier
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output: a serde Serializer to JS values.
+
+/// Writes `T` as a plain JS object (maps as objects, `None` and `()` as `null` as the `.d.ts`
+/// types say, NaN kept as NaN), every `Vec<f64>` / `[f64]` as a `Float64Array` whatever its
+/// length, and every other sequence, tuple or fixed-size array as a plain `Array`.
 pub(crate) fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
-    let ser = serde_wasm_bindgen::Serializer::new()
-        .serialize_maps_as_objects(true)
-        .serialize_missing_as_null(true);
-    let js = v
-        .serialize(&ser)
-        .map_err(|e| js_error(Error::option("result", e.to_string())))?;
-    Ok(typed_arrays(js))
+    v.serialize(Ser {
+        series: is_series::<T>(),
+    })
+    .map_err(|e| js_error(Error::option("result", e.0)))
 }
 
-/// Minimum length of a numeric array that is returned as a `Float64Array`.
-const TYPED_MIN_LEN: u32 = 8;
+/// Is `T` (behind references) a vector or slice of `f64`: a series that becomes a
+/// `Float64Array`? Decided on the static type, so that an empty series is a `Float64Array` too.
+fn is_series<T: ?Sized>() -> bool {
+    let name = std::any::type_name::<T>().trim_start_matches('&');
+    matches!(
+        name,
+        "alloc::vec::Vec<f64>" | "[f64]" | "alloc::boxed::Box<[f64]>"
+    )
+}
 
-fn typed_arrays(v: JsValue) -> JsValue {
-    if Array::is_array(&v) {
-        let arr = Array::from(&v);
-        let n = arr.length();
-        if n >= TYPED_MIN_LEN && arr.iter().all(|x| x.as_f64().is_some()) {
-            let data: Vec<f64> = arr.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect();
-            return Float64Array::from(&data[..]).into();
-        }
-        for i in 0..n {
-            arr.set(i, typed_arrays(arr.get(i)));
-        }
-        return arr.into();
+#[derive(Debug)]
+pub(crate) struct SerError(String);
+
+impl fmt::Display for SerError {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(&self.0)
     }
-    if v.is_object() && !v.is_function() && !v.has_type::<Float64Array>() {
-        let obj = Object::from(v.clone());
-        for key in Object::keys(&obj).iter() {
-            if let Ok(val) = Reflect::get(&obj, &key) {
-                let _ = Reflect::set(&obj, &key, &typed_arrays(val));
+}
+
+impl std::error::Error for SerError {}
+
+impl ser::Error for SerError {
+    fn custom<T: fmt::Display>(msg: T) -> Self {
+        SerError(msg.to_string())
+    }
+}
+
+type SerResult = Result<JsValue, SerError>;
+
+/// A serde `Serializer` to JS values (see [`to_js`]); `series` says that the value's static type
+/// is a series ([`is_series`]).
+#[derive(Clone, Copy)]
+struct Ser {
+    series: bool,
+}
+
+/// The serializer for a value of static type `T`.
+fn ser_for<T: ?Sized>() -> Ser {
+    Ser {
+        series: is_series::<T>(),
+    }
+}
+
+fn set(object: &Object, key: &JsValue, value: &JsValue) -> Result<(), SerError> {
+    Reflect::set(object, key, value)
+        .map(|_| ())
+        .map_err(|e| SerError(format!("setting a field threw {e:?}")))
+}
+
+/// `{ variant: value }`.
+fn tagged(variant: &str, value: &JsValue) -> SerResult {
+    let o = Object::new();
+    set(&o, &JsValue::from_str(variant), value)?;
+    Ok(o.into())
+}
+
+impl ser::Serializer for Ser {
+    type Ok = JsValue;
+    type Error = SerError;
+    type SerializeSeq = SeqSer;
+    type SerializeTuple = ArraySer;
+    type SerializeTupleStruct = ArraySer;
+    type SerializeTupleVariant = VariantSer<ArraySer>;
+    type SerializeMap = MapSer;
+    type SerializeStruct = MapSer;
+    type SerializeStructVariant = VariantSer<MapSer>;
+
+    fn serialize_bool(self, v: bool) -> SerResult {
+        Ok(JsValue::from_bool(v))
+    }
+    fn serialize_i8(self, v: i8) -> SerResult {
+        Ok(JsValue::from_f64(v.into()))
+    }
+    fn serialize_i16(self, v: i16) -> SerResult {
+        Ok(JsValue::from_f64(v.into()))
+    }
+    fn serialize_i32(self, v: i32) -> SerResult {
+        Ok(JsValue::from_f64(v.into()))
+    }
+    fn serialize_i64(self, v: i64) -> SerResult {
+        Ok(JsValue::from_f64(v as f64))
+    }
+    fn serialize_u8(self, v: u8) -> SerResult {
+        Ok(JsValue::from_f64(v.into()))
+    }
+    fn serialize_u16(self, v: u16) -> SerResult {
+        Ok(JsValue::from_f64(v.into()))
+    }
+    fn serialize_u32(self, v: u32) -> SerResult {
+        Ok(JsValue::from_f64(v.into()))
+    }
+    fn serialize_u64(self, v: u64) -> SerResult {
+        Ok(JsValue::from_f64(v as f64))
+    }
+    fn serialize_f32(self, v: f32) -> SerResult {
+        Ok(JsValue::from_f64(v.into()))
+    }
+    fn serialize_f64(self, v: f64) -> SerResult {
+        Ok(JsValue::from_f64(v))
+    }
+    fn serialize_char(self, v: char) -> SerResult {
+        Ok(JsValue::from_str(v.encode_utf8(&mut [0; 4])))
+    }
+    fn serialize_str(self, v: &str) -> SerResult {
+        Ok(JsValue::from_str(v))
+    }
+    fn serialize_bytes(self, v: &[u8]) -> SerResult {
+        Ok(js_sys::Uint8Array::from(v).into())
+    }
+    fn serialize_none(self) -> SerResult {
+        Ok(JsValue::NULL)
+    }
+    fn serialize_some<T: ?Sized + Serialize>(self, value: &T) -> SerResult {
+        value.serialize(ser_for::<T>())
+    }
+    fn serialize_unit(self) -> SerResult {
+        Ok(JsValue::NULL)
+    }
+    fn serialize_unit_struct(self, _name: &'static str) -> SerResult {
+        Ok(JsValue::NULL)
+    }
+    fn serialize_unit_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+    ) -> SerResult {
+        Ok(JsValue::from_str(variant))
+    }
+    fn serialize_newtype_struct<T: ?Sized + Serialize>(
+        self,
+        _name: &'static str,
+        value: &T,
+    ) -> SerResult {
+        value.serialize(ser_for::<T>())
+    }
+    fn serialize_newtype_variant<T: ?Sized + Serialize>(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+        value: &T,
+    ) -> SerResult {
+        tagged(variant, &value.serialize(ser_for::<T>())?)
+    }
+    fn serialize_seq(self, len: Option<usize>) -> Result<SeqSer, SerError> {
+        Ok(if self.series {
+            SeqSer::Numbers(Vec::with_capacity(len.unwrap_or(0)))
+        } else {
+            SeqSer::Values(ArraySer(Array::new()))
+        })
+    }
+    fn serialize_tuple(self, _len: usize) -> Result<ArraySer, SerError> {
+        Ok(ArraySer(Array::new()))
+    }
+    fn serialize_tuple_struct(
+        self,
+        _name: &'static str,
+        _len: usize,
+    ) -> Result<ArraySer, SerError> {
+        Ok(ArraySer(Array::new()))
+    }
+    fn serialize_tuple_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+        _len: usize,
+    ) -> Result<VariantSer<ArraySer>, SerError> {
+        Ok(VariantSer {
+            variant,
+            inner: ArraySer(Array::new()),
+        })
+    }
+    fn serialize_map(self, _len: Option<usize>) -> Result<MapSer, SerError> {
+        Ok(MapSer::new())
+    }
+    fn serialize_struct(self, _name: &'static str, _len: usize) -> Result<MapSer, SerError> {
+        Ok(MapSer::new())
+    }
+    fn serialize_struct_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+        _len: usize,
+    ) -> Result<VariantSer<MapSer>, SerError> {
+        Ok(VariantSer {
+            variant,
+            inner: MapSer::new(),
+        })
+    }
+}
+
+/// A plain JS array being filled.
+struct ArraySer(Array);
+
+impl ArraySer {
+    fn push<T: ?Sized + Serialize>(&mut self, value: &T) -> Result<(), SerError> {
+        self.0.push(&value.serialize(ser_for::<T>())?);
+        Ok(())
+    }
+}
+
+impl ser::SerializeTuple for ArraySer {
+    type Ok = JsValue;
+    type Error = SerError;
+    fn serialize_element<T: ?Sized + Serialize>(&mut self, value: &T) -> Result<(), SerError> {
+        self.push(value)
+    }
+    fn end(self) -> SerResult {
+        Ok(self.0.into())
+    }
+}
+
+impl ser::SerializeTupleStruct for ArraySer {
+    type Ok = JsValue;
+    type Error = SerError;
+    fn serialize_field<T: ?Sized + Serialize>(&mut self, value: &T) -> Result<(), SerError> {
+        self.push(value)
+    }
+    fn end(self) -> SerResult {
+        Ok(self.0.into())
+    }
+}
+
+/// A sequence: numbers collected in wasm memory for a series, else a plain array.
+enum SeqSer {
+    Numbers(Vec<f64>),
+    Values(ArraySer),
+}
+
+impl ser::SerializeSeq for SeqSer {
+    type Ok = JsValue;
+    type Error = SerError;
+    fn serialize_element<T: ?Sized + Serialize>(&mut self, value: &T) -> Result<(), SerError> {
+        match self {
+            SeqSer::Numbers(xs) => {
+                xs.push(value.serialize(NumberSer)?);
+                Ok(())
             }
+            SeqSer::Values(a) => a.push(value),
         }
     }
-    v
+    fn end(self) -> SerResult {
+        Ok(match self {
+            SeqSer::Numbers(xs) => Float64Array::from(&xs[..]).into(),
+            SeqSer::Values(a) => a.0.into(),
+        })
+    }
+}
+
+/// A JS object being filled (structs and maps).
+struct MapSer {
+    object: Object,
+    key: Option<JsValue>,
+}
+
+impl MapSer {
+    fn new() -> Self {
+        MapSer {
+            object: Object::new(),
+            key: None,
+        }
+    }
+}
+
+impl ser::SerializeMap for MapSer {
+    type Ok = JsValue;
+    type Error = SerError;
+    fn serialize_key<T: ?Sized + Serialize>(&mut self, key: &T) -> Result<(), SerError> {
+        self.key = Some(key.serialize(ser_for::<T>())?);
+        Ok(())
+    }
+    fn serialize_value<T: ?Sized + Serialize>(&mut self, value: &T) -> Result<(), SerError> {
+        let key = self
+            .key
+            .take()
+            .ok_or_else(|| SerError("a map value without its key".into()))?;
+        set(&self.object, &key, &value.serialize(ser_for::<T>())?)
+    }
+    fn end(self) -> SerResult {
+        Ok(self.object.into())
+    }
+}
+
+impl ser::SerializeStruct for MapSer {
+    type Ok = JsValue;
+    type Error = SerError;
+    fn serialize_field<T: ?Sized + Serialize>(
+        &mut self,
+        key: &'static str,
+        value: &T,
+    ) -> Result<(), SerError> {
+        set(
+            &self.object,
+            &JsValue::from_str(key),
+            &value.serialize(ser_for::<T>())?,
+        )
+    }
+    fn end(self) -> SerResult {
+        Ok(self.object.into())
+    }
+}
+
+/// `{ variant: … }` around a tuple or struct variant's content.
+struct VariantSer<S> {
+    variant: &'static str,
+    inner: S,
+}
+
+impl ser::SerializeTupleVariant for VariantSer<ArraySer> {
+    type Ok = JsValue;
+    type Error = SerError;
+    fn serialize_field<T: ?Sized + Serialize>(&mut self, value: &T) -> Result<(), SerError> {
+        self.inner.push(value)
+    }
+    fn end(self) -> SerResult {
+        tagged(self.variant, &self.inner.0.into())
+    }
+}
+
+impl ser::SerializeStructVariant for VariantSer<MapSer> {
+    type Ok = JsValue;
+    type Error = SerError;
+    fn serialize_field<T: ?Sized + Serialize>(
+        &mut self,
+        key: &'static str,
+        value: &T,
+    ) -> Result<(), SerError> {
+        ser::SerializeStruct::serialize_field(&mut self.inner, key, value)
+    }
+    fn end(self) -> SerResult {
+        tagged(self.variant, &self.inner.object.into())
+    }
+}
+
+/// The element serializer of a series: takes the `f64` as it is (anything else is an error, which
+/// a `Vec<f64>` never gives).
+struct NumberSer;
+
+fn not_a_number() -> Result<f64, SerError> {
+    Err(SerError("a series element that is not an f64".into()))
+}
+
+impl ser::Serializer for NumberSer {
+    type Ok = f64;
+    type Error = SerError;
+    type SerializeSeq = ser::Impossible<f64, SerError>;
+    type SerializeTuple = ser::Impossible<f64, SerError>;
+    type SerializeTupleStruct = ser::Impossible<f64, SerError>;
+    type SerializeTupleVariant = ser::Impossible<f64, SerError>;
+    type SerializeMap = ser::Impossible<f64, SerError>;
+    type SerializeStruct = ser::Impossible<f64, SerError>;
+    type SerializeStructVariant = ser::Impossible<f64, SerError>;
+
+    fn serialize_f64(self, v: f64) -> Result<f64, SerError> {
+        Ok(v)
+    }
+    fn serialize_f32(self, v: f32) -> Result<f64, SerError> {
+        Ok(v.into())
+    }
+    fn serialize_bool(self, _: bool) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_i8(self, _: i8) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_i16(self, _: i16) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_i32(self, _: i32) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_i64(self, _: i64) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_u8(self, _: u8) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_u16(self, _: u16) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_u32(self, _: u32) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_u64(self, _: u64) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_char(self, _: char) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_str(self, _: &str) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_bytes(self, _: &[u8]) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_none(self) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_some<T: ?Sized + Serialize>(self, _: &T) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_unit(self) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_unit_struct(self, _: &'static str) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_unit_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+    ) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_newtype_struct<T: ?Sized + Serialize>(
+        self,
+        _: &'static str,
+        _: &T,
+    ) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_newtype_variant<T: ?Sized + Serialize>(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: &T,
+    ) -> Result<f64, SerError> {
+        not_a_number()
+    }
+    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, SerError> {
+        Err(SerError("a series element that is not an f64".into()))
+    }
+    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, SerError> {
+        Err(SerError("a series element that is not an f64".into()))
+    }
+    fn serialize_tuple_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleStruct, SerError> {
+        Err(SerError("a series element that is not an f64".into()))
+    }
+    fn serialize_tuple_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleVariant, SerError> {
+        Err(SerError("a series element that is not an f64".into()))
+    }
+    fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, SerError> {
+        Err(SerError("a series element that is not an f64".into()))
+    }
+    fn serialize_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStruct, SerError> {
+        Err(SerError("a series element that is not an f64".into()))
+    }
+    fn serialize_struct_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStructVariant, SerError> {
+        Err(SerError("a series element that is not an f64".into()))
+    }
 }
