@@ -64,7 +64,7 @@ pub(crate) fn strict<T: DeserializeOwned>(v: JsValue, what: &str) -> Result<T, J
     if v.is_undefined() || v.is_null() {
         return Err(shape_error(what, "is required"));
     }
-    T::deserialize(De(v)).map_err(|e| shape_error(&e.field(what), &e.msg))
+    T::deserialize(De::Js(v)).map_err(|e| shape_error(&e.field(what), &e.msg))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -158,128 +158,219 @@ impl de::Error for DeError {
 
 type DeResult<T> = Result<T, DeError>;
 
+// The generic parts below are instantiated once per visitor (per Rust type read), so they stay
+// thin: what does not depend on the visitor is in `#[inline(never)]` functions.
+
 /// The error for a NaN or infinite number.
+#[cold]
+#[inline(never)]
 fn not_finite(x: f64, exp: &dyn de::Expected) -> DeError {
     de::Error::custom(format_args!(
         "{x} is not a finite number (JSON has no {x}: it reads as null), expected {exp}"
     ))
 }
 
+/// The "invalid type" error for `v`.
+#[cold]
+#[inline(never)]
+fn invalid(v: &JsValue, exp: &dyn de::Expected) -> DeError {
+    let s;
+    let unexp = if v.is_undefined() || v.is_null() {
+        Unexpected::Unit
+    } else if let Some(b) = v.as_bool() {
+        Unexpected::Bool(b)
+    } else if let Some(x) = v.as_f64() {
+        unexpected_number(x)
+    } else if let Some(t) = v.as_string() {
+        s = t;
+        Unexpected::Str(&s)
+    } else if Array::is_array(v) || js_sys::ArrayBuffer::is_view(v) {
+        Unexpected::Seq
+    } else if v.is_object() {
+        Unexpected::Map
+    } else {
+        s = v.js_typeof().as_string().unwrap_or_default();
+        Unexpected::Other(&s)
+    };
+    de::Error::invalid_type(unexp, exp)
+}
+
+/// A number in an "invalid type" message, as serde_json named it: an integer or a float.
+fn unexpected_number(x: f64) -> Unexpected<'static> {
+    if x.fract() == 0.0 && x.abs() <= MAX_SAFE {
+        if x >= 0.0 {
+            Unexpected::Unsigned(x as u64)
+        } else {
+            Unexpected::Signed(x as i64)
+        }
+    } else {
+        Unexpected::Float(x)
+    }
+}
+
 /// Largest integer a JS number holds exactly (`Number.MAX_SAFE_INTEGER`).
 const MAX_SAFE: f64 = 9_007_199_254_740_991.0;
 
-/// A finite JS number as serde sees it: a safe integer is an integer (as serde_json read it),
+/// A finite number as serde sees it: a safe integer is an integer (as serde_json read it),
 /// anything else a float.
-fn visit_number<'de, V: de::Visitor<'de>>(x: f64, visitor: V) -> DeResult<V::Value> {
+enum Number {
+    U(u64),
+    I(i64),
+    F(f64),
+}
+
+#[inline(never)]
+fn number(x: f64, exp: &dyn de::Expected) -> DeResult<Number> {
     if !x.is_finite() {
-        return Err(not_finite(x, &visitor));
-    }
-    if x.fract() == 0.0 && x.abs() <= MAX_SAFE {
-        if x >= 0.0 {
-            visitor.visit_u64(x as u64)
+        Err(not_finite(x, exp))
+    } else if x.fract() == 0.0 && x.abs() <= MAX_SAFE {
+        Ok(if x >= 0.0 {
+            Number::U(x as u64)
         } else {
-            visitor.visit_i64(x as i64)
-        }
+            Number::I(x as i64)
+        })
     } else {
-        visitor.visit_f64(x)
+        Ok(Number::F(x))
     }
 }
 
-/// One number of a numeric array (already copied out of JS).
-struct Num(f64);
-
-impl<'de> de::Deserializer<'de> for Num {
-    type Error = DeError;
-
-    fn deserialize_any<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        visit_number(self.0, visitor)
+fn visit_number<'de, V: de::Visitor<'de>>(x: f64, visitor: V) -> DeResult<V::Value> {
+    match number(x, &visitor)? {
+        Number::U(u) => visitor.visit_u64(u),
+        Number::I(i) => visitor.visit_i64(i),
+        Number::F(f) => visitor.visit_f64(f),
     }
+}
 
-    fn deserialize_f64<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        if self.0.is_finite() {
-            visitor.visit_f64(self.0)
-        } else {
-            Err(not_finite(self.0, &visitor))
+/// What a JS value is, for `deserialize_any`.
+enum Kind {
+    Null,
+    Number(f64),
+    Bool(bool),
+    Str(String),
+    /// A plain or typed array.
+    Seq,
+    Map,
+    Other,
+}
+
+#[inline(never)]
+fn kind(v: &JsValue) -> Kind {
+    if v.is_undefined() || v.is_null() {
+        Kind::Null
+    } else if let Some(x) = v.as_f64() {
+        Kind::Number(x)
+    } else if let Some(b) = v.as_bool() {
+        Kind::Bool(b)
+    } else if let Some(s) = v.as_string() {
+        Kind::Str(s)
+    } else if Array::is_array(v) || js_sys::ArrayBuffer::is_view(v) {
+        Kind::Seq
+    } else if v.is_object() {
+        Kind::Map
+    } else {
+        Kind::Other
+    }
+}
+
+/// The numbers of a typed array or of a plain array of finite numbers, copied in one piece;
+/// `None` for anything else (then read element by element, which names a bad element).
+#[inline(never)]
+fn numbers(v: &JsValue) -> Option<DeResult<Vec<f64>>> {
+    if let Some(a) = v.dyn_ref::<Float64Array>() {
+        return Some(Ok(a.to_vec()));
+    }
+    if js_sys::ArrayBuffer::is_view(v) {
+        // BigInt arrays do not convert to numbers (the constructor would throw) and a DataView
+        // is no array of numbers.
+        if v.has_type::<js_sys::BigInt64Array>()
+            || v.has_type::<js_sys::BigUint64Array>()
+            || v.has_type::<js_sys::DataView>()
+        {
+            let name = Reflect::get(v, &"constructor".into())
+                .ok()
+                .and_then(|c| Reflect::get(&c, &"name".into()).ok())
+                .and_then(|n| n.as_string())
+                .unwrap_or_else(|| "typed array".into());
+            return Some(Err(de::Error::custom(format_args!(
+                "invalid type: {name}, expected numbers (an array, Float64Array, Float32Array or an integer typed array)"
+            ))));
+        }
+        return Some(Ok(Float64Array::new(v).to_vec()));
+    }
+    let array = v.dyn_ref::<Array>()?;
+    if array.length() == 0 || !IS_FINITE.with(|f| array.unchecked_ref::<JsArray>().every_js(f)) {
+        return None;
+    }
+    let values = Float64Array::new(array).to_vec();
+    // `every` skips holes, which the copy reads as NaN.
+    values.iter().all(|x| x.is_finite()).then_some(Ok(values))
+}
+
+/// The elements of a sequence: numbers copied out of JS, or the values of a plain array read
+/// one at a time.
+enum Seq {
+    Numbers(std::vec::IntoIter<f64>, usize),
+    Values(Array, u32, u32),
+}
+
+impl Seq {
+    /// The sequence of `v` (a plain or typed array), or the error for anything else.
+    #[inline(never)]
+    fn of(v: JsValue, exp: &dyn de::Expected) -> DeResult<Seq> {
+        if let Some(values) = numbers(&v) {
+            return Ok(Seq::Numbers(values?.into_iter(), 0));
+        }
+        match v.dyn_into::<Array>() {
+            Ok(array) => {
+                let len = array.length();
+                Ok(Seq::Values(array, len, 0))
+            }
+            Err(v) => Err(invalid(&v, exp)),
         }
     }
 
-    fn deserialize_f32<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        self.deserialize_f64(visitor)
-    }
-
-    fn deserialize_option<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        visitor.visit_some(self)
-    }
-
-    fn deserialize_newtype_struct<V: de::Visitor<'de>>(
-        self,
-        _name: &'static str,
-        visitor: V,
-    ) -> DeResult<V::Value> {
-        visitor.visit_newtype_struct(self)
-    }
-
-    serde::forward_to_deserialize_any! {
-        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 char str string
-        bytes byte_buf unit unit_struct seq tuple tuple_struct map struct enum identifier
-        ignored_any
+    /// The next element and its index.
+    #[inline(never)]
+    fn next(&mut self) -> Option<(De, usize)> {
+        match self {
+            Seq::Numbers(values, i) => {
+                let x = values.next()?;
+                *i += 1;
+                Some((De::Num(x), *i - 1))
+            }
+            Seq::Values(array, len, i) => {
+                if *i >= *len {
+                    return None;
+                }
+                *i += 1;
+                Some((De::Js(array.get(*i - 1)), *i as usize - 1))
+            }
+        }
     }
 }
 
-/// The elements of a numeric array.
-struct NumSeq {
-    values: std::vec::IntoIter<f64>,
-    index: usize,
-}
-
-impl<'de> de::SeqAccess<'de> for NumSeq {
+impl<'de> de::SeqAccess<'de> for Seq {
     type Error = DeError;
 
     fn next_element_seed<S: de::DeserializeSeed<'de>>(
         &mut self,
         seed: S,
     ) -> DeResult<Option<S::Value>> {
-        let Some(x) = self.values.next() else {
-            return Ok(None);
-        };
-        let i = self.index;
-        self.index += 1;
-        seed.deserialize(Num(x))
-            .map(Some)
-            .map_err(|e| e.at(Segment::Index(i)))
-    }
-
-    fn size_hint(&self) -> Option<usize> {
-        Some(self.values.len())
-    }
-}
-
-/// The elements of a plain JS array, one at a time.
-struct JsSeq {
-    array: Array,
-    len: u32,
-    index: u32,
-}
-
-impl<'de> de::SeqAccess<'de> for JsSeq {
-    type Error = DeError;
-
-    fn next_element_seed<S: de::DeserializeSeed<'de>>(
-        &mut self,
-        seed: S,
-    ) -> DeResult<Option<S::Value>> {
-        if self.index >= self.len {
-            return Ok(None);
+        match self.next() {
+            None => Ok(None),
+            Some((d, i)) => seed
+                .deserialize(d)
+                .map(Some)
+                .map_err(|e| e.at(Segment::Index(i))),
         }
-        let i = self.index;
-        self.index += 1;
-        seed.deserialize(De(self.array.get(i)))
-            .map(Some)
-            .map_err(|e| e.at(Segment::Index(i as usize)))
     }
 
     fn size_hint(&self) -> Option<usize> {
-        Some((self.len - self.index) as usize)
+        Some(match self {
+            Seq::Numbers(values, _) => values.len(),
+            Seq::Values(_, len, i) => (*len - *i) as usize,
+        })
     }
 }
 
@@ -293,6 +384,50 @@ struct JsMap {
     key: Option<(String, JsValue)>,
 }
 
+impl JsMap {
+    #[inline(never)]
+    fn new(object: JsValue) -> JsMap {
+        let keys = Object::keys(object.unchecked_ref::<Object>());
+        let len = keys.length();
+        JsMap {
+            object,
+            keys,
+            len,
+            index: 0,
+            key: None,
+        }
+    }
+
+    /// The next key (kept for its value).
+    #[inline(never)]
+    fn next_key(&mut self) -> Option<&str> {
+        if self.index >= self.len {
+            return None;
+        }
+        let key_js = self.keys.get(self.index);
+        self.index += 1;
+        let key = key_js.as_string().unwrap_or_default();
+        self.key = Some((key, key_js));
+        self.key.as_ref().map(|(k, _)| k.as_str())
+    }
+
+    /// The value of the last key, and the key.
+    #[inline(never)]
+    fn value(&mut self) -> DeResult<(De, String)> {
+        let (key, key_js) = self
+            .key
+            .take()
+            .ok_or_else(|| <DeError as de::Error>::custom("a value without its key"))?;
+        match Reflect::get(&self.object, &key_js) {
+            Ok(v) => Ok((De::Js(v), key)),
+            Err(e) => Err(<DeError as de::Error>::custom(format_args!(
+                "reading the field threw {e:?}"
+            ))
+            .at(Segment::Key(key))),
+        }
+    }
+}
+
 impl<'de> de::MapAccess<'de> for JsMap {
     type Error = DeError;
 
@@ -300,28 +435,17 @@ impl<'de> de::MapAccess<'de> for JsMap {
         &mut self,
         seed: K,
     ) -> DeResult<Option<K::Value>> {
-        if self.index >= self.len {
-            return Ok(None);
+        match self.next_key() {
+            None => Ok(None),
+            Some(key) => seed
+                .deserialize(de::value::StrDeserializer::<DeError>::new(key))
+                .map(Some),
         }
-        let key_js = self.keys.get(self.index);
-        self.index += 1;
-        let key = key_js.as_string().unwrap_or_default();
-        let k = seed.deserialize(de::value::StrDeserializer::<DeError>::new(&key))?;
-        self.key = Some((key, key_js));
-        Ok(Some(k))
     }
 
     fn next_value_seed<V: de::DeserializeSeed<'de>>(&mut self, seed: V) -> DeResult<V::Value> {
-        let (key, key_js) = self
-            .key
-            .take()
-            .ok_or_else(|| <DeError as de::Error>::custom("a value without its key"))?;
-        let value = Reflect::get(&self.object, &key_js).map_err(|e| {
-            <DeError as de::Error>::custom(format_args!("reading the field threw {e:?}"))
-                .at(Segment::Key(key.clone()))
-        })?;
-        seed.deserialize(De(value))
-            .map_err(|e| e.at(Segment::Key(key)))
+        let (d, key) = self.value()?;
+        seed.deserialize(d).map_err(|e| e.at(Segment::Key(key)))
     }
 
     fn size_hint(&self) -> Option<usize> {
@@ -336,43 +460,62 @@ struct JsEnum {
     content: Option<JsValue>,
 }
 
-impl<'de> de::EnumAccess<'de> for JsEnum {
-    type Error = DeError;
-    type Variant = JsVariant;
-
-    fn variant_seed<S: de::DeserializeSeed<'de>>(self, seed: S) -> DeResult<(S::Value, JsVariant)> {
-        let v = seed.deserialize(de::value::StrDeserializer::<DeError>::new(&self.variant))?;
-        Ok((
-            v,
-            JsVariant {
-                variant: self.variant,
-                content: self.content,
-            },
-        ))
+impl JsEnum {
+    #[inline(never)]
+    fn of(v: &JsValue) -> DeResult<JsEnum> {
+        if let Some(variant) = v.as_string() {
+            return Ok(JsEnum {
+                variant,
+                content: None,
+            });
+        }
+        if let Kind::Map = kind(v) {
+            let keys = Object::keys(v.unchecked_ref::<Object>());
+            if keys.length() != 1 {
+                return Err(de::Error::invalid_value(
+                    Unexpected::Map,
+                    &"map with a single key",
+                ));
+            }
+            let key = keys.get(0);
+            let content = Reflect::get(v, &key).unwrap_or(JsValue::UNDEFINED);
+            return Ok(JsEnum {
+                variant: key.as_string().unwrap_or_default(),
+                content: Some(content),
+            });
+        }
+        Err(invalid(v, &"string or map"))
     }
 }
 
-struct JsVariant {
-    variant: String,
-    content: Option<JsValue>,
+impl<'de> de::EnumAccess<'de> for JsEnum {
+    type Error = DeError;
+    type Variant = JsEnum;
+
+    fn variant_seed<S: de::DeserializeSeed<'de>>(self, seed: S) -> DeResult<(S::Value, JsEnum)> {
+        let v = seed.deserialize(de::value::StrDeserializer::<DeError>::new(&self.variant))?;
+        Ok((v, self))
+    }
 }
 
-impl JsVariant {
+impl JsEnum {
+    /// The content of a variant that needs one, and the variant's name.
+    #[inline(never)]
     fn content(self, exp: &dyn de::Expected) -> DeResult<(De, String)> {
         match self.content {
-            Some(c) => Ok((De(c), self.variant)),
+            Some(c) => Ok((De::Js(c), self.variant)),
             None => Err(de::Error::invalid_type(Unexpected::UnitVariant, exp)),
         }
     }
 }
 
-impl<'de> de::VariantAccess<'de> for JsVariant {
+impl<'de> de::VariantAccess<'de> for JsEnum {
     type Error = DeError;
 
     fn unit_variant(self) -> DeResult<()> {
         match self.content {
             None => Ok(()),
-            Some(c) => de::Deserialize::deserialize(De(c))
+            Some(c) => de::Deserialize::deserialize(De::Js(c))
                 .map_err(|e: DeError| e.at(Segment::Key(self.variant))),
         }
     }
@@ -397,131 +540,48 @@ impl<'de> de::VariantAccess<'de> for JsVariant {
     }
 }
 
-/// A serde `Deserializer` over one JS value (see the module docs).
-struct De(JsValue);
+/// A serde `Deserializer` over one JS value, or over one number of a numeric array already
+/// copied out of JS (see the module docs).
+enum De {
+    Js(JsValue),
+    Num(f64),
+}
 
 impl De {
     fn is_nullish(&self) -> bool {
-        self.0.is_undefined() || self.0.is_null()
-    }
-
-    /// What the value is, for an "invalid type" message.
-    #[cold]
-    fn invalid<'de, V: de::Visitor<'de>>(&self, visitor: V) -> DeResult<V::Value> {
-        let v = &self.0;
-        let s;
-        let unexp = if self.is_nullish() {
-            Unexpected::Unit
-        } else if let Some(b) = v.as_bool() {
-            Unexpected::Bool(b)
-        } else if let Some(x) = v.as_f64() {
-            Unexpected::Float(x)
-        } else if let Some(t) = v.as_string() {
-            s = t;
-            Unexpected::Str(&s)
-        } else if Array::is_array(v) || js_sys::ArrayBuffer::is_view(v) {
-            Unexpected::Seq
-        } else if v.is_object() {
-            Unexpected::Map
-        } else {
-            s = v.js_typeof().as_string().unwrap_or_default();
-            Unexpected::Other(&s)
-        };
-        Err(de::Error::invalid_type(unexp, &visitor))
-    }
-
-    /// The numbers of a typed array or of a plain array of finite numbers, copied in one piece;
-    /// `None` for anything else (then read element by element, which names a bad element).
-    fn numbers(&self) -> Option<DeResult<Vec<f64>>> {
-        let v = &self.0;
-        if let Some(a) = v.dyn_ref::<Float64Array>() {
-            return Some(Ok(a.to_vec()));
+        match self {
+            De::Js(v) => v.is_undefined() || v.is_null(),
+            De::Num(_) => false,
         }
-        if js_sys::ArrayBuffer::is_view(v) {
-            // BigInt arrays do not convert to numbers (the constructor would throw) and a
-            // DataView is no array of numbers.
-            if v.has_type::<js_sys::BigInt64Array>()
-                || v.has_type::<js_sys::BigUint64Array>()
-                || v.has_type::<js_sys::DataView>()
-            {
-                let name = Reflect::get(v, &"constructor".into())
-                    .ok()
-                    .and_then(|c| Reflect::get(&c, &"name".into()).ok())
-                    .and_then(|n| n.as_string())
-                    .unwrap_or_else(|| "typed array".into());
-                return Some(Err(de::Error::custom(format_args!(
-                    "invalid type: {name}, expected numbers (an array, Float64Array, Float32Array or an integer typed array)"
-                ))));
-            }
-            return Some(Ok(Float64Array::new(v).to_vec()));
-        }
-        let array = v.dyn_ref::<Array>()?;
-        if array.length() == 0 || !IS_FINITE.with(|f| array.unchecked_ref::<JsArray>().every_js(f))
-        {
-            return None;
-        }
-        let values = Float64Array::new(array).to_vec();
-        // `every` skips holes, which the copy reads as NaN.
-        values.iter().all(|x| x.is_finite()).then_some(Ok(values))
-    }
-
-    fn num_seq<'de, V: de::Visitor<'de>>(values: Vec<f64>, visitor: V) -> DeResult<V::Value> {
-        visitor.visit_seq(NumSeq {
-            values: values.into_iter(),
-            index: 0,
-        })
     }
 
     fn seq<'de, V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        if let Some(values) = self.numbers() {
-            return Self::num_seq(values?, visitor);
-        }
-        match self.0.dyn_into::<Array>() {
-            Ok(array) => {
-                let len = array.length();
-                visitor.visit_seq(JsSeq {
-                    array,
-                    len,
-                    index: 0,
-                })
+        match self {
+            De::Js(v) => {
+                let seq = Seq::of(v, &visitor)?;
+                visitor.visit_seq(seq)
             }
-            Err(v) => De(v).any(visitor),
+            De::Num(x) => Err(de::Error::invalid_type(unexpected_number(x), &visitor)),
         }
-    }
-
-    fn map<'de, V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        let keys = Object::keys(self.0.unchecked_ref::<Object>());
-        let len = keys.length();
-        visitor.visit_map(JsMap {
-            object: self.0,
-            keys,
-            len,
-            index: 0,
-            key: None,
-        })
     }
 
     fn any<'de, V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        let v = &self.0;
-        if self.is_nullish() {
-            return visitor.visit_unit();
+        let v = match self {
+            De::Js(v) => v,
+            De::Num(x) => return visit_number(x, visitor),
+        };
+        match kind(&v) {
+            Kind::Null => visitor.visit_unit(),
+            Kind::Number(x) => visit_number(x, visitor),
+            Kind::Bool(b) => visitor.visit_bool(b),
+            Kind::Str(s) => visitor.visit_string(s),
+            Kind::Seq => {
+                let seq = Seq::of(v, &visitor)?;
+                visitor.visit_seq(seq)
+            }
+            Kind::Map => visitor.visit_map(JsMap::new(v)),
+            Kind::Other => Err(invalid(&v, &visitor)),
         }
-        if let Some(x) = v.as_f64() {
-            return visit_number(x, visitor);
-        }
-        if let Some(b) = v.as_bool() {
-            return visitor.visit_bool(b);
-        }
-        if let Some(s) = v.as_string() {
-            return visitor.visit_string(s);
-        }
-        if Array::is_array(v) || js_sys::ArrayBuffer::is_view(v) {
-            return self.seq(visitor);
-        }
-        if v.is_object() {
-            return self.map(visitor);
-        }
-        self.invalid(visitor)
     }
 }
 
@@ -533,10 +593,17 @@ impl<'de> de::Deserializer<'de> for De {
     }
 
     fn deserialize_f64<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        match self.0.as_f64() {
+        let x = match &self {
+            De::Num(x) => Some(*x),
+            De::Js(v) => v.as_f64(),
+        };
+        match x {
             Some(x) if x.is_finite() => visitor.visit_f64(x),
             Some(x) => Err(not_finite(x, &visitor)),
-            None => self.invalid(visitor),
+            None => match self {
+                De::Js(v) => Err(invalid(&v, &visitor)),
+                De::Num(_) => unreachable!(),
+            },
         }
     }
 
@@ -553,10 +620,10 @@ impl<'de> de::Deserializer<'de> for De {
     }
 
     fn deserialize_unit<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
-        if self.is_nullish() {
-            visitor.visit_unit()
-        } else {
-            self.invalid(visitor)
+        match self {
+            De::Js(v) if v.is_undefined() || v.is_null() => visitor.visit_unit(),
+            De::Js(v) => Err(invalid(&v, &visitor)),
+            De::Num(x) => Err(de::Error::invalid_type(unexpected_number(x), &visitor)),
         }
     }
 
@@ -599,42 +666,13 @@ impl<'de> de::Deserializer<'de> for De {
         _variants: &'static [&'static str],
         visitor: V,
     ) -> DeResult<V::Value> {
-        if let Some(variant) = self.0.as_string() {
-            return visitor.visit_enum(JsEnum {
-                variant,
-                content: None,
-            });
+        match self {
+            De::Js(v) => visitor.visit_enum(JsEnum::of(&v)?),
+            De::Num(x) => Err(de::Error::invalid_type(
+                unexpected_number(x),
+                &"string or map",
+            )),
         }
-        if self.0.is_object() && !Array::is_array(&self.0) && !js_sys::ArrayBuffer::is_view(&self.0)
-        {
-            let keys = Object::keys(self.0.unchecked_ref::<Object>());
-            if keys.length() != 1 {
-                return Err(de::Error::invalid_value(
-                    Unexpected::Map,
-                    &"map with a single key",
-                ));
-            }
-            let key = keys.get(0);
-            let content = Reflect::get(&self.0, &key).unwrap_or(JsValue::UNDEFINED);
-            return visitor.visit_enum(JsEnum {
-                variant: key.as_string().unwrap_or_default(),
-                content: Some(content),
-            });
-        }
-        let s;
-        let unexp = if self.is_nullish() {
-            Unexpected::Unit
-        } else if let Some(x) = self.0.as_f64() {
-            Unexpected::Float(x)
-        } else if let Some(b) = self.0.as_bool() {
-            Unexpected::Bool(b)
-        } else if Array::is_array(&self.0) || js_sys::ArrayBuffer::is_view(&self.0) {
-            Unexpected::Seq
-        } else {
-            s = self.0.js_typeof().as_string().unwrap_or_default();
-            Unexpected::Other(&s)
-        };
-        Err(de::Error::invalid_type(unexp, &"string or map"))
     }
 
     fn deserialize_ignored_any<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
@@ -664,7 +702,12 @@ pub(crate) fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
 /// Is `T` (behind references) a vector or slice of `f64`: a series that becomes a
 /// `Float64Array`? Decided on the static type, so that an empty series is a `Float64Array` too.
 fn is_series<T: ?Sized>() -> bool {
-    let name = std::any::type_name::<T>().trim_start_matches('&');
+    series_name(std::any::type_name::<T>())
+}
+
+#[inline(never)]
+fn series_name(name: &str) -> bool {
+    let name = name.trim_start_matches('&');
     matches!(
         name,
         "alloc::vec::Vec<f64>" | "[f64]" | "alloc::boxed::Box<[f64]>"
