@@ -357,13 +357,23 @@ impl<'de> de::SeqAccess<'de> for Seq {
         &mut self,
         seed: S,
     ) -> DeResult<Option<S::Value>> {
-        match self.next() {
-            None => Ok(None),
-            Some((d, i)) => seed
-                .deserialize(d)
-                .map(Some)
-                .map_err(|e| e.at(Segment::Index(i))),
-        }
+        // The numbers inline (the hot loop of a long series), the JS values through `next`.
+        let (d, i) = match self {
+            Seq::Numbers(values, i) => match values.next() {
+                Some(x) => {
+                    *i += 1;
+                    (De::Num(x), *i - 1)
+                }
+                None => return Ok(None),
+            },
+            Seq::Values(..) => match self.next() {
+                Some(next) => next,
+                None => return Ok(None),
+            },
+        };
+        seed.deserialize(d)
+            .map(Some)
+            .map_err(|e| e.at(Segment::Index(i)))
     }
 
     fn size_hint(&self) -> Option<usize> {
