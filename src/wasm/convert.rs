@@ -558,6 +558,34 @@ enum De {
 }
 
 impl De {
+    /// The "invalid type" error for this value.
+    #[cold]
+    #[inline(never)]
+    fn invalid(&self, exp: &dyn de::Expected) -> DeError {
+        match self {
+            De::Js(v) => invalid(v, exp),
+            De::Num(x) => de::Error::invalid_type(unexpected_number(*x), exp),
+        }
+    }
+
+    /// The string this value is, or the value back.
+    #[inline(never)]
+    fn string(self) -> Result<String, De> {
+        match &self {
+            De::Js(v) => v.as_string().ok_or(self),
+            De::Num(_) => Err(self),
+        }
+    }
+
+    /// The number this value is (finite or not: the visit checks), or the value back.
+    #[inline(never)]
+    fn number(self) -> Result<f64, De> {
+        match &self {
+            De::Js(v) => v.as_f64().ok_or(self),
+            De::Num(x) => Ok(*x),
+        }
+    }
+
     fn is_nullish(&self) -> bool {
         match self {
             De::Js(v) => v.is_undefined() || v.is_null(),
@@ -690,9 +718,86 @@ impl<'de> de::Deserializer<'de> for De {
         visitor.visit_unit()
     }
 
+    // Typed reads ask for one kind of value only (fewer visitor paths per Rust type: a struct is
+    // read from an object, not also from an array in field order as serde_json allowed).
+    fn deserialize_map<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        match self {
+            De::Js(v) if matches!(kind(&v), Kind::Map) => visitor.visit_map(JsMap::new(v)),
+            d => Err(d.invalid(&visitor)),
+        }
+    }
+
+    fn deserialize_struct<V: de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _fields: &'static [&'static str],
+        visitor: V,
+    ) -> DeResult<V::Value> {
+        self.deserialize_map(visitor)
+    }
+
+    fn deserialize_string<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        match self.string() {
+            Ok(s) => visitor.visit_string(s),
+            Err(d) => Err(d.invalid(&visitor)),
+        }
+    }
+
+    fn deserialize_str<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_string(visitor)
+    }
+
+    fn deserialize_identifier<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_string(visitor)
+    }
+
+    fn deserialize_bool<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        match &self {
+            De::Js(v) => match v.as_bool() {
+                Some(b) => visitor.visit_bool(b),
+                None => Err(self.invalid(&visitor)),
+            },
+            De::Num(_) => Err(self.invalid(&visitor)),
+        }
+    }
+
+    fn deserialize_u64<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        match self.number() {
+            Ok(x) => visit_number(x, visitor),
+            Err(d) => Err(d.invalid(&visitor)),
+        }
+    }
+
+    fn deserialize_u32<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_u16<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_u8<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_i64<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_i32<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_i16<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_u64(visitor)
+    }
+
+    fn deserialize_i8<V: de::Visitor<'de>>(self, visitor: V) -> DeResult<V::Value> {
+        self.deserialize_u64(visitor)
+    }
+
     serde::forward_to_deserialize_any! {
-        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 char str string
-        bytes byte_buf map struct identifier
+        i128 u128 char bytes byte_buf
     }
 }
 

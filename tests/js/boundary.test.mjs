@@ -47,6 +47,10 @@ test("wrong element types, holes and BigInt arrays are named", () => {
   throwsCode(assert, () => eco.planSpeed({ ...route, x: new DataView(new ArrayBuffer(32)) }, model, opts), "INVALID_OPTION", /route\.x/);
   throwsCode(assert, () => eco.planSpeed({ ...route, x: 5 }, model, opts), "INVALID_OPTION", /`route\.x`: invalid type: integer `5`, expected a sequence/);
   throwsCode(assert, () => eco.planSpeed(route, { ...model, terms: ["u", 1] }, opts), "INVALID_OPTION", /`model\.terms\[1\]`/);
+  // A struct is an object: an array in field order (which the serde_json path accepted) is not.
+  throwsCode(assert, () => eco.planSpeed(route, model, { ...opts, limits: [0.8, -4000, 4000] }), "INVALID_OPTION", /`options\.limits`: invalid type: sequence, expected struct Limits/);
+  throwsCode(assert, () => eco.planSpeed(route, model, { ...opts, spacing: "50" }), "INVALID_OPTION", /`options\.spacing`: invalid type: string "50", expected f64/);
+  throwsCode(assert, () => eco.generateLog(truck.plant, { duration: 10, seed: -1 }), "INVALID_OPTION", /`options\.seed`: invalid value: integer `-1`, expected u64/);
 });
 
 test("unknown fields are rejected at every level, with the path", () => {
