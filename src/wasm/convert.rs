@@ -5,7 +5,9 @@
 //! key (serde-wasm-bindgen asks an object only for the fields a struct names, so a misspelt
 //! option would pass), numbers must be finite, and numeric arrays, plain or typed, are copied in
 //! one piece (`Float64Array` to `Vec<f64>`; a plain array after a `Number.isFinite` check of
-//! every element by JS itself) instead of one JS call per element.
+//! every element by JS itself) instead of one JS call per element. A typed read asks for one
+//! kind of value (a struct or map from an object only, a string, a bool, a number), so each
+//! Rust type instantiates only the visitor paths it can take (the wasm stays small).
 //!
 //! Output: [`to_js`] writes plain objects and arrays with a `Serializer` ([`Ser`]) whose rule
 //! for typed arrays is the Rust type: every `Vec<f64>` / `[f64]` (any length, also empty) is a
