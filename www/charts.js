@@ -13,12 +13,14 @@ function width(el) {
 
 /**
  * Draws (or redraws) a line chart in `el`. `data` is [x, y1, y2, …] (arrays of equal length),
- * `series` the options of y1, y2, … ({label, stroke, dash, scale, points}); `opts.yLabel` names the
- * left axis with its unit, `opts.slope` adds a right axis for the slope [%].
+ * `series` the options of y1, y2, … ({label, stroke, dash, scale, points, step}: `step` draws the
+ * value as holding from its x to the next, as a speed limit does); `opts.yLabel` names the left
+ * axis with its unit, `opts.slope` adds a right axis for the slope [%], `opts.right` = {scale,
+ * label} a right axis of another name.
  */
 export function lineChart(el, title, xLabel, data, series, opts = {}) {
   // The same chart with new data (a slider re-plan) keeps its uPlot instance: no layout work.
-  const sig = JSON.stringify([title, xLabel, opts.yLabel, series.map((s) => [s.label, s.scale]), !!opts.slope]);
+  const sig = JSON.stringify([title, xLabel, opts.yLabel, series.map((s) => [s.label, s.scale, !!s.step]), !!opts.slope, opts.right ?? null]);
   const old = charts.get(el);
   if (old && old.ecodriveSig === sig) {
     old.setData(data);
@@ -31,15 +33,18 @@ export function lineChart(el, title, xLabel, data, series, opts = {}) {
   const axes = [{ label: xLabel }, { label: opts.yLabel ?? "" }];
   const scales = { x: { time: false } };
   if (opts.slope) { axes.push({ side: 1, scale: "slope", label: "slope [%]", grid: { show: false } }); scales.slope = {}; }
+  if (opts.right) { axes.push({ side: 1, scale: opts.right.scale, label: opts.right.label, grid: { show: false } }); scales[opts.right.scale] = {}; }
   const u = new uPlot({
     title, width: width(el), height: width(el) < 420 ? 200 : 260, scales, axes,
     series: [{ label: xLabel }, ...series.map((s) => ({
       label: s.label, stroke: s.stroke, width: s.width ?? 1.5, dash: s.dash, scale: s.scale ?? "y",
-      points: { show: !!s.points },
+      points: { show: !!s.points }, ...(s.step ? { paths: uPlot.paths.stepped({ align: 1 }) } : {}),
     }))],
   }, data, el);
   u.ecodriveSig = sig;
   el.dataset.yLabel = opts.yLabel ?? "";
+  el.dataset.xLabel = xLabel;
+  el.dataset.series = series.map((s) => s.label).join("|");
   el.dataset.points = String(data[0].length);
   delete el.dataset.stale;
   charts.set(el, u);

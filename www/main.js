@@ -5,6 +5,7 @@ import { $, run, showError, download, plain } from "./js/util.js";
 import { buildColumnControls, inspect, keepFile, storedFile, readCurrent, readTest, setControls, setKind, kind, applyKind } from "./js/log.js";
 import { doFit, cancelFit, renderTermChoices, clearFit } from "./js/fit.js";
 import { useTrip, setRouteFrom, syncRouteControls, routeSummary, renderSegments, addSegment, importRoute } from "./js/route.js";
+import { engine, loopEngine, fitEngine } from "./js/util.js";
 import { doPlan, replan, syncTf, clearPlan, runLoop, cancelLoop, LOOP_DELAY } from "./js/plan.js";
 import { doSweep } from "./js/sweep.js";
 import { keepScenario, renderScenarios, exportScenarios, clearScenarios } from "./js/scenarios.js";
@@ -129,6 +130,15 @@ async function takeTestLog(file) {
   return pipeline();
 }
 
+/** A route file (dropped or chosen): imported, drawn, then planned (when a model is fitted). */
+async function takeRoute(file) {
+  try { await importRoute(file); } catch (err) { showError("route-error", err); return false; }
+  showError("route-error", null);
+  saved.tf = null;
+  await doPlan();
+  return true;
+}
+
 // One step at a time: a file chosen while the previous one is still being fitted waits for it.
 let chain = Promise.resolve();
 const serial = (fn) => (...args) => (chain = chain.then(() => fn(...args)).catch((e) => showError("log-error", e)));
@@ -166,11 +176,13 @@ function wire() {
   for (const id of ["dist-mass", "dist-lag", "dist-slope"]) $(id).addEventListener("change", () => { store.save(); cancelLoop(); runLoop(); });
   $("sweep-run").addEventListener("click", doSweep);
   $("sweep-cancel").addEventListener("click", () => sweepEngine.cancel());
-  $("route-file").addEventListener("change", async (e) => {
-    const f = e.target.files[0];
-    if (!f) return;
-    try { await importRoute(f); showError("route-error", null); saved.tf = null; await doPlan(); } catch (err) { showError("route-error", err); }
-  });
+  const route = serial(takeRoute);
+  const routeDrop = $("route-drop");
+  $("route-file").addEventListener("change", (e) => e.target.files[0] && route(e.target.files[0]));
+  routeDrop.addEventListener("dragover", (e) => { e.preventDefault(); routeDrop.classList.add("over"); });
+  routeDrop.addEventListener("dragleave", () => routeDrop.classList.remove("over"));
+  routeDrop.addEventListener("drop", (e) => { e.preventDefault(); routeDrop.classList.remove("over"); if (e.dataTransfer.files[0]) route(e.dataTransfer.files[0]); });
+  $("engine-status-dismiss").addEventListener("click", () => { $("engine-status").hidden = true; });
   $("keep-scenario").addEventListener("click", keepScenario);
   $("export-scenarios").addEventListener("click", exportScenarios);
   $("clear-scenarios").addEventListener("click", clearScenarios);
@@ -219,7 +231,24 @@ async function restoreUpload() {
   return pipeline();
 }
 
+/** What the store dropped on load (another version's state, an unreadable file), in words. */
+function showNotices() {
+  if (!store.notices.length) return;
+  const w = $("store-warning");
+  w.hidden = false;
+  w.textContent = store.notices.join(" ");
+  w.dataset.notices = String(store.notices.length);
+}
+
+// Hooks for the e2e tests (nothing here is needed by the page itself): end a worker as a crash
+// would, and read the plan and route being shown.
+window.__ecoDebug = {
+  crashWorker: (how = "close", which = "plan") => ({ plan: engine, loop: loopEngine, fit: fitEngine }[which]).crash(how),
+  state: () => JSON.parse(plain({ plan: live.plan, route: live.route && { x: live.route.x, stops: live.route.stops ?? [], signals: live.route.signals ?? [] } })),
+};
+
 async function main() {
+  showNotices();
   buildColumnControls();
   wire();
   $("version").textContent = await run("version", []);
@@ -238,6 +267,7 @@ async function main() {
     if (saved.source !== "truck") saved.caseId = null;
     await loadTruckExample(tf);
   }
+  showNotices();
   document.body.dataset.ready = "1";
 }
 

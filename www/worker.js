@@ -1,12 +1,30 @@
 // All heavy work runs here, off the page's main thread. Messages: {id, op, args} in;
 // {id, ok, result} | {id, ok: false, error: {message, code}} | {id, progress: {done, total}} out.
+// Two housekeeping operations: "__hold" takes a Web Lock for the worker's lifetime (the page
+// learns of the worker's end, whatever its cause, when the lock is released), and "__crash"
+// ends the worker on purpose (the page's debug hook, used by the e2e tests).
 import init, * as eco from "/pkg/ecodrive.js";
 
 const ready = init();
 
+// A WebAssembly module whose one function traps (`unreachable`): a real wasm RuntimeError.
+const TRAP = new Uint8Array([0, 97, 115, 109, 1, 0, 0, 0, 1, 4, 1, 96, 0, 0, 3, 2, 1, 0, 7, 5, 1, 1, 102, 0, 0, 10, 5, 1, 3, 0, 0, 11]);
+
+function crash(how) {
+  if (how === "close") self.close();
+  else if (how === "throw") setTimeout(() => { throw new Error("debug crash: an uncaught error in the worker"); });
+  else if (how === "trap") new WebAssembly.Instance(new WebAssembly.Module(TRAP)).exports.f();
+  else throw Object.assign(new Error(`unknown crash ${how}`), { code: "INTERNAL" });
+}
+
 self.onmessage = async (ev) => {
   const { id, op, args } = ev.data;
+  if (op === "__hold") {
+    navigator.locks?.request(args[0], () => { self.postMessage({ held: args[0] }); return new Promise(() => {}); });
+    return;
+  }
   try {
+    if (op === "__crash") { crash(args[0]); return; }
     await ready;
     if (typeof eco[op] !== "function") throw Object.assign(new Error(`unknown operation ${op}`), { code: "INTERNAL" });
     let result;
@@ -17,6 +35,8 @@ self.onmessage = async (ev) => {
     }
     self.postMessage({ id, ok: true, result });
   } catch (e) {
-    self.postMessage({ id, ok: false, error: { message: String(e?.message ?? e), code: e?.code ?? "INTERNAL" } });
+    // A trap inside WebAssembly (a panic, an out-of-bounds access) leaves the instance unusable.
+    const trap = e instanceof WebAssembly.RuntimeError;
+    self.postMessage({ id, ok: false, error: { message: String(e?.message ?? e), code: trap ? "WASM_TRAP" : e?.code ?? "INTERNAL" } });
   }
 };

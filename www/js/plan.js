@@ -7,6 +7,8 @@ import { $, run, runOn, busy, loopEngine, showError, fixed, fmt, kpi, interp, KM
 import { Latest } from "../worker-client.js";
 import { lineChart, clearChart, staleChart } from "../charts.js";
 import { buildRoute, limits, spacing } from "./route.js";
+import { drawDistanceTime } from "./diagrams.js";
+import { trajectory } from "./signals.js";
 
 const { saved, live } = store;
 export const LOOP_DELAY = 300;
@@ -100,6 +102,7 @@ export function clearPlan() {
   planKpis();
   for (const [name] of KPIS) setKpi(name, null);
   clearChart($("chart-speed")); clearChart($("chart-control"));
+  $("chart-dt").innerHTML = ""; $("chart-dt").dataset.bands = "0";
   $("loop-status").textContent = ""; $("loop-flags").innerHTML = ""; $("loop-vehicle").textContent = "";
 }
 
@@ -131,6 +134,7 @@ function showPlan(p, req, t0) {
     if (rec !== null && !same) document.querySelector('[data-kpi="tripSaving"]').textContent = `at T_f = ${fixed(saved.trip.movingTime, 1)} s only`;
     showLoopKpis(null);
     drawSpeed(p, null);
+    drawDt(p, null);
     staleChart($("chart-control"));
     $("loop-status").textContent = "closed loop: simulated when the final time rests";
     $("loop-flags").innerHTML = "";
@@ -218,6 +222,7 @@ export async function runLoop() {
     $("loop-vehicle").dataset.plant = p.kind;
     showLoopKpis(trace, plan);
     drawSpeed(plan, trace);
+    drawDt(plan, trace);
     lineChart($("chart-control"), "Control signals", "time t [s]",
       [Array.from(trace.t), Array.from(trace.u), Array.from(trace.uRef), Array.from(trace.du)],
       [{ label: "u applied", stroke: "#1f5fa8" }, { label: "u^r feedforward", stroke: "#27ae60", dash: [6, 3] }, { label: "Δu feedback", stroke: "#c0392b", dash: [2, 2] }],
@@ -258,6 +263,27 @@ function drawSpeed(p, tr) {
   data.push(slope);
   series.push({ label: "slope [%]", stroke: "#8e44ad", scale: "slope", width: 1 });
   lineChart($("chart-speed"), "Speed against position", "position x [m]", data, series, { slope: true, yLabel: "speed [km/h]" });
+}
+
+/** A recorded run on the planned route, {t, x} from the start: the log's own trip, or the
+ * built-in case's recorded run (null: none). */
+function recordedRun() {
+  if (saved.tripRoute && live.trip && live.log) {
+    const t0 = live.log.t[0];
+    return { t: Array.from(live.log.t, (t) => t - t0), x: Array.from(live.trip.observedX) };
+  }
+  const rec = live.case?.recorded;
+  if (rec && saved.caseId === live.case.id && !saved.tripRoute) return { t: Array.from(rec.t), x: Array.from(rec.x) };
+  return null;
+}
+
+/** The distance–time diagram of plan `p` (and of the closed loop `tr` when simulated). */
+function drawDt(p, tr) {
+  const route = live.route;
+  drawDistanceTime($("chart-dt"), {
+    trajectory: trajectory(p), signals: route.signals ?? [], crossings: p.signals ?? [], stops: route.stops ?? [],
+    recorded: recordedRun(), realised: tr ? { t: tr.t, x: tr.x } : null,
+  });
 }
 
 /** Plans the route at the saved T_f (the trip's time in motion, or 2.56 % above T_min), then

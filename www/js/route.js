@@ -2,7 +2,10 @@
 // route's slope kept beside it (saved, so a reload plans the same route), stops, limits; the
 // log's own trip as the route (tripFromLog); an imported CSV/JSON/GPX/GeoJSON route.
 import { store } from "./store.js";
-import { $, run, showError, fixed, KMH, KWH } from "./util.js";
+import { $, run, showError, fixed, interp, KMH, KWH } from "./util.js";
+import { lineChart, clearChart } from "../charts.js";
+import { drawRouteMap } from "./diagrams.js";
+import { stopEntry } from "./signals.js";
 
 const { saved, live } = store;
 
@@ -21,16 +24,53 @@ export function segmentsFromRoute(route) {
 
 const slopeOf = (route) => Array.from(route.x, (x, i) => [x, route.slope[i]]);
 
-/** Makes `route` (a case's or an imported one) the route table, its slope and stops. */
-export function setRouteFrom(route, name) {
+const MAX_DRAWN = 2000;
+const round = (x, d) => Math.round(x * 10 ** d) / 10 ** d;
+
+/** The drawing fields of an imported route (x, lat, lon, elevation per node), thinned to at
+ * most 2000 nodes and rounded (0.1 m, 1e-6 deg, 1 cm) so that the store keeps them; null
+ * without coordinates. */
+export function geometryOf(r) {
+  if (!r.lat || !r.lon || r.lat.length < 2) return null;
+  const n = r.lat.length, k = Math.max(1, Math.ceil(n / MAX_DRAWN));
+  const idx = [];
+  for (let i = 0; i < n; i += k) idx.push(i);
+  if (idx[idx.length - 1] !== n - 1) idx.push(n - 1);
+  return {
+    x: idx.map((i) => round(r.x[i], 1)), lat: idx.map((i) => round(r.lat[i], 6)), lon: idx.map((i) => round(r.lon[i], 6)),
+    elevation: r.elevation ? idx.map((i) => round(r.elevation[i], 2)) : null,
+  };
+}
+
+/** Signals of a route as the store keeps them (null: none). */
+const signalsOf = (route) => (route.signals?.length
+  ? Array.from(route.signals, (s) => ({ x: s.x, cycle: s.cycle, greenStart: s.greenStart, greenDuration: s.greenDuration })) : null);
+
+/**
+ * Makes `route` (a case's or an imported one) the route table, its slope, stops (with their
+ * dwell, if any) and signals; `extra.geometry` is its shape (geometryOf), `extra.warnings` the
+ * import's notes.
+ */
+export function setRouteFrom(route, name, extra = {}) {
   saved.segments = segmentsFromRoute(route);
   saved.slope = slopeOf(route);
-  saved.stops = route.stops?.length ? Array.from(route.stops).join(", ") : "";
+  const stops = Array.from(route.stops ?? [], stopEntry);
+  saved.stops = stops.map((s) => s.x).join(", ");
+  // Stops given as objects (dwell, time bounds) are kept as such, found again by position.
+  saved.stopDetails = Array.from(route.stops ?? []).some((s) => typeof s === "object") ? stops : null;
+  saved.signals = signalsOf(route);
+  saved.geometry = extra.geometry ?? null;
+  saved.routeWarnings = (extra.warnings ?? []).map((w) => ({ code: w.code, message: w.message }));
   saved.routeName = name;
   saved.tripRoute = false;
   live.trip = null;
   saved.slopeSource = "file";
   syncRouteControls();
+}
+
+/** Forgets what belonged to an imported or built-in route (its shape, notes, signals, dwell). */
+function forgetRouteExtras() {
+  saved.geometry = null; saved.routeWarnings = []; saved.signals = null; saved.stopDetails = null;
 }
 
 /** The trip of the current log as the route (segments, slope, stops) and its recorded energy. */
@@ -39,6 +79,7 @@ export async function useTrip() {
   let trip;
   try { trip = await run("tripFromLog", [live.log, {}]); } catch (e) { showError("route-error", e); return false; }
   live.trip = trip;
+  forgetRouteExtras();
   saved.segments = trip.segments.map((s) => ({ from: s.from, to: s.to, kmh: s.limitKmh }));
   saved.slope = Array.from(trip.slope, (p) => [p[0], p[1]]);
   saved.stops = Array.from(trip.stops, (x) => x.toFixed(1)).join(", ");
@@ -64,6 +105,21 @@ export function syncRouteControls() {
   if (saved.limits) { $("accel-max").value = saved.limits.accelMax; $("input-min").value = saved.limits.inputMin; $("input-max").value = saved.limits.inputMax; }
   renderSegments();
   routeSummary();
+  renderWarnings();
+}
+
+/** The import's notes in words (#route-warnings), one item each. */
+export function renderWarnings() {
+  const ul = $("route-warnings");
+  ul.innerHTML = "";
+  for (const w of saved.routeWarnings ?? []) {
+    const li = document.createElement("li");
+    li.textContent = w.message;
+    li.dataset.code = w.code;
+    ul.append(li);
+  }
+  ul.dataset.count = String((saved.routeWarnings ?? []).length);
+  $("route-warnings-h").hidden = !(saved.routeWarnings ?? []).length;
 }
 
 export function routeSummary() {
@@ -72,6 +128,9 @@ export function routeSummary() {
   const t = saved.tripRoute ? saved.trip : null;
   $("route-summary").textContent = `Route: ${saved.routeName ?? "case A"}, ${fixed(len / 1000, 2)} km, ${segs.length} limit segments, ` +
     `${saved.slope?.length ? `slope at ${saved.slope.length} points` : "flat"}` +
+    `${saved.signals?.length ? `, ${saved.signals.length} traffic signals` : ""}` +
+    `${saved.stopDetails?.length ? `, ${saved.stopDetails.length} stops with ${fixed(saved.stopDetails.reduce((a, s) => a + s.dwell, 0), 0)} s dwell in all` : ""}` +
+    `${saved.geometry ? ", shape from its coordinates" : ""}` +
     (t ? `; recorded ${fixed(t.duration, 0)} s of which ${fixed(t.dwellTime, 0)} s at rest, so T_f = ${fixed(t.movingTime, 1)} s in motion` +
       (t.recordedMovingEnergy === null ? ", no battery power recorded" : `; recorded battery energy ${fixed(t.recordedMovingEnergy / KWH, 3)} kWh in motion (${fixed(t.recordedEnergy / KWH, 3)} kWh in all)`) : "") + ".";
 }
@@ -149,21 +208,66 @@ export async function buildRoute() {
   } catch (e) { showError("route-error", e); return false; }
   let route;
   try { route = await run("parseRoute", [JSON.stringify(doc), { format: "json" }]); } catch (e) { showError("route-error", e); return false; }
-  const key = JSON.stringify(doc);
+  // Signals and stops with a dwell (a built-in case's) go on the route as the planner takes them.
+  if (saved.signals?.length) route.signals = saved.signals;
+  if (saved.stopDetails?.length && doc.stops) {
+    route.stops = doc.stops.map((x) => saved.stopDetails.find((d) => Math.abs(d.x - x) < 1e-6) ?? x)
+      .map((d) => (typeof d === "number" ? d : Object.fromEntries(Object.entries(d).filter(([, v]) => v !== null))));
+  }
+  const key = JSON.stringify([doc, route.signals ?? null, route.stops ?? null]);
   if (key !== live.routeKey) { live.routeKey = key; live.routeRev += 1; }
   live.route = route;
   showError("route-error", null);
+  drawRoute(route);
   return true;
 }
 
-/** An imported route file (CSV, JSON, GPX, GeoJSON through parseRoute). */
+/** An imported route file (CSV, JSON, GPX, GeoJSON through parseRoute): its table, slope, stops,
+ * shape and notes become the route's; drawn at once (also before a model is fitted). */
 export async function importRoute(file) {
   const r = await run("parseRoute", [await file.text(), {}]);
-  setRouteFrom(r, file.name);
+  setRouteFrom(r, file.name, { geometry: geometryOf(r), warnings: r.warnings ?? [] });
   store.save();
-  const warn = (r.warnings ?? []).map((w) => w.message).join("; ");
-  if (warn) $("route-summary").textContent += ` Import notes: ${warn}.`;
+  drawRoute(r);
   return r;
+}
+
+/**
+ * Draws the route: its shape when it has coordinates (#route-map), the elevation (if known) and
+ * grade against distance (#chart-profile), the speed limits against distance (#chart-limits).
+ */
+export function drawRoute(route) {
+  const geo = saved.geometry;
+  const fig = $("route-map-figure");
+  const positions = (list) => Array.from(list ?? [], (s) => (typeof s === "number" ? s : s.x));
+  if (geo) {
+    fig.hidden = false;
+    drawRouteMap($("route-map"), geo, { stops: positions(route.stops), signals: positions(route.signals ?? saved.signals) });
+  } else {
+    fig.hidden = true;
+    $("route-map").innerHTML = "";
+  }
+  const km = Array.from(route.x, (x) => x / 1000);
+  const grade = Array.from(route.slope, (a) => 100 * Math.tan(a));
+  const prof = $("chart-profile");
+  if (geo?.elevation) {
+    const elev = Array.from(route.x, (x) => interp(geo.x, geo.elevation, x));
+    lineChart(prof, "Elevation and grade along the route", "distance [km]", [km, elev, grade],
+      [{ label: "elevation [m]", stroke: "#6d4c2f", width: 2 }, { label: "grade [%]", stroke: "#8e44ad", scale: "grade", width: 1 }],
+      { yLabel: "elevation [m]", right: { scale: "grade", label: "grade [%]" } });
+  } else {
+    lineChart(prof, "Grade along the route (no elevation in this route)", "distance [km]", [km, grade],
+      [{ label: "grade [%]", stroke: "#8e44ad", width: 1.5 }], { yLabel: "grade [%]" });
+  }
+  prof.dataset.elevation = geo?.elevation ? "1" : "0";
+  lineChart($("chart-limits"), "Speed limits along the route", "distance [km]", [km, Array.from(route.speedLimit, (v) => v * KMH)],
+    [{ label: "speed limit [km/h]", stroke: "#c0392b", width: 2, step: true }], { yLabel: "speed limit [km/h]" });
+}
+
+export function clearRouteDrawing() {
+  $("route-map-figure").hidden = true;
+  $("route-map").innerHTML = "";
+  clearChart($("chart-profile")); clearChart($("chart-limits"));
 }
 
 export function limits() {

@@ -48,10 +48,25 @@ export function busy(on) {
 
 // Workers: `engine` (reading, fitting, planning), `loopEngine` (controller and closed loop),
 // `sweepEngine` (sweeps), `fitEngine` (fits; cancelled by terminating it).
-export const engine = new Engine();
-export const loopEngine = new Engine();
-export const sweepEngine = new Engine();
-export const fitEngine = new Engine();
+export const engine = new Engine("planning worker");
+export const loopEngine = new Engine("closed-loop worker");
+export const sweepEngine = new Engine("sweep worker");
+export const fitEngine = new Engine("fit worker");
+
+// A worker that died: said in words (#engine-status) until dismissed; what the user entered is
+// in the store and IndexedDB and stays on the page, so the step can simply be run again.
+let crashes = 0;
+Engine.onCrash = (eng, reason, restarted) => {
+  crashes++;
+  const box = $("engine-status");
+  if (!box) return;
+  box.hidden = false;
+  box.dataset.crashes = String(crashes);
+  box.dataset.restarted = restarted ? "1" : "0";
+  $("engine-status-text").textContent = `The ${eng.name} stopped unexpectedly (${reason}). ` + (restarted
+    ? "A new one has been started. Your log, route and settings are kept: run the step again (Plan, Fit or Run sweep)."
+    : "It stopped again as it started, so it was not restarted: reload the page (your log, route and settings are kept in this browser).");
+};
 
 export async function runOn(eng, op, args, onProgress) {
   busy(true);
