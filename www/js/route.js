@@ -108,13 +108,28 @@ export function syncRouteControls() {
   renderWarnings();
 }
 
+// What the page's user can do about an import note (the package's message says what happened).
+const HINTS = {
+  LIMIT_DEFAULTED: "Set the real limits in the speed-limit table below.",
+  ELEVATION_MISSING: "The route is planned flat.",
+  POINTS_DROPPED: "Check the track there: the dropped points looked like GPS jumps.",
+  GAPS_FILLED: "The gaps are bridged by straight lines.",
+};
+
+/** An import note as the page says it: the package's message, quotes for its option names, and
+ * what to do about it. */
+export function noteInWords(w) {
+  const m = w.message.replace(/`([^`]*)`/g, "“$1”");
+  return HINTS[w.code] ? `${m}. ${HINTS[w.code]}` : `${m}.`;
+}
+
 /** The import's notes in words (#route-warnings), one item each. */
 export function renderWarnings() {
   const ul = $("route-warnings");
   ul.innerHTML = "";
   for (const w of saved.routeWarnings ?? []) {
     const li = document.createElement("li");
-    li.textContent = w.message;
+    li.textContent = noteInWords(w);
     li.dataset.code = w.code;
     ul.append(li);
   }
