@@ -29,7 +29,7 @@ export class Engine {
       if (ok) { this.failures = 0; p.resolve(result); return; }
       const trap = error.code === "WASM_TRAP" || (error.code === "INTERNAL" && /unreachable|RuntimeError/.test(error.message));
       p.reject(Object.assign(new Error(trap ? `the computation trapped inside WebAssembly (${error.message})` : error.message), { code: trap ? "WASM_TRAP" : error.code }));
-      if (trap) this.died(w, `a trap inside WebAssembly (${error.message})`);
+      if (trap) this.died(w, `a trap inside WebAssembly: “${error.message}”`);
       else this.failures = 0;
     };
     w.onerror = (e) => { e.preventDefault(); this.died(w, e.message ? `an error in the worker: ${e.message}` : "the worker failed to run"); };
