@@ -205,7 +205,8 @@ export function drawDistanceTime(host, d) {
     const t = timeAt(d.trajectory, st.x);
     if (t === null) continue;
     const px = X(t), py = Y(st.x);
-    mk.append(el("path", { class: "stop-marker", d: `M ${(px - 5).toFixed(1)} ${py.toFixed(1)} L ${px.toFixed(1)} ${(py - 5).toFixed(1)} L ${(px + 5).toFixed(1)} ${py.toFixed(1)} L ${px.toFixed(1)} ${(py + 5).toFixed(1)} Z`,
+    const r = 6;
+    mk.append(el("path", { class: "stop-marker", d: `M ${(px - r).toFixed(1)} ${py.toFixed(1)} L ${px.toFixed(1)} ${(py - r).toFixed(1)} L ${(px + r).toFixed(1)} ${py.toFixed(1)} L ${px.toFixed(1)} ${(py + r).toFixed(1)} Z`,
       "data-x": st.x, "data-time": t, "data-dwell": st.dwell }));
   }
   (d.crossings ?? []).forEach((c, i) => {
@@ -220,7 +221,7 @@ export function drawDistanceTime(host, d) {
     ...(d.recorded ? [{ label: "recorded run", swatch: "dash", className: "recorded" }] : []),
     ...(signals.length ? [{ label: "red phase of a traffic signal", swatch: "band", className: "red" }, { label: "green", swatch: "line", className: "signal-row" }] : []),
     ...((d.crossings ?? []).length ? [{ label: "plan crosses a signal", swatch: "dot", className: "crossing" }] : []),
-    ...(stops.length ? [{ label: "stop (the line holds for the dwell)", swatch: "square", className: "stop-marker" }] : []),
+    ...(stops.length ? [{ label: "stop (the plan holds there for its dwell)", swatch: "square", className: "stop-marker" }] : []),
   ]));
   host.dataset.bands = String(nBands);
   return bands;
