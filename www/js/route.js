@@ -119,7 +119,7 @@ const HINTS = {
 /** An import note as the page says it: the package's message, quotes for its option names, and
  * what to do about it. */
 export function noteInWords(w) {
-  const m = w.message.replace(/`([^`]*)`/g, "“$1”");
+  const m = w.message.replace(/`([^`]*)`/g, "“$1”").replace(/[.\s]+$/, "");
   return HINTS[w.code] ? `${m}. ${HINTS[w.code]}` : `${m}.`;
 }
 
