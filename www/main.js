@@ -3,7 +3,7 @@
 import { store, dropFile } from "./js/store.js";
 import { $, run, showError, download, plain } from "./js/util.js";
 import { buildColumnControls, inspect, keepFile, storedFile, readCurrent, readTest, setControls, setKind, kind, applyKind } from "./js/log.js";
-import { doFit, cancelFit, renderTermChoices, clearFit } from "./js/fit.js";
+import { doFit, cancelFit, renderTermChoices, clearFit, useGivenModel } from "./js/fit.js";
 import { useTrip, setRouteFrom, syncRouteControls, routeSummary, renderSegments, addSegment, importRoute } from "./js/route.js";
 import { engine, loopEngine, fitEngine } from "./js/util.js";
 import { doPlan, replan, syncTf, clearPlan, runLoop, cancelLoop, LOOP_DELAY } from "./js/plan.js";
@@ -90,6 +90,22 @@ async function loadRealExample() {
   return pipeline();
 }
 
+/** A built-in case with its own model and no log (bus185: a bus route with traffic signals and
+ * stops with dwell): planned at the recorded run's time, the recorded run beside the plan. */
+async function loadBusExample(tf = null) {
+  const bus = live.cases.find((c) => c.id === "bus185");
+  if (!bus) return loadTruckExample();
+  newVehicle();
+  saved.source = "bus";
+  useCase(bus);
+  useGivenModel(bus);
+  store.save();
+  const recorded = bus.recorded?.t?.length ? bus.recorded.t[bus.recorded.t.length - 1] : null;
+  saved.tf = tf ?? recorded;
+  await doPlan();
+  return true;
+}
+
 /** A log of the user's: inspected, mapped as the package suggests, read, fitted, planned on its
  * own trip, simulated on the fitted vehicle. */
 async function takeLog(file) {
@@ -152,6 +168,7 @@ function wire() {
   drop.addEventListener("drop", (e) => { e.preventDefault(); drop.classList.remove("over"); if (e.dataTransfer.files[0]) take(e.dataTransfer.files[0]); });
   $("use-example").addEventListener("click", serial(() => loadTruckExample()));
   $("use-real").addEventListener("click", serial(() => loadRealExample()));
+  $("use-bus").addEventListener("click", serial(() => loadBusExample()));
   $("apply-mapping").addEventListener("click", serial(async () => {
     // Re-reads the current file with the mapping as it is now (the file is kept in memory).
     if (await readCurrent()) {
@@ -162,7 +179,7 @@ function wire() {
   }));
   const takeTest = serial(takeTestLog);
   $("val-file").addEventListener("change", (e) => e.target.files[0] && takeTest(e.target.files[0]));
-  $("fit-run").addEventListener("click", serial(pipeline));
+  $("fit-run").addEventListener("click", serial(async () => (saved.source === "bus" ? loadBusExample(saved.tf) : pipeline())));
   $("fit-cancel").addEventListener("click", cancelFit);
   $("fit-grade").addEventListener("change", () => { saved.fitGrade = $("fit-grade").checked; store.save(); pipeline(); });
   for (const r of document.querySelectorAll("input[name=kind]")) r.addEventListener("change", () => { applyKind(kind()); saved.kind = kind(); store.save(); });
@@ -258,7 +275,9 @@ async function main() {
   saved.limits ??= { accelMax: live.case.accelMax, inputMin: live.case.inputLimits[0], inputMax: live.case.inputLimits[1] };
   restoreControls();
   renderSegments();
+  $("use-bus").hidden = !live.cases.some((c) => c.id === "bus185");
   if (saved.source === "real") await loadRealExample();
+  else if (saved.source === "bus" && live.cases.some((c) => c.id === "bus185")) await loadBusExample(saved.tf);
   else if (saved.source === "upload" && (await restoreUpload())) { /* restored */ }
   else {
     // The truck example on a first visit or after another source; its saved route, limits and

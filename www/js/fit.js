@@ -192,3 +192,17 @@ export function clearFit() {
   $("ev-results").hidden = true; $("val-results").hidden = true;
   clearChart($("chart-fit")); clearChart($("chart-validation"));
 }
+
+/** A built-in case whose model is given (`case.model`: no log to fit, e.g. bus185): it becomes
+ * the model planned with, shown as a table of its coefficients. */
+export function useGivenModel(c) {
+  clearFit();
+  const m = c.model;
+  live.fit = { model: m, given: true, terms: m.terms, theta: m.theta };
+  live.evFit = null; live.validation = null; live.trainLog = null; live.validationLog = null;
+  saved.model = m;
+  const body = table($("theta-table"), ["term", "θ (given)"], m.terms.map((t, i) => [t, fmt(m.theta[i], 6)]));
+  [...body.rows].forEach((r, i) => { r.dataset.term = m.terms[i]; });
+  $("fit-summary").textContent = `No log to fit: the model of ${c.title} is the case's own (${m.input.kind} input` +
+    `${m.efficiency ? `, battery energy = wheel energy × ${fmt(m.efficiency.drive, 3)} in traction, × ${fmt(m.efficiency.regen, 3)} in braking` : ""}).`;
+}

@@ -186,7 +186,7 @@ export function cancelLoop() { if (!loopPending) return; clearTimeout(loopTimer)
 /** The simulated vehicle: the built-in case's truth plant for the built-in examples, else the
  * user's fitted model as the plant. */
 function plant() {
-  if (saved.source === "truck" || saved.source === "real") {
+  if (saved.source === "truck" || saved.source === "real" || saved.source === "bus") {
     return { plant: live.case.plant, name: `the ${live.case.title ?? live.case.id} truth plant (built-in case ${live.case.id})` };
   }
   const lim = limits();
