@@ -102,7 +102,7 @@ export function clearPlan() {
   planKpis();
   for (const [name] of KPIS) setKpi(name, null);
   clearChart($("chart-speed")); clearChart($("chart-control"));
-  $("chart-dt").innerHTML = '<p class="summary">No plan for this final time: nothing to draw.</p>'; $("chart-dt").dataset.bands = "0";
+  $("chart-dt").innerHTML = '<p class="summary">No plan to draw.</p>'; $("chart-dt").dataset.bands = "0";
   $("loop-status").textContent = ""; $("loop-flags").innerHTML = ""; $("loop-vehicle").textContent = "";
 }
 
