@@ -149,7 +149,7 @@ export function drawRouteMap(host, geo, marks = {}) {
  */
 export function drawDistanceTime(host, d) {
   host.innerHTML = "";
-  const W = widthOf(host), H = 380;
+  const W = widthOf(host), H = Math.min(640, 380 + 8 * (d.signals?.length ?? 0));
   const m = { l: 58, r: 14, t: 12, b: 42 };
   const lines = [d.trajectory, d.recorded && zip(d.recorded), d.realised && zip(d.realised)].filter(Boolean);
   let T = 0, L = 0;
@@ -180,13 +180,18 @@ export function drawDistanceTime(host, d) {
     el("text", { class: "axis-label", x: (m.l + W - m.r) / 2, y: H - 6, "text-anchor": "middle" }, "time t [s]"),
     el("text", { class: "axis-label", x: 14, y: (m.t + H - m.b) / 2, "text-anchor": "middle", transform: `rotate(-90 14 ${(m.t + H - m.b) / 2})` }, "distance x [km]"));
   svg.append(ax);
-  // Each signal: a thin green row, its red phases as bands over it.
+  // Each signal: a thin green row, its red phases as bands over it (thinner where signals are
+  // close together, so that neighbours stay apart).
+  const ys = signals.map((s) => Y(s.x)).sort((a, b) => a - b);
+  let gap = Infinity;
+  for (let i = 1; i < ys.length; i++) if (ys[i] - ys[i - 1] > 0.5) gap = Math.min(gap, ys[i] - ys[i - 1]);
+  const bh = Math.max(2, Math.min(5, 0.7 * gap));
   const sg = el("g", { class: "signals" });
   signals.forEach((s, i) => {
     const y = Y(s.x);
     sg.append(el("line", { class: "signal-row", x1: m.l, x2: W - m.r, y1: y.toFixed(1), y2: y.toFixed(1), "data-signal": i, "data-x": s.x }));
     for (const [a, b] of bands[i]) {
-      sg.append(el("rect", { class: "red", x: X(a).toFixed(2), y: (y - 2.5).toFixed(1), width: Math.max(0.5, X(b) - X(a)).toFixed(2), height: 5,
+      sg.append(el("rect", { class: "red", x: X(a).toFixed(2), y: (y - bh / 2).toFixed(2), width: Math.max(0.5, X(b) - X(a)).toFixed(2), height: bh.toFixed(2),
         "data-signal": i, "data-x": s.x, "data-from": a, "data-to": b }));
     }
   });
@@ -205,7 +210,7 @@ export function drawDistanceTime(host, d) {
     const t = timeAt(d.trajectory, st.x);
     if (t === null) continue;
     const px = X(t), py = Y(st.x);
-    const r = 6;
+    const r = stops.length > 12 ? 4.5 : 6;
     mk.append(el("path", { class: "stop-marker", d: `M ${(px - r).toFixed(1)} ${py.toFixed(1)} L ${px.toFixed(1)} ${(py - r).toFixed(1)} L ${(px + r).toFixed(1)} ${py.toFixed(1)} L ${px.toFixed(1)} ${(py + r).toFixed(1)} Z`,
       "data-x": st.x, "data-time": t, "data-dwell": st.dwell }));
   }

@@ -57,7 +57,7 @@ export function setRouteFrom(route, name, extra = {}) {
   const stops = Array.from(route.stops ?? [], stopEntry);
   saved.stops = stops.map((s) => s.x).join(", ");
   // Stops given as objects (dwell, time bounds) are kept as such, found again by position.
-  saved.stopDetails = Array.from(route.stops ?? []).some((s) => typeof s === "object") ? stops : null;
+  saved.stopDetails = stops.some((s) => s.dwell > 0 || s.arriveAfter !== null || s.departBy !== null) ? stops : null;
   saved.signals = signalsOf(route);
   saved.geometry = extra.geometry ?? null;
   saved.routeWarnings = (extra.warnings ?? []).map((w) => ({ code: w.code, message: w.message }));
