@@ -105,6 +105,20 @@ test("bus185: planned with its own model at the recorded time; the distance–ti
   await h.page.locator("#chart-dt").screenshot({ path: `${docs}09-bus185-distance-time.png` });
 });
 
+test("bus185 survives a reload: the same case, its signals and stops, planned again", async () => {
+  const before = await h.page.evaluate(() => window.__ecoDebug.state());
+  await h.page.reload();
+  await ready();
+  await h.page.waitForFunction(() => document.querySelector("#chart-dt svg polyline.planned") && document.getElementById("plan-status").dataset.status, null, { timeout: 300_000 });
+  await idle();
+  assert.match(await h.page.textContent("#route-summary"), /case bus185/);
+  const after = await h.page.evaluate(() => window.__ecoDebug.state());
+  assert.deepEqual(after.route.signals, before.route.signals);
+  assert.deepEqual(after.route.stops, before.route.stops);
+  assert.equal(after.plan.finalTime, before.plan.finalTime);
+  assert.ok(Number(await h.page.getAttribute("#chart-dt svg", "data-bands")) > 0);
+});
+
 test("no console error and no request to any other host", () => {
   assert.deepEqual(h.consoleErrors, []);
   assert.deepEqual(h.foreignRequests, []);
