@@ -3,8 +3,9 @@
 import { store, dropFile } from "./js/store.js";
 import { $, run, showError, download, plain } from "./js/util.js";
 import { buildColumnControls, inspect, keepFile, storedFile, readCurrent, readTest, setControls, setKind, kind, applyKind } from "./js/log.js";
-import { doFit, cancelFit, renderTermChoices, clearFit } from "./js/fit.js";
+import { doFit, cancelFit, renderTermChoices, clearFit, useGivenModel } from "./js/fit.js";
 import { useTrip, setRouteFrom, syncRouteControls, routeSummary, renderSegments, addSegment, importRoute } from "./js/route.js";
+import { engine, loopEngine, fitEngine } from "./js/util.js";
 import { doPlan, replan, syncTf, clearPlan, runLoop, cancelLoop, LOOP_DELAY } from "./js/plan.js";
 import { doSweep } from "./js/sweep.js";
 import { keepScenario, renderScenarios, exportScenarios, clearScenarios } from "./js/scenarios.js";
@@ -89,6 +90,22 @@ async function loadRealExample() {
   return pipeline();
 }
 
+/** A built-in case with its own model and no log (bus185: a bus route with traffic signals and
+ * stops with dwell): planned at the recorded run's time, the recorded run beside the plan. */
+async function loadBusExample(tf = null) {
+  const bus = live.cases.find((c) => c.id === "bus185");
+  if (!bus) return loadTruckExample();
+  newVehicle();
+  saved.source = "bus";
+  useCase(bus);
+  useGivenModel(bus);
+  store.save();
+  const recorded = bus.recorded?.t?.length ? bus.recorded.t[bus.recorded.t.length - 1] : null;
+  saved.tf = tf ?? recorded;
+  await doPlan();
+  return true;
+}
+
 /** A log of the user's: inspected, mapped as the package suggests, read, fitted, planned on its
  * own trip, simulated on the fitted vehicle. */
 async function takeLog(file) {
@@ -129,6 +146,15 @@ async function takeTestLog(file) {
   return pipeline();
 }
 
+/** A route file (dropped or chosen): imported, drawn, then planned (when a model is fitted). */
+async function takeRoute(file) {
+  try { await importRoute(file); } catch (err) { showError("route-error", err); return false; }
+  showError("route-error", null);
+  saved.tf = null;
+  await doPlan();
+  return true;
+}
+
 // One step at a time: a file chosen while the previous one is still being fitted waits for it.
 let chain = Promise.resolve();
 const serial = (fn) => (...args) => (chain = chain.then(() => fn(...args)).catch((e) => showError("log-error", e)));
@@ -142,6 +168,7 @@ function wire() {
   drop.addEventListener("drop", (e) => { e.preventDefault(); drop.classList.remove("over"); if (e.dataTransfer.files[0]) take(e.dataTransfer.files[0]); });
   $("use-example").addEventListener("click", serial(() => loadTruckExample()));
   $("use-real").addEventListener("click", serial(() => loadRealExample()));
+  $("use-bus").addEventListener("click", serial(() => loadBusExample()));
   $("apply-mapping").addEventListener("click", serial(async () => {
     // Re-reads the current file with the mapping as it is now (the file is kept in memory).
     if (await readCurrent()) {
@@ -152,7 +179,7 @@ function wire() {
   }));
   const takeTest = serial(takeTestLog);
   $("val-file").addEventListener("change", (e) => e.target.files[0] && takeTest(e.target.files[0]));
-  $("fit-run").addEventListener("click", serial(pipeline));
+  $("fit-run").addEventListener("click", serial(async () => (saved.source === "bus" ? loadBusExample(saved.tf) : pipeline())));
   $("fit-cancel").addEventListener("click", cancelFit);
   $("fit-grade").addEventListener("change", () => { saved.fitGrade = $("fit-grade").checked; store.save(); pipeline(); });
   for (const r of document.querySelectorAll("input[name=kind]")) r.addEventListener("change", () => { applyKind(kind()); saved.kind = kind(); store.save(); });
@@ -166,11 +193,13 @@ function wire() {
   for (const id of ["dist-mass", "dist-lag", "dist-slope"]) $(id).addEventListener("change", () => { store.save(); cancelLoop(); runLoop(); });
   $("sweep-run").addEventListener("click", doSweep);
   $("sweep-cancel").addEventListener("click", () => sweepEngine.cancel());
-  $("route-file").addEventListener("change", async (e) => {
-    const f = e.target.files[0];
-    if (!f) return;
-    try { await importRoute(f); showError("route-error", null); saved.tf = null; await doPlan(); } catch (err) { showError("route-error", err); }
-  });
+  const route = serial(takeRoute);
+  const routeDrop = $("route-drop");
+  $("route-file").addEventListener("change", (e) => e.target.files[0] && route(e.target.files[0]));
+  routeDrop.addEventListener("dragover", (e) => { e.preventDefault(); routeDrop.classList.add("over"); });
+  routeDrop.addEventListener("dragleave", () => routeDrop.classList.remove("over"));
+  routeDrop.addEventListener("drop", (e) => { e.preventDefault(); routeDrop.classList.remove("over"); if (e.dataTransfer.files[0]) route(e.dataTransfer.files[0]); });
+  $("engine-status-dismiss").addEventListener("click", () => { $("engine-status").hidden = true; });
   $("keep-scenario").addEventListener("click", keepScenario);
   $("export-scenarios").addEventListener("click", exportScenarios);
   $("clear-scenarios").addEventListener("click", clearScenarios);
@@ -219,7 +248,24 @@ async function restoreUpload() {
   return pipeline();
 }
 
+/** What the store dropped on load (another version's state, an unreadable file), in words. */
+function showNotices() {
+  if (!store.notices.length) return;
+  const w = $("store-warning");
+  w.hidden = false;
+  w.textContent = store.notices.join(" ");
+  w.dataset.notices = String(store.notices.length);
+}
+
+// Hooks for the e2e tests (nothing here is needed by the page itself): end a worker as a crash
+// would, and read the plan and route being shown.
+window.__ecoDebug = {
+  crashWorker: (how = "close", which = "plan") => ({ plan: engine, loop: loopEngine, fit: fitEngine }[which]).crash(how),
+  state: () => JSON.parse(plain({ plan: live.plan, route: live.route && { x: live.route.x, stops: live.route.stops ?? [], signals: live.route.signals ?? [] } })),
+};
+
 async function main() {
+  showNotices();
   buildColumnControls();
   wire();
   $("version").textContent = await run("version", []);
@@ -229,7 +275,9 @@ async function main() {
   saved.limits ??= { accelMax: live.case.accelMax, inputMin: live.case.inputLimits[0], inputMax: live.case.inputLimits[1] };
   restoreControls();
   renderSegments();
+  $("use-bus").hidden = !live.cases.some((c) => c.id === "bus185");
   if (saved.source === "real") await loadRealExample();
+  else if (saved.source === "bus" && live.cases.some((c) => c.id === "bus185")) await loadBusExample(saved.tf);
   else if (saved.source === "upload" && (await restoreUpload())) { /* restored */ }
   else {
     // The truck example on a first visit or after another source; its saved route, limits and
@@ -238,6 +286,7 @@ async function main() {
     if (saved.source !== "truck") saved.caseId = null;
     await loadTruckExample(tf);
   }
+  showNotices();
   document.body.dataset.ready = "1";
 }
 
