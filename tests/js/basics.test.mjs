@@ -6,9 +6,9 @@ test("version matches Cargo.toml", () => {
   assert.match(eco.version(), /^\d+\.\d+\.\d+$/);
 });
 
-test("cases() gives the paper's two cases and the real car with typed routes", () => {
+test("cases() gives the paper's two cases, the real car and the bus route with typed routes", () => {
   const cs = eco.cases();
-  assert.deepEqual(cs.map((c) => c.id), ["truckA", "carB", "carReal"]);
+  assert.deepEqual(cs.map((c) => c.id), ["truckA", "carB", "carReal", "bus185"]);
   const a = cs[0];
   assert.equal(a.plant.kind, "truck");
   assert.equal(a.plant.mass, 40000);

@@ -70,7 +70,8 @@ test("every Vec<f64> of a result is a Float64Array, whatever its length; tuples 
   for (const k of ["x", "t", "v", "vdot", "u", "power", "nodeSpeed"]) assert.ok(plan[k] instanceof Float64Array, k);
   const imported = eco.parseRoute("x,speed_limit_kmh,slope\n0,50,0\n1000,60,0\n", { stops: [400] });
   assert.ok(imported.x instanceof Float64Array && imported.x.length === 2);
-  assert.ok(imported.stops instanceof Float64Array && imported.stops.length === 1);
+  // stops are numbers or {x, dwell, …} objects: a plain array
+  assert.ok(Array.isArray(imported.stops) && imported.stops.length === 1 && imported.stops[0] === 400);
   assert.ok(Array.isArray(truck.inputLimits) && truck.inputLimits.length === 2, "a tuple");
   assert.ok(truck.slowdowns instanceof Float64Array);
   const fit = eco.fitModel(eco.generateLog(truck.plant, { cycle: "us06", duration: 60, seed: 1 }), {});

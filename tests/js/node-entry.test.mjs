@@ -73,7 +73,7 @@ test("the Node entry is instantiated on import; init() and initSync() give that 
   assert.equal(r.before, version, "a call before any init works");
   assert.ok(r.same && r.memory, "init() and initSync() return the one instance");
   assert.match(r.resolved, /\/node_modules\/ecodrive\/ecodrive\.node\.js$/, "the node condition picks the Node entry");
-  assert.deepEqual(r.cases, ["truckA", "carB", "carReal"]);
+  assert.deepEqual(r.cases, ["truckA", "carB", "carReal", "bus185"]);
 });
 
 test("errors cross as Error with a stable code through the Node entry", () => {

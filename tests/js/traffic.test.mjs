@@ -51,7 +51,7 @@ test("bad signals and stops are errors naming them; an unreachable green is a st
   throwsCode(assert, () => read({ signals: [{ x: 500, cycle: 0, greenStart: 0, greenDuration: 1 }] }), "INVALID_ROUTE", /signal 0.*cycle/);
   throwsCode(assert, () => read({ signals: [{ x: 500, cycle: 60, greenStart: 0, greenDuration: 90 }] }), "INVALID_ROUTE", /signal 0.*greenDuration/);
   throwsCode(assert, () => read({ stops: [{ x: 1500, dwell: 5 }] }), "INVALID_ROUTE", /stop 0/);
-  throwsCode(assert, () => read({ stops: [{ x: 500, dwel: 5 }] }), "INVALID_OPTION", /dwel/);
+  throwsCode(assert, () => read({ stops: [{ x: 500, dwel: 5 }] }), "FORMAT", /stop: unknown field `dwel`/);
   const never = read({ signals: [{ x: 500, cycle: 1e6, greenStart: 5, greenDuration: 1 }] });
   const plan = eco.planSpeed(never, bus.model, { finalTime: 200, limits: { accelMax: 1 } });
   assert.equal(plan.status, "infeasible");
