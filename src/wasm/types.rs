@@ -15,7 +15,7 @@ export type ErrorCode =
 /** An `Error` thrown by ecodrive for bad input (never for a solver outcome). */
 export interface EcodriveError extends Error { code: ErrorCode }
 
-/** Numeric series: `Float64Array` in results (length ≥ 8); arrays or typed arrays accepted as input. */
+/** Numeric series: every `Vec<f64>` of a result is a `Float64Array` (of any length, also empty); plain arrays or typed arrays are accepted as input. */
 export type Series = Float64Array | number[];
 
 /** Unit of the input u. */
@@ -195,9 +195,9 @@ export type TruthPlant = ({ kind: "truck" } & TruckParams) | ({ kind: "car" } & 
 /** What the paper reports for a case (absent: the paper gives none). */
 export interface PaperFigures {
   /** Final times T_f [s] of the energy table (case A). */
-  finalTimes?: number[];
+  finalTimes?: Series;
   /** Energy at each final time relative to the first (case A). */
-  relativeEnergy?: number[];
+  relativeEnergy?: Series;
   /** Upper bound of the θ error [%] (case A). */
   thetaErrorPercentBelow?: number;
   /** Plan energy [kWh] (case B). */
@@ -213,7 +213,7 @@ export interface Case {
   id: string; title: string; section: string;
   plant: TruthPlant; route: Route; accelMax: number;
   inputLimits: [number, number]; powerLimits: [number, number] | null;
-  slowdowns: number[]; paper: PaperFigures;
+  slowdowns: Series; paper: PaperFigures;
   /** EV-preset options for the case's real logs (`carReal` only: m_eq within ±20 % of 1.9 t, η ≥ 0.7). */
   evPreset?: EvPresetOptions | null;
   /** Reader options of the case's shipped real logs (`carReal` only), as `realLogOptions` gives them. */
@@ -326,7 +326,7 @@ export interface Trace {
 
 /** Options of `robustnessStudy` (defaults: the paper's τ, M_S ≤ 1.7, M_T ≤ 1.3, h = 0.1, 5000 samples). */
 export interface StudyOptions {
-  taus?: number[]; msMax?: number; mtMax?: number; h?: number; quGrid?: number[];
+  taus?: Series; msMax?: number; mtMax?: number; h?: number; quGrid?: Series;
   bisectionSteps?: number; samples?: number; episodeLength?: number; explorationNoise?: number;
   initialStateStd?: number; seed?: number; initialGain?: [number, number];
   maxIterations?: number; tolerance?: number;
@@ -488,7 +488,7 @@ export interface ValidationOptions {
 
 /** A correlation test with the 95 % band 1.96/√N of the whiteness hypothesis. */
 export interface CorrelationTest {
-  lags: Series; values: Series; band: number;
+  lags: number[]; values: Series; band: number;
   /** Lags outside the band. */ outside: number; maxAbs: number;
   /** At most 5 % of the lags outside the band. */ passes: boolean;
 }
@@ -538,7 +538,7 @@ export interface TripOptions {
 export interface Trip {
   /** Speed-limit segments [m, m, km/h] enclosing the recorded speed. */ segments: { from: number; to: number; limitKmh: number }[];
   /** Slope points [x m, α rad]. */ slope: [number, number][];
-  /** Where the vehicle came to rest [m]. */ stops: number[];
+  /** Where the vehicle came to rest [m]. */ stops: Series;
   /** ∫v dt [m] */ distance: number; /** [s] */ duration: number; /** Time at rest [s]. */ dwellTime: number;
   /** duration − dwellTime [s]: the final time of a plan over the trip. */ movingTime: number;
   /** Recorded battery energy ∫P dt [J] (null: no power column). */ recordedEnergy: number | null;

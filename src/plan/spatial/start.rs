@@ -74,7 +74,7 @@ pub(crate) fn window_start(
     for i in (0..m - 1).rev() {
         hi[i] = at[i].2.min(hi[i + 1] - (t[at[i + 1].0] - t[at[i].0]));
     }
-    if (0..m).any(|i| !(lo[i] <= hi[i]) || !hi[i].is_finite()) {
+    if (0..m).any(|i| lo[i].is_nan() || lo[i] > hi[i] || !hi[i].is_finite()) {
         return None;
     }
     let target: Vec<f64> = (0..m).map(|i| 0.5 * (lo[i] + hi[i])).collect();

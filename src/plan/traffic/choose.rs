@@ -97,7 +97,7 @@ pub(crate) fn choose(
             .map(|s| s.b + hi)
             .fold(f64::NEG_INFINITY, f64::max)
             .min(latest);
-        if !(a_all <= b_all) {
+        if a_all.is_nan() || b_all.is_nan() || a_all > b_all {
             return None;
         }
         let star = nominal[i] - off;

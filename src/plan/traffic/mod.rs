@@ -342,9 +342,9 @@ fn to_real_time(plan: &mut Plan, motion: &Motion, grid: &Grid, tf: f64, tmin: f6
     }
     dwell[0] += motion.start_hold;
     let mut held = 0.0;
-    for j in 0..n {
-        plan.t[j] += held;
-        held += dwell[j];
+    for (t, d) in plan.t.iter_mut().zip(&dwell) {
+        *t += held;
+        held += d;
     }
     if dwell.iter().any(|&d| d > 0.0) {
         plan.dwell = dwell;
