@@ -266,3 +266,49 @@ fn bus_route_185_threads_every_green_and_holds_every_stop() {
         p.energy
     );
 }
+
+/// Payload: a plan for the model with 5 t more is the plan of the heavier bus itself, and the
+/// simulated plant with the payload is that heavier bus.
+#[test]
+fn a_payload_plans_and_simulates_the_heavier_vehicle() {
+    use ecodrive::model::{InputKind, Model, Term};
+    let route = flat(2000.0, 13.9);
+    let model = bus185_model();
+    let mut o = opts(Some(250.0));
+    o.payload = Some(5_000.0);
+    let loaded = plan_speed(&route, &model, &o).unwrap();
+    let note = loaded.payload.clone().unwrap();
+    assert!((note.vehicle_mass - 19_000.0).abs() < 1e-6);
+    // the heavier bus written out from its physics (module doc of presets::bus185)
+    let m = 24_000.0;
+    let mut heavy = Model::new(
+        vec![Term::U, Term::One, Term::V2, Term::Alpha],
+        vec![1.0 / m, -9.81 * 0.008, -1.2 * 8.0 * 0.7 / (2.0 * m), -9.81],
+        InputKind::Force,
+    )
+    .unwrap();
+    heavy.efficiency = model.efficiency;
+    let direct = plan_speed(&route, &heavy, &opts(Some(250.0))).unwrap();
+    assert!((loaded.energy - direct.energy).abs() < 1e-6 * direct.energy);
+    let empty = plan_speed(&route, &model, &opts(Some(250.0))).unwrap();
+    assert!(loaded.energy > 1.2 * empty.energy, "5 t more costs energy");
+    let plant = ecodrive::sim::TruthPlant::Model(ecodrive::sim::ModelPlant {
+        model: model.clone(),
+        input_limits: None,
+    });
+    let f = plant.payload_factor(5_000.0, None).unwrap();
+    assert!((f - m / 19_000.0).abs() < 1e-12);
+    match plant.disturbed(f, 0.0) {
+        ecodrive::sim::TruthPlant::Model(p) => {
+            for (a, b) in p.model.theta.iter().zip(&heavy.theta) {
+                assert!((a - b).abs() < 1e-12 * b.abs().max(1e-9), "{a} vs {b}");
+            }
+        }
+        other => panic!("{other:?}"),
+    }
+    o.payload = Some(-19_000.0);
+    assert!(matches!(
+        plan_speed(&route, &model, &o),
+        Err(Error::InvalidOption { .. })
+    ));
+}

@@ -13,9 +13,11 @@
 //! Energy uses the efficiency η of paper eq. efficiency, smoothed as in eq. TO.
 
 mod efficiency;
+mod payload;
 mod term;
 mod vehicle;
 
 pub use efficiency::{Efficiency, PowerLosses};
+pub use payload::{mass_factor, PayloadNote};
 pub use term::Term;
 pub use vehicle::{InputKind, Model, POWER_INPUT_MIN_SPEED};

@@ -37,7 +37,8 @@ pub enum Method {
 /// Defaults: `finalTime` none (= the minimum time), `limits` [`Limits::default`],
 /// `objective` `"energy"`, `method` `"spatial"`, `spacing` 10 m, `gamma` none (the rule
 /// γ = 10 / u_scale, see [`crate::plan::temporal`]), `tolerance` 1e-6, `maxIterations` 100,
-/// `reference` false, `ipm` [`IpmSettings::default`], `warmStart` none, `maxSignalPlans` 64.
+/// `reference` false, `ipm` [`IpmSettings::default`], `warmStart` none, `maxSignalPlans` 64,
+/// `payload` and `vehicleMass` none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct PlanOptions {
@@ -74,6 +75,11 @@ pub struct PlanOptions {
     /// Routes with signals: the most interior-point solves the choice of greens may take
     /// (≥ 1; see [`crate::plan::traffic`]). Default 64.
     pub max_signal_plans: usize,
+    /// Payload [kg] on top of the vehicle the model describes (negative: unloaded): the plan is
+    /// made for [`crate::model::Model::with_payload`] and reports it. Default none.
+    pub payload: Option<f64>,
+    /// The vehicle's mass [kg] for `payload` (default: the mass the model implies).
+    pub vehicle_mass: Option<f64>,
 }
 
 impl Default for PlanOptions {
@@ -91,6 +97,8 @@ impl Default for PlanOptions {
             ipm: IpmSettings::default(),
             warm_start: None,
             max_signal_plans: 64,
+            payload: None,
+            vehicle_mass: None,
         }
     }
 }

@@ -13,7 +13,7 @@ use super::temporal::{default_gamma, Goal, Problem, SqpResult, SqpStatus};
 use super::traffic::{self, SignalCrossing, SignalSearch};
 use super::{spatial, Limits};
 use crate::data::Route;
-use crate::model::Model;
+use crate::model::{Model, PayloadNote};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use web_time::Instant;
@@ -106,6 +106,9 @@ pub struct Plan {
     /// How the greens were chosen (routes with signals).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub signal_search: Option<SignalSearch>,
+    /// The payload the plan was made for (`PlanOptions::payload`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<PayloadNote>,
 }
 
 /// Minimum time and the plan that achieves it.
@@ -171,6 +174,7 @@ pub(crate) fn assemble(
         dwell: Vec::new(),
         signals: Vec::new(),
         signal_search: None,
+        payload: None,
     })
 }
 
@@ -229,6 +233,7 @@ fn infeasible(final_time: f64, min_time: f64, iterations: usize, started: Instan
         dwell: Vec::new(),
         signals: Vec::new(),
         signal_search: None,
+        payload: None,
     }
 }
 
@@ -400,6 +405,17 @@ pub(crate) fn temporal_unavailable() -> Error {
 /// `method: "reference"` the convex SOCP of [`super::reference`] is returned instead.
 /// Errors are bad inputs only (typed, naming the field); solver outcomes are `status`.
 pub fn plan_speed(route: &Route, model: &Model, opts: &PlanOptions) -> Result<Plan> {
+    if let Some(payload) = opts.payload {
+        let (loaded, note) = model.with_payload(payload, opts.vehicle_mass)?;
+        let o = PlanOptions {
+            payload: None,
+            vehicle_mass: None,
+            ..opts.clone()
+        };
+        let mut plan = plan_speed(route, &loaded, &o)?;
+        plan.payload = Some(note);
+        return Ok(plan);
+    }
     check_options(opts)?;
     check_common(model, &opts.limits)?;
     if route.has_traffic() {

@@ -22,13 +22,20 @@ pub const MAX_STEPS: usize = 10_000_000;
 
 /// Disturbances the controller does not know about.
 ///
-/// Defaults: `massFactor` = 1 (plant mass unchanged), `extraMotorLag` = 0 s, `unknownSlope` =
-/// false.
+/// Defaults: `massFactor` = 1 (plant mass unchanged), `payload` = 0 kg, `vehicleMass` none (the
+/// plant's own), `extraMotorLag` = 0 s, `unknownSlope` = false.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct Disturbance {
     /// Factor on the plant's mass (> 0), e.g. 0.9 or 1.1 for ±10 % load.
     pub mass_factor: f64,
+    /// Payload [kg] the plant carries on top (negative: unloaded); with `massFactor` both
+    /// apply. A model plant's mass is `vehicleMass` or the one its θ implies
+    /// ([`crate::model::Model::with_payload`]).
+    pub payload: f64,
+    /// The plant's mass [kg] for `payload` (default: the truck's or car's, or a model's
+    /// implied mass).
+    pub vehicle_mass: Option<f64>,
     /// Added to the plant's motor lag T_m [s] (≥ 0).
     pub extra_motor_lag: f64,
     /// The feedforward gets α = 0 (slope unknown to the controller) while the plant still
@@ -40,6 +47,8 @@ impl Default for Disturbance {
     fn default() -> Self {
         Disturbance {
             mass_factor: 1.0,
+            payload: 0.0,
+            vehicle_mass: None,
             extra_motor_lag: 0.0,
             unknown_slope: false,
         }
@@ -293,7 +302,12 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     }
     let n_max = n_max as usize;
 
-    let plant = req.plant.disturbed(d.mass_factor, d.extra_motor_lag);
+    let load = if d.payload != 0.0 || d.vehicle_mass.is_some() {
+        req.plant.payload_factor(d.payload, d.vehicle_mass)?
+    } else {
+        1.0
+    };
+    let plant = req.plant.disturbed(d.mass_factor * load, d.extra_motor_lag);
     let lagged = plant.motor_lag() > 0.0;
     // A vehicle at rest on its brakes regenerates nothing: with power input the plant's force
     // cap u/max(v, 1 m/s) would otherwise credit η·u of "regeneration" while standing still.

@@ -267,17 +267,27 @@ impl TruthPlant {
                 TruthPlant::Car(p)
             }
             TruthPlant::Model(mut p) => {
+                p.model = p.model.with_mass_factor(mass_factor);
                 let m = &mut p.model;
-                for (t, th) in m.terms.iter().zip(m.theta.iter_mut()) {
-                    if !matches!(t, Term::One | Term::Alpha | Term::Alpha2) {
-                        *th /= mass_factor;
-                    }
-                }
                 let lag = m.input_lag.unwrap_or(0.0) + extra_lag;
                 m.input_lag = (lag > 0.0).then_some(lag);
                 TruthPlant::Model(p)
             }
         }
+    }
+
+    /// The mass factor (m + payload)/m of carrying `payload` kg: m is the truck's or car's
+    /// mass, or for a model plant `vehicle_mass` or the mass its θ implies
+    /// ([`crate::model::Model::with_payload`]). Errors as there (`INVALID_OPTION`).
+    pub fn payload_factor(&self, payload: f64, vehicle_mass: Option<f64>) -> Result<f64> {
+        let m = match self {
+            TruthPlant::Truck(p) => vehicle_mass.unwrap_or(p.mass),
+            TruthPlant::Car(p) => vehicle_mass.unwrap_or(p.mass),
+            TruthPlant::Model(p) => {
+                return Ok(p.model.with_payload(payload, vehicle_mass)?.1.mass_factor)
+            }
+        };
+        crate::model::mass_factor(payload, m)
     }
 
     /// Battery power [W] of the plant delivering u_m at speed v on slope α with acceleration

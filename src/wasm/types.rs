@@ -308,7 +308,11 @@ export interface Controller {
 export interface Reference { t: Series; x: Series; v: Series; vdot: Series; alpha: Series }
 
 /** Closed-loop disturbances (defaults: none). */
-export interface Disturbance { massFactor?: number; extraMotorLag?: number; unknownSlope?: boolean }
+export interface Disturbance {
+  massFactor?: number; extraMotorLag?: number; unknownSlope?: boolean;
+  /** Payload [kg] on top of the plant (default 0); a model plant's mass is `vehicleMass` or the one its θ implies. */ payload?: number;
+  /** The plant's mass [kg] for `payload` (default: the truck's or car's, or the model's implied mass). */ vehicleMass?: number | null;
+}
 
 /** Summary of a closed-loop run. */
 export interface Metrics {
@@ -367,6 +371,8 @@ export interface PlanOptions {
   /** Spatial method: interior-point settings. */ ipm?: IpmSettings;
   /** Spatial method: node speeds [m/s] to start from (a previous plan's `nodeSpeed` on the same grid, e.g. for a new final time); ignored when the length differs. */ warmStart?: Series | null;
   /** Routes with signals: the most interior-point solves the choice of greens may take (default 64). */ maxSignalPlans?: number;
+  /** Payload [kg] on top of the vehicle the model describes (negative: unloaded); the plan reports `payload`. */ payload?: number | null;
+  /** The vehicle's mass [kg] for `payload` (default: the mass the model implies: 1/θ_u for force, 1/(θ_u R) for torque, m/η = 1/θ_u for power, 1/√(θ⁺θ⁻) for the EV preset). */ vehicleMass?: number | null;
 }
 
 /** Solver outcome of a plan: never an exception. */
@@ -387,6 +393,7 @@ export interface Plan {
   /** Dwell [s] per node (N + 1; arrival t[j], departure t[j] + dwell[j]); absent when no stop has a dwell. */ dwell?: Series;
   /** Each signal's crossing (routes with signals). */ signals?: SignalCrossing[];
   /** How the greens were chosen (routes with signals). */ signalSearch?: SignalSearch;
+  /** The payload the plan was made for. */ payload?: { payload: number; vehicleMass: number; massFactor: number; assumption: string };
 }
 
 /** Result of `minimumTime`. */

@@ -57,3 +57,16 @@ test("bad signals and stops are errors naming them; an unreachable green is a st
   assert.equal(plan.status, "infeasible");
   assert.match(plan.reason, /signal/);
 });
+
+test("a payload on a plan: the bus with 5 t more, the mass the model implies and the assumption stated", () => {
+  const route = eco.parseRoute(JSON.stringify({ segments: [{ from: 0, to: 2000, limitKmh: 50 }] }), { format: "json" });
+  const limits = { accelMax: 1 };
+  const empty = eco.planSpeed(route, bus.model, { finalTime: 250, limits });
+  const loaded = eco.planSpeed(route, bus.model, { finalTime: 250, limits, payload: 5000 });
+  assert.equal(loaded.status, "optimal", loaded.reason);
+  assert.ok(Math.abs(loaded.payload.vehicleMass - 19000) < 1e-6);
+  assert.ok(Math.abs(loaded.payload.massFactor - 24000 / 19000) < 1e-12);
+  assert.match(loaded.payload.assumption, /1\/θ_u/);
+  assert.ok(loaded.energy > 1.2 * empty.energy);
+  throwsCode(assert, () => eco.planSpeed(route, bus.model, { finalTime: 250, limits, payload: -20000 }), "INVALID_OPTION", /payload/);
+});

@@ -460,6 +460,7 @@ fn assemble(
         dwell: Vec::new(),
         signals: Vec::new(),
         signal_search: None,
+        payload: None,
     }
 }
 
