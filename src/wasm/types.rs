@@ -15,7 +15,7 @@ export type ErrorCode =
 /** An `Error` thrown by ecodrive for bad input (never for a solver outcome). */
 export interface EcodriveError extends Error { code: ErrorCode }
 
-/** Numeric series: `Float64Array` in results (length ≥ 8); arrays or typed arrays accepted as input. */
+/** Numeric series: every `Vec<f64>` of a result is a `Float64Array` (of any length, also empty); plain arrays or typed arrays are accepted as input. */
 export type Series = Float64Array | number[];
 
 /** Unit of the input u. */
@@ -98,12 +98,29 @@ export interface Route {
   x: Series; speedLimit: Series; slope: Series;
   /** Speed at the start [m/s], default 0. */ startSpeed?: number;
   /** Speed at the end [m/s], default 0. */ endSpeed?: number;
-  /** Positions [m] strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing; default none. Dwell time is not planned: subtract it from finalTime. */ stops?: number[];
+  /** Stops strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing in x; default none. A number is a stop without dwell; the dwell is part of finalTime. */ stops?: (number | Stop)[];
+  /** Traffic signals with fixed timing, increasing in x; default none: a plan crosses each inside a green (see `Plan.signals`). */ signals?: Signal[];
   /** Time windows: position x [m] passed between earliest and latest [s] after departure (either may be null); default none. A window outside the route, closing before it opens or that no plan can meet makes the plan `infeasible` with a `reason`. */
   timeWindows?: TimeWindow[];
   /** Drawing fields of an `ImportedRoute`: accepted, and ignored, by every function that takes a route. */
   format?: RouteFormat; lat?: Series | null; lon?: Series | null; elevation?: Series | null;
   warnings?: RouteWarning[]; track?: TrackSummary | null;
+}
+
+/** A stop with dwell and timetable: arrival ≥ arriveAfter, arrival + dwell ≤ departBy [s after departure]. */
+export interface Stop { x: number; /** [s], default 0 */ dwell?: number; arriveAfter?: number | null; departBy?: number | null }
+
+/** A signal with fixed timing: green on [greenStart + k·cycle, greenStart + k·cycle + greenDuration] for every integer k [s]; red (and yellow) otherwise. */
+export interface Signal { x: number; cycle: number; greenStart: number; greenDuration: number }
+
+/** A signal's crossing in a plan: the green it falls in (the nearest one when `onGreen` is false). */
+export interface SignalCrossing { index: number; x: number; time: number; greenStart: number; greenEnd: number; onGreen: boolean; speed: number }
+
+/** How a plan chose the green of each signal (a branch and bound over the two greens around each red crossing). */
+export interface SignalSearch {
+  /** Interior-point solves. */ plans: number; /** Branches closed without a solve. */ pruned: number;
+  /** Every branch explored or bounded (false: maxSignalPlans ran out; the plan is the best found). */ complete: boolean;
+  /** Energy [J] of the same plan without signals: a lower bound. */ lowerBound: number;
 }
 
 /** A format `parseRoute` reads. */
@@ -144,7 +161,8 @@ export interface RouteOptions {
   /** default 0 */ startSpeed?: number; /** default 0 */ endSpeed?: number;
   /** Limit [m/s] where the file has none (tables without a limit column; GPX; GeoJSON lines without a usable maxspeed, default 50 km/h with a warning). */ constantSpeedLimit?: number;
   /** default "auto": `<` → gpx, JSON with a GeoJSON `type` → geojson, other JSON → json, else csv. */ format?: "auto" | RouteFormat;
-  /** Stops [m] for the parsed route (a JSON document's own `stops` win); default none. */ stops?: number[];
+  /** Stops for the parsed route (a JSON document's own `stops` win); default none. */ stops?: (number | Stop)[];
+  /** Signals for the parsed route (a JSON document's own `signals` win); default none. */ signals?: Signal[];
   /** Node spacing [m] of an imported track, default 10; GPS fixes closer than min(spacing, 10 m) are merged. */ spacing?: number;
   /** Elevation smoothing window [m] (least-squares gradient over ±window/2), default 200; 0 = none. */ elevationWindow?: number;
   /** Longest jump [m] between consecutive points or parts before the track is rejected, default 5000. */ maxGap?: number;
@@ -177,9 +195,9 @@ export type TruthPlant = ({ kind: "truck" } & TruckParams) | ({ kind: "car" } & 
 /** What the paper reports for a case (absent: the paper gives none). */
 export interface PaperFigures {
   /** Final times T_f [s] of the energy table (case A). */
-  finalTimes?: number[];
+  finalTimes?: Series;
   /** Energy at each final time relative to the first (case A). */
-  relativeEnergy?: number[];
+  relativeEnergy?: Series;
   /** Upper bound of the θ error [%] (case A). */
   thetaErrorPercentBelow?: number;
   /** Plan energy [kWh] (case B). */
@@ -195,11 +213,15 @@ export interface Case {
   id: string; title: string; section: string;
   plant: TruthPlant; route: Route; accelMax: number;
   inputLimits: [number, number]; powerLimits: [number, number] | null;
-  slowdowns: number[]; paper: PaperFigures;
+  slowdowns: Series; paper: PaperFigures;
   /** EV-preset options for the case's real logs (`carReal` only: m_eq within ±20 % of 1.9 t, η ≥ 0.7). */
   evPreset?: EvPresetOptions | null;
   /** Reader options of the case's shipped real logs (`carReal` only), as `realLogOptions` gives them. */
   logOptions?: { road: LogOptions; dyno: LogOptions } | null;
+  /** The model to plan with when the case has no log to fit (`bus185`: the source's bus, force input). */
+  model?: Model;
+  /** A recorded run on the route (`bus185`: 3 760 s at 1 Hz): times [s], positions [m], speeds [m/s]. */
+  recorded?: { t: Series; x: Series; v: Series };
 }
 
 /** Kinds of shipped real log (`realLogOptions`): BEV on the road or the chassis dyno, or the class-4 truck. */
@@ -286,7 +308,11 @@ export interface Controller {
 export interface Reference { t: Series; x: Series; v: Series; vdot: Series; alpha: Series }
 
 /** Closed-loop disturbances (defaults: none). */
-export interface Disturbance { massFactor?: number; extraMotorLag?: number; unknownSlope?: boolean }
+export interface Disturbance {
+  massFactor?: number; extraMotorLag?: number; unknownSlope?: boolean;
+  /** Payload [kg] on top of the plant (default 0); a model plant's mass is `vehicleMass` or the one its θ implies. */ payload?: number;
+  /** The plant's mass [kg] for `payload` (default: the truck's or car's, or the model's implied mass). */ vehicleMass?: number | null;
+}
 
 /** Summary of a closed-loop run. */
 export interface Metrics {
@@ -304,7 +330,7 @@ export interface Trace {
 
 /** Options of `robustnessStudy` (defaults: the paper's τ, M_S ≤ 1.7, M_T ≤ 1.3, h = 0.1, 5000 samples). */
 export interface StudyOptions {
-  taus?: number[]; msMax?: number; mtMax?: number; h?: number; quGrid?: number[];
+  taus?: Series; msMax?: number; mtMax?: number; h?: number; quGrid?: Series;
   bisectionSteps?: number; samples?: number; episodeLength?: number; explorationNoise?: number;
   initialStateStd?: number; seed?: number; initialGain?: [number, number];
   maxIterations?: number; tolerance?: number;
@@ -344,6 +370,9 @@ export interface PlanOptions {
   /** Also solve the Clarabel reference and report the gap (default false): the certificate of the spatial method (or its convex relaxation, with power limits or a `v` term). */ reference?: boolean;
   /** Spatial method: interior-point settings. */ ipm?: IpmSettings;
   /** Spatial method: node speeds [m/s] to start from (a previous plan's `nodeSpeed` on the same grid, e.g. for a new final time); ignored when the length differs. */ warmStart?: Series | null;
+  /** Routes with signals: the most interior-point solves the choice of greens may take (default 64). */ maxSignalPlans?: number;
+  /** Payload [kg] on top of the vehicle the model describes (negative: unloaded); the plan reports `payload`. */ payload?: number | null;
+  /** The vehicle's mass [kg] for `payload` (default: the mass the model implies: 1/θ_u for force, 1/(θ_u R) for torque, m/η = 1/θ_u for power, 1/√(θ⁺θ⁻) for the EV preset). */ vehicleMass?: number | null;
 }
 
 /** Solver outcome of a plan: never an exception. */
@@ -361,6 +390,10 @@ export interface Plan {
   lossEnergy: number | null;
   iterations: number; constraintViolation: number; solveTimeMs: number;
   reference: { energy: number; finalTime: number; gap: number } | null;
+  /** Dwell [s] per node (N + 1; arrival t[j], departure t[j] + dwell[j]); absent when no stop has a dwell. */ dwell?: Series;
+  /** Each signal's crossing (routes with signals). */ signals?: SignalCrossing[];
+  /** How the greens were chosen (routes with signals). */ signalSearch?: SignalSearch;
+  /** The payload the plan was made for. */ payload?: { payload: number; vehicleMass: number; massFactor: number; assumption: string };
 }
 
 /** Result of `minimumTime`. */
@@ -462,7 +495,7 @@ export interface ValidationOptions {
 
 /** A correlation test with the 95 % band 1.96/√N of the whiteness hypothesis. */
 export interface CorrelationTest {
-  lags: Series; values: Series; band: number;
+  lags: number[]; values: Series; band: number;
   /** Lags outside the band. */ outside: number; maxAbs: number;
   /** At most 5 % of the lags outside the band. */ passes: boolean;
 }
@@ -512,7 +545,7 @@ export interface TripOptions {
 export interface Trip {
   /** Speed-limit segments [m, m, km/h] enclosing the recorded speed. */ segments: { from: number; to: number; limitKmh: number }[];
   /** Slope points [x m, α rad]. */ slope: [number, number][];
-  /** Where the vehicle came to rest [m]. */ stops: number[];
+  /** Where the vehicle came to rest [m]. */ stops: Series;
   /** ∫v dt [m] */ distance: number; /** [s] */ duration: number; /** Time at rest [s]. */ dwellTime: number;
   /** duration − dwellTime [s]: the final time of a plan over the trip. */ movingTime: number;
   /** Recorded battery energy ∫P dt [J] (null: no power column). */ recordedEnergy: number | null;
