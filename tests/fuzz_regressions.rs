@@ -72,6 +72,7 @@ fn minimum_time_profile_keeps_the_acceleration_limit_when_power_limits_make_the_
         start_speed: 0.0,
         end_speed: 0.0,
         stops: vec![],
+        signals: vec![],
         time_windows: vec![],
     };
     let ev_limits = Limits {
@@ -123,6 +124,7 @@ fn minimum_time_profile_keeps_the_acceleration_limit_when_power_limits_make_the_
         start_speed: 0.0,
         end_speed: 0.0,
         stops: vec![],
+        signals: vec![],
         time_windows: vec![],
     };
     let truck_limits = Limits {

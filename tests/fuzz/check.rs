@@ -207,7 +207,8 @@ pub fn violation(route: &Route, model: &Model, l: &Limits, p: &Plan) -> Option<S
         let j = (0..=n).min_by(|&a, &b| (x[a] - p).abs().total_cmp(&(x[b] - p).abs()))?;
         ((x[j] - p).abs() <= 1e-9 * length.max(1.0)).then_some(j)
     };
-    for &s in &route.stops {
+    // Plain stops only (the targets give no dwell or timetable): rest at the node.
+    for s in route.stops.iter().map(|s| s.x) {
         match node(s) {
             Some(j) if w[j].abs() <= TOL * vmax => {}
             Some(j) => return Some(format!("stop at {s} m: speed {}", w[j])),

@@ -17,7 +17,7 @@ use arbitrary::Unstructured;
 use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::{
     inspect_log, Format, LimitSign, Log, LogColumns, LogOptions, PowerUnit, Route, RouteColumns,
-    RouteFormat, RouteOptions, SlopeUnit, SpeedUnit, TimeUnit, TimeWindow,
+    RouteFormat, RouteOptions, SlopeUnit, SpeedUnit, Stop, TimeUnit, TimeWindow,
 };
 use ecodrive::estimate::{self, Bound, EvPresetOptions, FitSpec, FixedParam, InputLag, Selection};
 use ecodrive::model::{Efficiency, InputKind, Model, PowerLosses, Term};
@@ -281,7 +281,8 @@ fn route_options(line: &[u8]) -> Option<RouteOptions> {
                 vec![0.5, 0.5],
                 vec![1e9],
                 vec![10.0, 10.0005],
-            ],
+            ]
+            .map(|v| v.into_iter().map(Stop::at).collect::<Vec<_>>()),
         ),
         spacing: of(line, 7, &[10.0, 1.0, 0.01, 1000.0, 0.0, 1e-300, 1e300]),
         elevation_window: of(line, 8, &[200.0, 0.0, 1.0, 1e5, -1.0]),
@@ -298,6 +299,7 @@ fn route_options(line: &[u8]) -> Option<RouteOptions> {
                 vec![sign(0.0, 10.0), sign(1e-9, 3.0)],
             ],
         ),
+        signals: Vec::new(),
         columns: match pick(line, 12, 3) {
             0 => RouteColumns::default(),
             1 => RouteColumns {
@@ -518,7 +520,7 @@ fn route_of(u: U) -> Route {
             .collect();
         s.sort_by(f64::total_cmp);
         s.dedup();
-        stops = s;
+        stops = s.into_iter().map(Stop::at).collect();
     }
     let mut time_windows = Vec::new();
     if coin(u, 0.15) {
@@ -543,6 +545,7 @@ fn route_of(u: U) -> Route {
         start_speed,
         end_speed,
         stops,
+        signals: Vec::new(),
         time_windows,
     }
 }
@@ -921,7 +924,7 @@ pub fn sim(data: &[u8]) -> Outcome {
                 *x *= scale;
             }
             for s in &mut r.stops {
-                *s *= scale;
+                s.x *= scale;
             }
             r.time_windows.clear();
         }
@@ -975,6 +978,7 @@ pub fn sim(data: &[u8]) -> Outcome {
             mass_factor: choose(u, &[0.9, 1.1, 0.1, 10.0]),
             extra_motor_lag: choose(u, &[0.0, 1.0, 10.0]),
             unknown_slope: coin(u, 0.5),
+            ..Disturbance::default()
         };
     }
     let (mut o, tr) = result(simulate(&req), u64::from(which));
