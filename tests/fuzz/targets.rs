@@ -17,7 +17,7 @@ use arbitrary::Unstructured;
 use ecodrive::control::{design_controller, ControllerOptions, Reference};
 use ecodrive::data::{
     inspect_log, Format, LimitSign, Log, LogColumns, LogOptions, PowerUnit, Route, RouteColumns,
-    RouteFormat, RouteOptions, SlopeUnit, SpeedUnit, Stop, TimeUnit, TimeWindow,
+    RouteFormat, RouteOptions, Signal, SlopeUnit, SpeedUnit, Stop, TimeUnit, TimeWindow,
 };
 use ecodrive::estimate::{self, Bound, EvPresetOptions, FitSpec, FixedParam, InputLag, Selection};
 use ecodrive::model::{Efficiency, InputKind, Model, PowerLosses, Term};
@@ -717,6 +717,157 @@ pub fn plan(data: &[u8]) -> Outcome {
     o
 }
 
+/// Signals, stops with dwell and timetables on a short route (issue 21): `planSpeed` gives a
+/// result or a typed error, every number finite, and an `optimal` plan crosses every signal
+/// on green by the signal's definition, holds every stop for its dwell, keeps its timetable and
+/// final time, and keeps its speed and acceleration limits (checked from the plan's node
+/// speeds and times, not the planner's own figures).
+pub fn traffic(data: &[u8]) -> Outcome {
+    let mut u = Unstructured::new(data);
+    let u = &mut u;
+    let mut route = route_of(u);
+    let length = *route.x.last().unwrap();
+    let m = model(u);
+    let limits = limits_of(u, &m);
+    let spacing = spacing_of(u, length).max(length / 300.0);
+    let mean = route.speed_limit.iter().sum::<f64>() / route.x.len() as f64;
+    let scale = length / mean.max(1e-9);
+    for s in route.stops.iter_mut() {
+        s.dwell = if coin(u, 0.8) {
+            logu(u, 1e-3, 120.0)
+        } else {
+            0.0
+        };
+        if coin(u, 0.2) {
+            s.arrive_after = Some(scale * 2.0 * unit(u));
+        }
+        if coin(u, 0.2) {
+            s.depart_by = Some(scale * 4.0 * unit(u));
+        }
+    }
+    for _ in 0..u.int_in_range(0usize..=3).unwrap_or(0) {
+        let cycle = if coin(u, 0.1) {
+            choose(u, &[0.0, -1.0, 1e-9])
+        } else {
+            logu(u, 1.0, 300.0)
+        };
+        let green = if coin(u, 0.1) {
+            cycle * 1.5
+        } else {
+            cycle * (0.05 + 0.95 * unit(u))
+        };
+        route.signals.push(Signal {
+            x: length * (0.02 + 0.96 * unit(u)),
+            cycle,
+            green_start: scale * 3.0 * (unit(u) - 0.3),
+            green_duration: green,
+        });
+    }
+    route.signals.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let final_time = coin(u, 0.8).then(|| scale * logu(u, 0.5, 6.0));
+    let opts = PlanOptions {
+        final_time,
+        limits,
+        spacing,
+        max_signal_plans: u.int_in_range(1usize..=8).unwrap_or(4),
+        ..PlanOptions::default()
+    };
+    if std::env::var_os("FUZZ_DEBUG").is_some() {
+        eprintln!("route {route:?}\nmodel {m:?}\nopts {opts:?}");
+    }
+    let f = u64::from(route.signals.len() as u8) << 8 | u64::from(!route.stops.is_empty()) << 4;
+    let (mut o, p) = result(plan::plan_speed(&route, &m, &opts), f);
+    let Some(p) = p else { return o };
+    o = o.mix(p.status as u64 + 10);
+    if p.status == PlanStatus::Optimal {
+        o.success = true;
+        o.violation = traffic_violation(&route, &limits, &p);
+    }
+    o
+}
+
+fn traffic_violation(route: &Route, l: &Limits, p: &plan::Plan) -> Option<String> {
+    let (x, t) = (&p.x, &p.t);
+    let w = p.node_speed.as_ref()?;
+    let n = x.len().checked_sub(1)?;
+    let length = *route.x.last().unwrap();
+    let tf = p.final_time;
+    let tol = 1e-5 * tf.abs().max(1.0);
+    let node = |q: f64| {
+        let j = (0..=n).min_by(|&a, &b| (x[a] - q).abs().total_cmp(&(x[b] - q).abs()))?;
+        ((x[j] - q).abs() <= 1e-9 * length.max(1.0)).then_some(j)
+    };
+    let dwell = |j: usize| p.dwell.get(j).copied().unwrap_or(0.0);
+    if t[n] + dwell(n) > tf + tol {
+        return Some(format!("arrives at {} s after finalTime {tf} s", t[n]));
+    }
+    for (i, g) in route.signals.iter().enumerate() {
+        let Some(j) = node(g.x) else {
+            return Some(format!("signal {i} at {} m is not a node", g.x));
+        };
+        let cross = t[j] + dwell(j);
+        let phase = (cross - g.green_start).rem_euclid(g.cycle);
+        if phase > g.green_duration + tol && phase < g.cycle - tol {
+            return Some(format!(
+                "signal {i} at {} m crossed at {cross} s on red",
+                g.x
+            ));
+        }
+    }
+    for (i, s) in route.stops.iter().enumerate() {
+        let Some(j) = node(s.x) else {
+            return Some(format!("stop {i} at {} m is not a node", s.x));
+        };
+        if w[j] > 1e-6 || dwell(j) < s.dwell - 1e-9 {
+            return Some(format!(
+                "stop {i}: speed {} m/s, held {} s of {}",
+                w[j],
+                dwell(j),
+                s.dwell
+            ));
+        }
+        if s.arrive_after.is_some_and(|a| t[j] < a - tol) {
+            return Some(format!(
+                "stop {i}: arrives at {} s before arriveAfter",
+                t[j]
+            ));
+        }
+        if s.depart_by.is_some_and(|d| t[j] + dwell(j) > d + tol) {
+            return Some(format!(
+                "stop {i}: leaves at {} s after departBy",
+                t[j] + dwell(j)
+            ));
+        }
+    }
+    for k in 0..n {
+        let dx = x[k + 1] - x[k];
+        let a = (w[k + 1] * w[k + 1] - w[k] * w[k]) / (2.0 * dx);
+        if a.abs() > l.accel_max * (1.0 + 1e-5) + 1e-9 {
+            return Some(format!(
+                "segment {k}: acceleration {a} m/s² beyond {}",
+                l.accel_max
+            ));
+        }
+        // the limit in force inside the segment (both its nodes obey it)
+        let lim = route.limit_at(0.5 * (x[k] + x[k + 1]));
+        if w[k].max(w[k + 1]) > lim * (1.0 + 1e-5) {
+            return Some(format!(
+                "segment {k}: speed {} over the limit {lim}",
+                w[k].max(w[k + 1])
+            ));
+        }
+        // the time between nodes is the constant-acceleration time plus the dwell at node k
+        let tau = 2.0 * dx / (w[k] + w[k + 1]).max(1e-300);
+        let gap = t[k + 1] - t[k] - dwell(k);
+        if (gap - tau).abs() > 1e-6 * tau.max(1.0) {
+            return Some(format!(
+                "segment {k}: {gap} s between nodes, the speeds give {tau} s"
+            ));
+        }
+    }
+    None
+}
+
 /// A small log: a drive cycle of a (perturbed) plant, or raw random samples.
 fn small_log(u: U) -> Log {
     if coin(u, 0.6) {
@@ -1127,6 +1278,16 @@ pub fn all() -> Vec<super::driver::Target> {
             slow_ms: 20000.0,
             full_execs: 50_000,
             short_execs: 1_500,
+            max_len: 256,
+            fresh: 0.2,
+            dictionary: &[],
+        },
+        Target {
+            name: "traffic",
+            run: traffic,
+            slow_ms: 30000.0,
+            full_execs: 20_000,
+            short_execs: 40,
             max_len: 256,
             fresh: 0.2,
             dictionary: &[],
