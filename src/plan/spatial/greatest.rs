@@ -207,7 +207,10 @@ pub(crate) fn greatest(
                 return Err(Error::InvalidRoute {
                     index: k,
                     message: format!(
-                        "the minimum-time profile did not settle in {max_passes} passes near                          x = {:.1} m (segment {k}): the power limits interact with the                          acceleration limit there; relax powerMin/powerMax or change the grid                          spacing",
+                        "the minimum-time profile did not settle in {max_passes} passes near \
+                         x = {:.1} m (segment {k}): the power limits interact with the \
+                         acceleration limit there; relax powerMin/powerMax or change the grid \
+                         spacing",
                         grid.x[k]
                     ),
                 });
