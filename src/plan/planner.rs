@@ -312,14 +312,14 @@ pub fn minimum_time_by(
     let started = Instant::now();
     check_common(model, limits)?;
     if route.has_traffic() {
-        route.validate()?;
-        check_traffic_method(method)?;
+        // the traffic layer's plan at the least final time (plan_speed's own branch)
         let opts = PlanOptions {
             limits: *limits,
             spacing,
+            method,
             ..PlanOptions::default()
         };
-        let plan = traffic::plan(route, model, &opts)?;
+        let plan = plan_speed(route, model, &opts)?;
         let time = plan.min_time.unwrap_or(plan.final_time);
         return Ok(MinTime { time, plan });
     }

@@ -81,7 +81,7 @@ pub fn sweep_final_time(
             ));
         }
     }
-    let grid = Grid::new(&super::traffic::Motion::of(route).route, opts.spacing)?;
+    let grid = Grid::new(route, opts.spacing)?;
     let total = opts.slowdowns.len() + 1;
     let base = PlanOptions {
         limits: opts.limits,

@@ -254,7 +254,7 @@ pub(crate) fn plan_state(
         && r.status != IpmStatus::Optimal
         && r.e.iter().all(|v| v.is_finite())
     {
-        let polished = convex_concave(grid, setup, &rows, req.settings, r.e.clone(), true);
+        let polished = convex_concave(grid, setup, &rows, req.settings, r.e.clone());
         if polished.status == IpmStatus::Optimal {
             let it = r.iterations + polished.iterations;
             r = polished;
@@ -299,19 +299,18 @@ pub const CCP_TOLERANCE: f64 = 1e-3;
 /// The interior-point method on a problem with lower time bounds (an `earliest` of a time
 /// window: earliest − Σ τ_k(E) ≤ 0 is concave, since τ is convex in E), by the convex–concave
 /// procedure: each round replaces those rows by their tangents at the last solution (a convex
-/// inner approximation: its solutions meet the true rows) and solves it from the previous
-/// round's state; the rounds' energies never increase, and the procedure stops at a fixed
-/// point (a KKT point of the true problem), after [`CCP_MAX_ROUNDS`], or when a round does not
-/// end `optimal`. The iterations of all rounds are summed. The first tangent point is the
-/// start, which should meet the windows ([`start::window_start`]) for the first round to be
-/// feasible.
+/// inner approximation: its solutions meet the true rows) and solves it from the last point
+/// (a warm start: σ, λ recentred); the rounds' energies never increase, and the procedure
+/// stops at a fixed point (a KKT point of the true problem), after [`CCP_MAX_ROUNDS`], or when
+/// a round does not end `optimal`. The iterations of all rounds are summed. The first tangent
+/// point is `start`, which should meet the windows for the first round to be feasible (it is
+/// the last iterate of the run without the windows' negative curvature).
 fn convex_concave(
     grid: &Grid,
     setup: &Setup,
     rows: &Rows,
     settings: IpmSettings,
     start: Vec<f64>,
-    warm: bool,
 ) -> ipm::IpmResult {
     let mut point = start;
     let mut iterations = 0;
@@ -326,7 +325,7 @@ fn convex_concave(
             &setup.fixed,
             settings,
         );
-        ipm.start(&point, round > 0 || warm);
+        ipm.start(&point, true);
         let mut r = ipm.run();
         iterations += r.iterations;
         round += 1;

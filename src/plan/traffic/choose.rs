@@ -54,7 +54,7 @@ pub(crate) fn choose(
     tf: f64,
 ) -> Option<Choice> {
     let t = &setup.tmin_nodes;
-    let n_sig = motion.signals.len();
+    let n_sig = motion.signals().len();
     let nodes: Vec<usize> = (0..n_sig)
         .map(|i| grid.windows[motion.first_signal_window + i])
         .collect::<Option<Vec<_>>>()?;
@@ -65,7 +65,7 @@ pub(crate) fn choose(
     // the last stop in [x_a, x_b), or the start (usize::MAX) when holdable there
     let hold_at = |a: usize, b: usize| -> Option<usize> {
         let (xa, xb) = (grid.x[a], grid.x[b]);
-        let stop = motion.stops.iter().rposition(|s| s.x >= xa && s.x < xb);
+        let stop = motion.stops().iter().rposition(|s| s.x >= xa && s.x < xb);
         stop.or((a == 0 && from_rest).then_some(usize::MAX))
     };
     let reach = |from: usize, to: usize| -> (f64, f64) {
@@ -87,7 +87,7 @@ pub(crate) fn choose(
     }];
     let mut prev_node = 0;
     for &i in &order {
-        let g = &motion.signals[i];
+        let g = &motion.signals()[i];
         let off = motion.signal_offset[i];
         let (lo, hi) = reach(prev_node, nodes[i]);
         let latest = tf - (t[n] - t[nodes[i]]);
@@ -152,7 +152,7 @@ pub(crate) fn choose(
     let mut choice = Choice {
         greens: vec![0; n_sig],
         start_hold: 0.0,
-        stop_holds: vec![0.0; motion.stops.len()],
+        stop_holds: vec![0.0; motion.stops().len()],
     };
     let (mut tp, mut star_p, mut node_p) = (0.0, 0.0, 0);
     for (depth, &i) in order.iter().enumerate() {

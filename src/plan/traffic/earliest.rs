@@ -31,14 +31,14 @@ pub(crate) fn pass(motion: &Motion, grid: &Grid, setup: &Setup) -> Result<Least,
             events.push((node, Event::Window(i)));
         }
     }
-    for i in 0..motion.signals.len() {
+    for i in 0..motion.signals().len() {
         if let Some(node) = grid.windows[motion.first_signal_window + i] {
             events.push((node, Event::Signal(i)));
         }
     }
     events.sort_by_key(|(node, _)| *node);
     let t = &setup.tmin_nodes;
-    let mut greens = vec![0; motion.signals.len()];
+    let mut greens = vec![0; motion.signals().len()];
     let (mut at, mut node) = (0.0, 0);
     for (nd, ev) in events {
         at += t[nd] - t[node];
@@ -60,7 +60,7 @@ pub(crate) fn pass(motion: &Motion, grid: &Grid, setup: &Setup) -> Result<Least,
             }
             Event::Signal(i) => {
                 let real = at + motion.signal_offset[i];
-                let mut k = motion.signals[i].phase_index(real);
+                let mut k = motion.signals()[i].phase_index(real);
                 if at > motion.green_window(i, k).1 {
                     k += 1;
                 }

@@ -105,12 +105,8 @@ pub(crate) struct Motion {
     /// For each window before the signals': what it is in words (naming the element of the
     /// user's route) and the offset [s] from its motion-time latest bound to real time.
     pub labels: Vec<(String, f64)>,
-    /// The route's signals, in route order.
-    pub signals: Vec<Signal>,
     /// Dwell [s] before the crossing of each signal (D⁺ of the module doc).
     pub signal_offset: Vec<f64>,
-    /// Stops, in route order.
-    pub stops: Vec<Stop>,
     /// Total dwell [s], with the departure hold.
     pub total_dwell: f64,
     /// Departure hold [s] (time waited at x = 0).
@@ -120,6 +116,16 @@ pub(crate) struct Motion {
 }
 
 impl Motion {
+    /// The route's signals, in route order.
+    pub fn signals(&self) -> &[Signal] {
+        &self.source.signals
+    }
+
+    /// The route's stops, in route order.
+    pub fn stops(&self) -> &[Stop] {
+        &self.source.stops
+    }
+
     /// Splits a route with traffic into its motion route and offsets (module doc).
     pub fn of(route: &Route) -> Motion {
         Motion::held(route, 0.0)
@@ -128,24 +134,17 @@ impl Motion {
     /// [`Motion::of`] with the departure held `start_hold` seconds (the vehicle waits at
     /// x = 0 before it starts; a stop's extra hold is its dwell in `route`).
     pub fn held(route: &Route, start_hold: f64) -> Motion {
-        let before = |x: f64| -> f64 {
+        // the hold and the dwell of the stops before x, or up to and at x (`through`)
+        let held_by = |x: f64, through: bool| -> f64 {
             start_hold
                 + route
                     .stops
                     .iter()
-                    .filter(|s| s.x < x)
+                    .filter(|s| s.x < x || (through && s.x == x))
                     .map(|s| s.dwell)
                     .sum::<f64>()
         };
-        let through = |x: f64| -> f64 {
-            start_hold
-                + route
-                    .stops
-                    .iter()
-                    .filter(|s| s.x <= x)
-                    .map(|s| s.dwell)
-                    .sum::<f64>()
-        };
+        let before = |x: f64| held_by(x, false);
         let shift = |v: Option<f64>, by: f64| v.map(|t| t - by);
         let mut labels: Vec<(String, f64)> = route
             .time_windows
@@ -192,9 +191,7 @@ impl Motion {
             },
             first_signal_window,
             labels,
-            signals: route.signals.clone(),
-            signal_offset: route.signals.iter().map(|g| through(g.x)).collect(),
-            stops: route.stops.clone(),
+            signal_offset: route.signals.iter().map(|g| held_by(g.x, true)).collect(),
             total_dwell: start_hold + route.stops.iter().map(|s| s.dwell).sum::<f64>(),
             start_hold,
             source: route.clone(),
@@ -217,7 +214,7 @@ impl Motion {
 
     /// The window of green phase k of signal i in motion time, shrunk by [`GREEN_MARGIN`].
     pub fn green_window(&self, i: usize, k: i64) -> (f64, f64) {
-        let (s, e) = self.signals[i].green(k);
+        let (s, e) = self.signals()[i].green(k);
         let m = GREEN_MARGIN.min(0.25 * (e - s));
         let d = self.signal_offset[i];
         (s + m - d, e - m - d)
@@ -248,7 +245,7 @@ pub(crate) fn plan(route: &Route, model: &Model, opts: &PlanOptions) -> Result<P
         }
     };
     if tf_real < tmin_real * (1.0 - 1e-9) {
-        let reason = if motion.signals.is_empty() && motion.first_signal_window == 0 {
+        let reason = if motion.signals().is_empty() && motion.first_signal_window == 0 {
             format!(
                 "the final time {tf_real} s is below the minimum time {tmin_real:.3} s \
                  ({:.3} s moving, {:.3} s of dwell at stops)",
@@ -270,7 +267,7 @@ pub(crate) fn plan(route: &Route, model: &Model, opts: &PlanOptions) -> Result<P
         ));
     }
     let tf = tf_real - motion.total_dwell;
-    let (mut plan, search, used) = if motion.signals.is_empty() {
+    let (mut plan, search, used) = if motion.signals().is_empty() {
         (solve(&motion, &grid, &setup, opts, &[], tf)?, None, None)
     } else {
         let (p, s, m) = signals::search(&motion, &grid, &setup, opts, &least, tf)?;
@@ -314,7 +311,7 @@ pub(crate) fn solve(
 
 /// Real crossing time [s] of each signal in a motion-time plan.
 pub(crate) fn crossing_times(motion: &Motion, grid: &Grid, plan: &Plan) -> Vec<f64> {
-    (0..motion.signals.len())
+    (0..motion.signals().len())
         .map(|i| {
             let node = grid.windows[motion.first_signal_window + i].unwrap_or(0);
             plan.t[node] + motion.signal_offset[i]
@@ -332,7 +329,7 @@ fn to_real_time(plan: &mut Plan, motion: &Motion, grid: &Grid, tf: f64, tmin: f6
     let crossings = crossing_times(motion, grid, plan);
     let n = plan.x.len();
     let mut dwell = vec![0.0; n];
-    for s in &motion.stops {
+    for s in motion.stops() {
         let k = plan
             .x
             .partition_point(|&x| x < s.x - 1e-9 * grid.x[n - 1].max(1.0));
@@ -351,7 +348,7 @@ fn to_real_time(plan: &mut Plan, motion: &Motion, grid: &Grid, tf: f64, tmin: f6
     }
     let speeds = plan.node_speed.clone().unwrap_or_default();
     plan.signals = motion
-        .signals
+        .signals()
         .iter()
         .enumerate()
         .map(|(i, g)| {

@@ -59,12 +59,12 @@ fn push_children(
     times: &[f64],
     bound: f64,
 ) -> Option<usize> {
-    let n = motion.signals.len();
+    let n = motion.signals().len();
     let red: Vec<usize> = (0..n)
-        .filter(|&i| !motion.signals[i].is_green(times[i]))
+        .filter(|&i| !motion.signals()[i].is_green(times[i]))
         .collect();
     let i = red.iter().copied().find(|&i| greens[i].is_none())?;
-    let g = &motion.signals[i];
+    let g = &motion.signals()[i];
     let k = g.phase_index(times[i]);
     let near = nearest(g, times[i]);
     let far = if near == k { k + 1 } else { k };
@@ -80,7 +80,7 @@ fn push_children(
     let mut near_greens = greens.to_vec();
     near_greens[i] = Some(motion.green_window(i, near));
     for &j in red.iter().filter(|&&j| j != i && greens[j].is_none()) {
-        near_greens[j] = Some(motion.green_window(j, nearest(&motion.signals[j], times[j])));
+        near_greens[j] = Some(motion.green_window(j, nearest(&motion.signals()[j], times[j])));
     }
     stack.push(Branch {
         greens: near_greens,
@@ -92,7 +92,7 @@ fn push_children(
 /// Whether a plan crosses every signal on green.
 fn all_green(motion: &Motion, times: &[f64]) -> bool {
     motion
-        .signals
+        .signals()
         .iter()
         .zip(times)
         .all(|(g, &t)| g.is_green(t))
@@ -108,7 +108,7 @@ pub(crate) fn search(
     tf: f64,
 ) -> Result<(Plan, SignalSearch, Option<Motion>)> {
     let started = Instant::now();
-    let n = motion.signals.len();
+    let n = motion.signals().len();
     let budget = opts.max_signal_plans.max(1);
     let (mut plans, mut pruned) = (0, 0);
     let mut best: Option<(Plan, Option<Motion>)> = None;
@@ -136,16 +136,13 @@ pub(crate) fn search(
         let none = vec![None; n];
         let root = solve(motion, grid, setup, opts, &none, tf)?;
         if root.status == PlanStatus::Infeasible {
-            let reason = root.reason.clone();
-            let mut p = root;
-            p.reason = reason;
             let search = SignalSearch {
                 plans,
                 pruned: 1,
                 complete: true,
                 lower_bound,
             };
-            return Ok((p, search, None));
+            return Ok((root, search, None));
         }
         plans += 1;
         let optimal = root.status == PlanStatus::Optimal;
@@ -240,7 +237,7 @@ pub(crate) fn search(
             let which = last_branched.map_or_else(String::new, |i| {
                 format!(
                     " (signal {i} at x = {} m was the last crossed on red)",
-                    motion.signals[i].x
+                    motion.signals()[i].x
                 )
             });
             let reason = if complete {
