@@ -17,7 +17,7 @@
 
 use super::discretise::local;
 use super::grid::Grid;
-use super::temporal::{Goal, Problem, SqpResult};
+use super::temporal::{Goal, Problem, SqpResult, SqpSettings};
 use super::Limits;
 use crate::model::Model;
 use crate::{Error, Result};
@@ -119,6 +119,7 @@ pub(crate) fn solve(
         tolerance,
         max_iterations,
         mean_dx: grid.mean_spacing(),
+        settings: SqpSettings::default(),
     };
     let (_, worst) = prob.objective_and_violation(&v0);
     if worst > 1e-9 {

@@ -9,7 +9,7 @@ use super::options::{Method, Objective, PlanOptions};
 #[cfg(not(target_arch = "wasm32"))]
 use super::reference;
 #[cfg(not(target_arch = "wasm32"))]
-use super::temporal::{default_gamma, Goal, Problem, SqpResult, SqpStatus};
+use super::temporal::{default_gamma, Goal, Problem, SqpResult, SqpSettings, SqpStatus};
 use super::traffic::{self, SignalCrossing, SignalSearch};
 use super::{spatial, Limits};
 use crate::data::Route;
@@ -598,6 +598,7 @@ pub(crate) fn plan_on_grid(
         tolerance: opts.tolerance,
         max_iterations: opts.max_iterations,
         mean_dx: grid.mean_spacing(),
+        settings: SqpSettings::default(),
     };
     // The convex reference (force/torque models): for the gap, and as the warm start — its
     // segment mean speeds (w_k + w_{k+1})/2, rescaled so that Σ Δx/v = T_f, are near the
