@@ -21,7 +21,7 @@
 //!    at standstill (v_k = 0) the lower bound is 0 W: a car at rest has no kinetic energy to
 //!    recover, and without this rule the power model (force u/max(v, 1 m/s), battery energy
 //!    η u h) would credit up to 0.9 · 4.1 kW of regeneration for standing still on the brake;
-//! 3. the plant `TruthPlant::Car(CarParams::default())` advances h in [`SUBSTEPS`] RK4 steps
+//! 3. the plant `TruthPlant::Physical(PlantParams::car())` advances h in [`SUBSTEPS`] RK4 steps
 //!    (`TruthPlant::advance`), flat road (α = 0);
 //! 4. battery energy E += η(u) u h with η = 1.1 for u ≥ 0, 0.9 for u < 0 (`Model::battery_power`
 //!    with the default `Efficiency`, the paper's θ7/θ8).
@@ -72,7 +72,7 @@ fn parse_actions(text: &str) -> Result<Vec<f64>, String> {
 
 fn run() -> Result<serde_json::Value, String> {
     let actions = parse_actions(&read_input()?)?;
-    let plant = TruthPlant::Car(case_b_car());
+    let plant = TruthPlant::Physical(case_b_car());
     let model = plant.true_model();
     let length = case_b_route().length();
     let (p_min, p_max) = CASE_B_POWER;

@@ -6,18 +6,18 @@ use ecodrive::control::{
     Reference,
 };
 use ecodrive::model::{Model, Term};
-use ecodrive::sim::{CarParams, TruckParams};
+use ecodrive::sim::PlantParams;
 use ecodrive::Error;
 use nalgebra::DMatrix;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 fn truck() -> Model {
-    TruckParams::default().true_model()
+    PlantParams::truck().true_model()
 }
 
 fn car() -> Model {
-    CarParams::default().true_model()
+    PlantParams::car().true_model()
 }
 
 fn truck_controller() -> Controller {
@@ -277,7 +277,7 @@ fn reference_sampling_and_planned_energy() {
     let t: Vec<f64> = (0..=1000).map(|k| k as f64 * 0.1).collect();
     let r = Reference::from_speed(t, vec![20.0; 1001], 0.0, None).unwrap();
     let m = truck();
-    let p = TruckParams::default();
+    let p = PlantParams::truck();
     let force = p.mass * p.rolling_resistance * p.gravity
         + 0.5 * p.air_density * p.drag_coefficient * p.frontal_area * 400.0;
     let expect = 1.1 * force * 20.0 * 100.0;

@@ -35,7 +35,7 @@ fn bits<T: serde::Serialize>(v: &T) -> String {
 
 /// Case A's truck, as `cases()` gives it to JS.
 fn truck() -> TruthPlant {
-    TruthPlant::Truck(presets::case_a_truck())
+    TruthPlant::Physical(presets::case_a_truck())
 }
 
 fn truck_log() -> Log {

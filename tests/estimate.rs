@@ -4,14 +4,14 @@ use ecodrive::data::Log;
 use ecodrive::estimate::{fit, fit_efficiency, FitReport, FitSpec, FixedParam, Method};
 use ecodrive::model::{Model, Term};
 use ecodrive::sim::{
-    generate_log, CarParams, LogGenOptions, SlopeProfile, TruckParams, TruthPlant,
+    generate_log, LogGenOptions, PlantDrive, PlantParams, SlopeProfile, TruthPlant,
 };
 use ecodrive::Error;
 
 fn truck(lag: f64) -> TruthPlant {
-    TruthPlant::Truck(TruckParams {
+    TruthPlant::Physical(PlantParams {
         motor_lag: lag,
-        ..Default::default()
+        ..PlantParams::truck()
     })
 }
 
@@ -173,7 +173,7 @@ fn intervals_cover_the_truth_with_exact_structure() {
 
 #[test]
 fn car_power_form_within_half_percent_with_standstill_excluded() {
-    let plant = TruthPlant::Car(CarParams::default());
+    let plant = TruthPlant::Physical(PlantParams::car());
     let opts = LogGenOptions {
         slope: SlopeProfile::Flat,
         ..Default::default()
@@ -239,10 +239,17 @@ fn truck_with_10s_lag_needs_the_lag_term() {
 
 #[test]
 fn efficiency_is_recovered_within_2_percent() {
-    for plant in [TruthPlant::Car(CarParams::default()), truck(1.0)] {
+    for plant in [TruthPlant::Physical(PlantParams::car()), truck(1.0)] {
         let log = generate_log(&plant, &LogGenOptions::default()).unwrap();
         let spec = FitSpec {
-            input_lag: matches!(plant, TruthPlant::Truck(_)).into(),
+            input_lag: matches!(
+                plant,
+                TruthPlant::Physical(PlantParams {
+                    drive: PlantDrive::Torque { .. },
+                    ..
+                })
+            )
+            .into(),
             ..Default::default()
         };
         let r = fit(&log, &spec).unwrap();
@@ -469,25 +476,28 @@ fn the_log_generator_names_a_bad_plant_parameter_instead_of_panicking() {
         Err(Error::InvalidOption { field, .. }) => field,
         other => panic!("{plant:?}: {:?}", other.map(|l| l.v.len())),
     };
-    let t = TruckParams::default();
-    let c = CarParams::default();
+    let t = PlantParams::truck();
+    let c = PlantParams::car();
     assert_eq!(
-        field(TruthPlant::Truck(TruckParams { mass: 0.0, ..t })),
+        field(TruthPlant::Physical(PlantParams { mass: 0.0, ..t })),
         "plant.mass"
     );
     assert_eq!(
-        field(TruthPlant::Truck(TruckParams {
+        field(TruthPlant::Physical(PlantParams {
             mass: f64::NAN,
             ..t
         })),
         "plant.mass"
     );
     assert_eq!(
-        field(TruthPlant::Truck(TruckParams { radius: -0.1, ..t })),
+        field(TruthPlant::Physical(PlantParams {
+            drive: PlantDrive::Torque { radius: -0.1 },
+            ..t
+        })),
         "plant.radius"
     );
     assert_eq!(
-        field(TruthPlant::Car(CarParams {
+        field(TruthPlant::Physical(PlantParams {
             frontal_area: -1.0,
             ..c
         })),
@@ -495,20 +505,20 @@ fn the_log_generator_names_a_bad_plant_parameter_instead_of_panicking() {
     );
     // finite parameters whose model has an infinite coefficient (panicked before)
     assert_eq!(
-        field(TruthPlant::Truck(TruckParams {
+        field(TruthPlant::Physical(PlantParams {
             air_density: 1e308,
             ..t
         })),
         "plant"
     );
     assert_eq!(
-        field(TruthPlant::Truck(TruckParams {
+        field(TruthPlant::Physical(PlantParams {
             rolling_resistance: 1e308,
             ..t
         })),
         "plant"
     );
-    assert!(generate_log(&TruthPlant::Truck(t), &opts).is_ok());
+    assert!(generate_log(&TruthPlant::Physical(t), &opts).is_ok());
 }
 
 /// The fit-family study's family (issue 20), shared with `examples/paper/fit_family.rs`.
@@ -541,7 +551,15 @@ fn the_default_fit_on_the_seeded_family() {
 fn a_lagged_car_log_starting_at_rest_is_fitted_without_bias() {
     let fam = fit_family::family();
     let m = &fam[7];
-    assert!(matches!(m.plant, TruthPlant::Car(_)) && m.plant.motor_lag() == 1.5);
+    assert!(
+        matches!(
+            m.plant,
+            TruthPlant::Physical(PlantParams {
+                drive: PlantDrive::Power,
+                ..
+            })
+        ) && m.plant.motor_lag() == 1.5
+    );
     let log = generate_log(&m.plant, &m.opts).unwrap();
     assert!(log.v[0] < 1.0, "the drive starts at rest");
     let tr = fit_family::truth(m);

@@ -7,7 +7,7 @@ use ecodrive::estimate::fit_ev;
 use ecodrive::model::Model;
 use ecodrive::plan::{minimum_time, plan_speed, Limits, Plan, PlanOptions, PlanStatus};
 use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
-use ecodrive::sim::{simulate, ModelPlant, SimRequest, Trace, TruckParams, TruthPlant};
+use ecodrive::sim::{simulate, ModelPlant, PlantParams, SimRequest, Trace, TruthPlant};
 
 /// Case A's route with its slope removed: the truck's physics (sin α, c_r cos α) and its
 /// small-angle model agree exactly only on the flat.
@@ -48,7 +48,7 @@ fn run(plant: TruthPlant, model: &Model, reference: &Reference, route: &Route, m
 #[test]
 fn the_trucks_model_as_plant_drives_like_the_truck() {
     let route = flat_route();
-    let truck = TruckParams::default();
+    let truck = PlantParams::truck();
     let model = truck.true_model();
     let limits = Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX);
     let tmin = minimum_time(&route, &model, &limits, 20.0).unwrap().time;
@@ -56,7 +56,7 @@ fn the_trucks_model_as_plant_drives_like_the_truck() {
     assert_eq!(plan.status, PlanStatus::Optimal);
     let reference = Reference::from_plan(&plan, &route, &model, 0.1, None).unwrap();
     for mf in [1.0, 1.25] {
-        let a = run(TruthPlant::Truck(truck), &model, &reference, &route, mf);
+        let a = run(TruthPlant::Physical(truck), &model, &reference, &route, mf);
         let plant = TruthPlant::Model(ModelPlant {
             model: model.clone(),
             input_limits: None,
@@ -75,7 +75,7 @@ fn the_trucks_model_as_plant_drives_like_the_truck() {
         // The mass factor does change the trajectory (the test would pass for a plant that
         // ignored it otherwise).
         if mf != 1.0 {
-            let c = run(TruthPlant::Truck(truck), &model, &reference, &route, 1.0);
+            let c = run(TruthPlant::Physical(truck), &model, &reference, &route, 1.0);
             assert!((c.metrics.energy / a.metrics.energy - 1.0).abs() > 0.02);
         }
     }
@@ -167,7 +167,7 @@ fn a_fitted_ev_as_plant_realises_its_plan() {
 /// Bad model plants are errors naming the field, never a panic.
 #[test]
 fn a_bad_model_plant_is_an_error() {
-    let model = TruckParams::default().true_model();
+    let model = PlantParams::truck().true_model();
     let reference =
         Reference::from_speed(vec![0.0, 1.0, 2.0], vec![0.0, 1.0, 1.0], 0.0, None).unwrap();
     let ctrl = design_controller(&model, &ControllerOptions::default()).unwrap();
@@ -198,7 +198,7 @@ fn a_bad_model_plant_is_an_error() {
 #[test]
 fn a_plan_ending_just_after_a_step_gives_a_smooth_reference() {
     let route = flat_route();
-    let model = TruckParams::default().true_model();
+    let model = PlantParams::truck().true_model();
     let limits = Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX);
     let tmin = minimum_time(&route, &model, &limits, 20.0).unwrap().time;
     for sliver in [0.0, 1e-7, 0.03, 0.07] {

@@ -26,11 +26,11 @@ use ecodrive::plan::{
     self, IpmSettings, Limits, Method, Objective, Plan, PlanOptions, PlanStatus, SweepOptions,
 };
 use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
-use ecodrive::sim::{CarParams, TruckParams};
+use ecodrive::sim::PlantParams;
 use ecodrive::Error;
 
 fn truck() -> Model {
-    let mut m = TruckParams::default().true_model();
+    let mut m = PlantParams::truck().true_model();
     m.efficiency = Efficiency {
         drive: 1.1,
         regen: 0.9,
@@ -39,7 +39,7 @@ fn truck() -> Model {
 }
 
 fn car() -> Model {
-    let mut m = CarParams::default().true_model();
+    let mut m = PlantParams::car().true_model();
     m.efficiency = Efficiency {
         drive: 1.1,
         regen: 0.9,
@@ -433,7 +433,7 @@ fn every_bad_input_is_a_typed_error() {
     // limits no profile can meet: a 20 % grade with 100 N·m
     let mut steep = presets::case_b_route();
     steep.slope = vec![0.2; steep.x.len()];
-    let t = TruckParams::default().true_model();
+    let t = PlantParams::truck().true_model();
     let r = plan::plan_speed(
         &steep,
         &t,

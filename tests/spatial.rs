@@ -61,7 +61,7 @@ fn a_self_accelerating_fitted_model_still_plans_to_rest() {
 #[test]
 fn a_plan_stopped_at_the_iteration_limit_gives_the_reason() {
     let route = ecodrive::presets::case_a_route();
-    let model = ecodrive::sim::TruckParams::default().true_model();
+    let model = ecodrive::sim::PlantParams::truck().true_model();
     let tmin = plan::minimum_time(&route, &model, &truck_limits(), 50.0)
         .unwrap()
         .time;

@@ -9,13 +9,13 @@ use ecodrive::data::Route;
 use ecodrive::model::Model;
 use ecodrive::plan::{self, Limits, PlanOptions, PlanStatus};
 use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
-use ecodrive::sim::{simulate, SimRequest, TruckParams, TruthPlant};
+use ecodrive::sim::{simulate, PlantParams, SimRequest, TruthPlant};
 use ecodrive::Error;
 
 const STOP: f64 = 2000.0;
 
 fn truck() -> Model {
-    TruckParams::default().true_model()
+    PlantParams::truck().true_model()
 }
 
 fn limits() -> Limits {
@@ -208,7 +208,7 @@ fn the_closed_loop_stops_at_the_stop_and_arrives() {
     )
     .unwrap();
     let mut req = SimRequest::new(
-        TruthPlant::Truck(TruckParams::default()),
+        TruthPlant::Physical(PlantParams::truck()),
         model,
         controller,
         reference,

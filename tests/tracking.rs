@@ -5,7 +5,7 @@ use ecodrive::control::{design_controller, Controller, ControllerOptions, Refere
 use ecodrive::data::Route;
 use ecodrive::model::{Model, Term};
 use ecodrive::presets::{case_a_route, CASE_A_INPUT_MAX};
-use ecodrive::sim::{simulate, Disturbance, SimRequest, Trace, TruckParams, TruthPlant};
+use ecodrive::sim::{simulate, Disturbance, PlantParams, SimRequest, Trace, TruthPlant};
 use ecodrive::Error;
 
 const H: f64 = 0.1;
@@ -76,7 +76,7 @@ fn limit_reference(route: &Route, accel: f64, margin: f64) -> Reference {
 
 /// The truck model with every θ perturbed by ±0.5 % (the paper's fitted accuracy).
 fn fitted_model(with_slope: bool) -> Model {
-    let truth = TruckParams::default().true_model();
+    let truth = PlantParams::truck().true_model();
     let mut terms = vec![];
     let mut theta = vec![];
     for (i, (t, th)) in truth.terms.iter().zip(&truth.theta).enumerate() {
@@ -102,12 +102,12 @@ fn truck_controller(model: &Model, anti_windup: bool) -> Controller {
     .unwrap()
 }
 
-fn run(model: Model, plant: TruckParams, dist: Disturbance) -> (Trace, Reference) {
+fn run(model: Model, plant: PlantParams, dist: Disturbance) -> (Trace, Reference) {
     let route = case_a_route();
     let reference = limit_reference(&route, 0.5, 1.0);
     let controller = truck_controller(&model, true);
     let mut req = SimRequest::new(
-        TruthPlant::Truck(plant),
+        TruthPlant::Physical(plant),
         model,
         controller,
         reference.clone(),
@@ -157,7 +157,7 @@ fn reference_respects_the_limits_and_the_acceleration_bound() {
 fn model_with_slope_tracks_case_a_on_feedforward() {
     let (tr, reference) = run(
         fitted_model(true),
-        TruckParams::default(),
+        PlantParams::truck(),
         Disturbance::default(),
     );
     show("with slope", &tr);
@@ -205,7 +205,7 @@ fn planned_run(slowdown: f64) -> (Trace, f64, f64) {
         .unwrap();
     let controller = truck_controller(&model, true);
     let mut req = SimRequest::new(
-        TruthPlant::Truck(TruckParams::default()),
+        TruthPlant::Physical(PlantParams::truck()),
         model,
         controller,
         reference,
@@ -248,17 +248,17 @@ fn the_planners_reference_is_tracked_within_the_papers_targets() {
 fn model_without_slope_leans_on_feedback() {
     let (with, _) = run(
         fitted_model(true),
-        TruckParams::default(),
+        PlantParams::truck(),
         Disturbance::default(),
     );
     let (without, _) = run(
         fitted_model(false),
-        TruckParams::default(),
+        PlantParams::truck(),
         Disturbance::default(),
     );
     let (unknown, _) = run(
         fitted_model(true),
-        TruckParams::default(),
+        PlantParams::truck(),
         Disturbance {
             unknown_slope: true,
             ..Default::default()
@@ -342,11 +342,11 @@ fn anti_windup_recovers_from_saturation_without_overshoot() {
 
 #[test]
 fn loop_stays_stable_with_ten_second_motor_lag_and_mass_errors() {
-    let base = TruckParams::default();
+    let base = PlantParams::truck();
     let cases = [
         (
             "T_m = 10 s",
-            TruckParams {
+            PlantParams {
                 motor_lag: 10.0,
                 ..base
             },
@@ -495,9 +495,9 @@ fn bad_input_is_a_typed_error() {
         Err(Error::InvalidRoute { index: 1, .. })
     ));
     let mut r = good.clone();
-    r.plant = TruthPlant::Truck(TruckParams {
+    r.plant = TruthPlant::Physical(PlantParams {
         mass: 0.0,
-        ..Default::default()
+        ..PlantParams::truck()
     });
     assert!(simulate(&r).is_err());
     let mut r = good.clone();
@@ -544,7 +544,7 @@ fn request_and_trace_cross_to_js_as_camel_case() {
 
 #[test]
 fn a_model_that_knows_the_motor_lag_inverts_it_in_the_feedforward() {
-    let plant = TruckParams::default();
+    let plant = PlantParams::truck();
     let with_lag = plant.true_model();
     assert_eq!(with_lag.input_lag, Some(1.0));
     let mut no_lag = with_lag.clone();
@@ -696,7 +696,7 @@ fn random_requests_never_panic_and_never_return_nan() {
 fn a_route_whose_columns_disagree_is_an_error_in_resampling_and_smoothing() {
     // Both indexed the route's limits by position and panicked (index out of bounds) on a
     // route whose speedLimit column is shorter than x.
-    let model = TruckParams::default().true_model();
+    let model = PlantParams::truck().true_model();
     let route = case_a_route();
     let limits = ecodrive::plan::Limits::symmetric(0.8, CASE_A_INPUT_MAX);
     let opts = ecodrive::plan::PlanOptions {
@@ -721,7 +721,7 @@ fn a_route_whose_columns_disagree_is_an_error_in_resampling_and_smoothing() {
 #[test]
 fn resampling_with_a_malformed_model_is_an_error() {
     // θ shorter than the terms: resample inverted the model before any check and panicked.
-    let model = TruckParams::default().true_model();
+    let model = PlantParams::truck().true_model();
     let route = case_a_route();
     let opts = ecodrive::plan::PlanOptions {
         limits: ecodrive::plan::Limits::symmetric(0.8, CASE_A_INPUT_MAX),

@@ -1,7 +1,7 @@
 //! Fit time on 10 k and 100 k samples (median of a few runs; native only, std `Instant`).
 
 use ecodrive::estimate::{fit, FitSpec};
-use ecodrive::sim::{generate_log, LogGenOptions, TruckParams, TruthPlant};
+use ecodrive::sim::{generate_log, LogGenOptions, PlantParams, TruthPlant};
 use serde_json::{json, Value};
 use std::time::Instant;
 
@@ -11,9 +11,9 @@ fn median(mut x: Vec<f64>) -> f64 {
 }
 
 fn time_case(samples: usize, spec: &FitSpec, runs: usize, label: &str) -> Value {
-    let plant = TruthPlant::Truck(TruckParams {
+    let plant = TruthPlant::Physical(PlantParams {
         motor_lag: 1.0,
-        ..Default::default()
+        ..PlantParams::truck()
     });
     let opts = LogGenOptions {
         cycle: "wltc_class3b".into(),

@@ -8,13 +8,13 @@
 
 use ecodrive::plan::{self, Limits, PlanOptions};
 use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_SIGNS};
-use ecodrive::sim::TruckParams;
+use ecodrive::sim::PlantParams;
 use serde_json::{json, Value};
 use web_time::Instant;
 
 /// Runs the planning benchmark and returns it as JSON.
 pub fn run() -> Value {
-    let model = TruckParams::default().true_model();
+    let model = PlantParams::truck().true_model();
     let limits = Limits::symmetric(CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX);
     let mut rows = vec![];
     for n in [200usize, 1000, 5000] {

@@ -45,7 +45,7 @@ fn reference(route: &Route) -> Reference {
 /// Runs the benchmark; returns `{ "track": { stepsPerSecond, ... } }`.
 pub fn run() -> serde_json::Value {
     let route = case_a_route();
-    let model = ecodrive::sim::TruckParams::default().true_model();
+    let model = ecodrive::sim::PlantParams::truck().true_model();
     let controller = design_controller(
         &model,
         &ControllerOptions {

@@ -8,13 +8,13 @@
 use ecodrive::data::Log;
 use ecodrive::estimate::{fit, FitSpec, Method};
 use ecodrive::model::Term;
-use ecodrive::sim::{generate_log, LogGenOptions, SlopeProfile, TruckParams, TruthPlant};
+use ecodrive::sim::{generate_log, LogGenOptions, PlantParams, SlopeProfile, TruthPlant};
 use serde_json::{json, Value};
 
 fn truck(lag: f64) -> TruthPlant {
-    TruthPlant::Truck(TruckParams {
+    TruthPlant::Physical(PlantParams {
         motor_lag: lag,
-        ..Default::default()
+        ..PlantParams::truck()
     })
 }
 

@@ -18,7 +18,7 @@ use ecodrive::data::{Log, LogColumns, LogOptions};
 use ecodrive::estimate::{fit, FitReport, FitSpec};
 use ecodrive::model::{Model, Term};
 use ecodrive::sim::{
-    generate_log, CarParams, CustomCycle, LogGenOptions, SlopeProfile, TruckParams, TruthPlant,
+    generate_log, CustomCycle, LogGenOptions, PlantDrive, PlantParams, SlopeProfile, TruthPlant,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -89,8 +89,8 @@ pub fn family() -> Vec<Member> {
             let wl: f64 = rng.random_range(1000.0..4000.0);
             let seed: u64 = rng.random_range(1..1_000_000);
             let plant = if truck {
-                let p = TruckParams::default();
-                TruthPlant::Truck(TruckParams {
+                let p = PlantParams::truck();
+                TruthPlant::Physical(PlantParams {
                     mass: p.mass * mass_f,
                     rolling_resistance: p.rolling_resistance * cr_f,
                     drag_coefficient: p.drag_coefficient * cd_f,
@@ -98,8 +98,8 @@ pub fn family() -> Vec<Member> {
                     ..p
                 })
             } else {
-                let p = CarParams::default();
-                TruthPlant::Car(CarParams {
+                let p = PlantParams::car();
+                TruthPlant::Physical(PlantParams {
                     mass: p.mass * mass_f,
                     rolling_resistance: p.rolling_resistance * cr_f,
                     drag_coefficient: p.drag_coefficient * cd_f,
@@ -151,7 +151,14 @@ pub fn family() -> Vec<Member> {
 /// The truth of a member: the plant's model, plus θ_α = −g for a car on a slope.
 pub fn truth(m: &Member) -> Model {
     let mut model = m.plant.true_model();
-    if matches!(m.plant, TruthPlant::Car(_)) && m.opts.slope != SlopeProfile::Flat {
+    if matches!(
+        m.plant,
+        TruthPlant::Physical(PlantParams {
+            drive: PlantDrive::Power,
+            ..
+        })
+    ) && m.opts.slope != SlopeProfile::Flat
+    {
         model.terms.push(Term::Alpha);
         model.theta.push(-9.81);
     }

@@ -6,13 +6,13 @@
 use ecodrive::model::Efficiency;
 use ecodrive::plan::{self, Limits, Method, PlanOptions, SweepOptions};
 use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX, CASE_A_PAPER_ENERGY};
-use ecodrive::sim::{CarParams, TruckParams};
+use ecodrive::sim::PlantParams;
 use serde_json::{json, Value};
 
 /// Runs the planning study and returns it as JSON.
 pub fn run() -> Value {
     let route = presets::case_a_route();
-    let mut model = TruckParams::default().true_model();
+    let mut model = PlantParams::truck().true_model();
     model.efficiency = Efficiency {
         drive: 1.1,
         regen: 0.9,
@@ -73,7 +73,7 @@ fn sweep_json(
 
 fn case_b(method: Method) -> Value {
     let route_b = presets::case_b_route();
-    let car = CarParams::default().true_model();
+    let car = PlantParams::car().true_model();
     let lb = Limits {
         accel_max: presets::CASE_B_ACCEL_MAX,
         power_min: Some(presets::CASE_B_POWER.0),

@@ -133,9 +133,9 @@ pub fn run() -> Value {
         input_lag: true.into(),
         ..Default::default()
     };
-    let slow = sim::TruthPlant::Truck(sim::TruckParams {
+    let slow = sim::TruthPlant::Physical(sim::PlantParams {
         motor_lag: 10.0,
-        ..Default::default()
+        ..sim::PlantParams::truck()
     });
     json!({
         "case": "A (truck, 20 km)",

@@ -2,7 +2,7 @@
 //! logs, the EV preset options of the real car. A leaf of the crate: it builds core types
 //! (routes, plants, options) from the paper's numbers, and no core module imports it
 //! (`scripts/check_layers.py`, run by `make lint`); a core default lives with its type
-//! (e.g. [`crate::plan::DEFAULT_SLOWDOWNS`], [`crate::sim::TruckParams::default`]).
+//! (e.g. [`crate::plan::DEFAULT_SLOWDOWNS`], [`crate::sim::PlantParams::truck`]).
 //!
 //! * **Case A** (section 7.1): the electric truck on a 20 km route with varying speed limits
 //!   and a sinusoidal slope.
@@ -11,7 +11,7 @@
 pub mod bus185;
 
 use crate::data::Route;
-use crate::sim::{CarParams, TruckParams};
+use crate::sim::{PlantParams, TruthPlant};
 
 /// km/h → m/s.
 pub const KMH: f64 = 1.0 / 3.6;
@@ -70,8 +70,8 @@ pub fn case_a_route() -> Route {
 }
 
 /// Case A truck (paper table TruckParameters, T_m = 1 s).
-pub fn case_a_truck() -> TruckParams {
-    TruckParams::default()
+pub fn case_a_truck() -> PlantParams {
+    PlantParams::truck()
 }
 
 /// Case A limits: |v̇| ≤ 0.8 m/s², |u| ≤ 4000 N·m.
@@ -93,8 +93,8 @@ pub fn case_b_route() -> Route {
 }
 
 /// Case B car (paper table BMWParameters).
-pub fn case_b_car() -> CarParams {
-    CarParams::default()
+pub fn case_b_car() -> PlantParams {
+    PlantParams::car()
 }
 
 /// Case B limits: |v̇| ≤ 3 m/s², power in [−50, 75] kW.
@@ -318,7 +318,7 @@ pub fn all() -> Vec<CaseInfo> {
             id: "truckA".into(),
             title: "Electric truck, 20 km route with slope (case A)".into(),
             section: "7.1".into(),
-            plant: crate::sim::TruthPlant::Truck(case_a_truck()),
+            plant: TruthPlant::Physical(case_a_truck()),
             route: case_a_route(),
             accel_max: CASE_A_ACCEL_MAX,
             input_limits: (-CASE_A_INPUT_MAX, CASE_A_INPUT_MAX),
@@ -339,7 +339,7 @@ pub fn all() -> Vec<CaseInfo> {
             id: "carB".into(),
             title: "BMW i3, 1000 m LongiControl track (case B)".into(),
             section: "7.2".into(),
-            plant: crate::sim::TruthPlant::Car(case_b_car()),
+            plant: TruthPlant::Physical(case_b_car()),
             route: case_b_route(),
             accel_max: CASE_B_ACCEL_MAX,
             input_limits: CASE_B_POWER,
@@ -360,7 +360,7 @@ pub fn all() -> Vec<CaseInfo> {
             id: "carReal".into(),
             title: "Real BEV (MOTIVES logs), flat 2 km route, 50/80 km/h (issue 9)".into(),
             section: "issue 9".into(),
-            plant: crate::sim::TruthPlant::Car(case_real_car()),
+            plant: TruthPlant::Physical(case_real_car()),
             route: case_real_route(),
             accel_max: CASE_B_ACCEL_MAX,
             input_limits: CASE_REAL_POWER,
@@ -420,14 +420,14 @@ pub fn case_real_route() -> Route {
 /// A truth plant for the real car of the MOTIVES logs, with the quantities the EV preset
 /// implies from them (`cargo run --release --example paper -- real`): equivalent mass about
 /// 1.9 t, rolling resistance c_r ≈ 0.01, ½ρ c_d A_f ≈ 0.3 kg/m (ρ = 1.2, c_d A_f = 0.5 m²).
-pub fn case_real_car() -> CarParams {
-    CarParams {
+pub fn case_real_car() -> PlantParams {
+    PlantParams {
         mass: 1900.0,
         air_density: 1.2,
         drag_coefficient: 0.25,
         frontal_area: 2.0,
         rolling_resistance: 0.01,
-        ..CarParams::default()
+        ..PlantParams::car()
     }
 }
 

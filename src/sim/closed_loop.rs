@@ -170,8 +170,8 @@ pub struct Trace {
     /// Unsaturated controller output u = u^r + Δu_PI.
     pub u_unsat: Vec<f64>,
     /// Battery power [W] at t_k of the input the motor delivers (u_m after the lag):
-    /// [`TruthPlant::battery_power`] (the truck and the car: η(P)·P with η 1.1 drive / 0.9
-    /// regen; a model plant: the model's energy model).
+    /// [`TruthPlant::battery_power`] (a physical plant: η(P)·P with the plant's efficiency;
+    /// a model plant: the model's energy model).
     pub power: Vec<f64>,
     /// Cumulative battery energy [J] up to t_k (trapezoid rule over each control step).
     pub energy: Vec<f64>,

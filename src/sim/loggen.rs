@@ -24,7 +24,7 @@
 
 use crate::data::Log;
 use crate::error::finite_nonneg;
-use crate::sim::{PlantState, TruthPlant};
+use crate::sim::{PlantDrive, PlantState, TruthPlant};
 use crate::{Error, Result};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -339,7 +339,9 @@ pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
         }
         let mut noise = || std_normal.sample(&mut rng);
         let mut un = u * (1.0 + opts.noise_input * noise());
-        if opts.input_noise == InputNoise::Command || matches!(plant, TruthPlant::Car(_)) {
+        if opts.input_noise == InputNoise::Command
+            || matches!(plant, TruthPlant::Physical(p) if p.drive == PlantDrive::Power)
+        {
             // The applied command stays within the input limits; the car's logged power always
             // stays within the motor's [−50, 75] kW.
             un = un.clamp(umin, umax);
@@ -381,7 +383,6 @@ pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::TruckParams;
 
     #[test]
     fn embedded_cycles_parse() {
@@ -426,7 +427,7 @@ mod tests {
 
     #[test]
     fn truck_follows_the_cycle_and_records_the_command() {
-        let plant = TruthPlant::Truck(TruckParams::default());
+        let plant = TruthPlant::truck();
         let opts = LogGenOptions {
             noise_speed: 0.0,
             noise_input: 0.0,

@@ -15,4 +15,4 @@ pub use loggen::{
     case_a_slope, drive_cycle, generate_log, CustomCycle, InputNoise, LogGenOptions, SlopeProfile,
     CYCLE_NAMES,
 };
-pub use plant::{CarParams, ModelPlant, PlantState, TruckParams, TruthPlant};
+pub use plant::{ModelPlant, PlantDrive, PlantParams, PlantState, TruthPlant};

@@ -170,18 +170,20 @@ export interface RouteOptions {
   /** Speed-limit signs laid over the route by distance: `limit` (in `speedUnit`, default m/s) from `x` [m] on. */ speedLimits?: { x: number; limit: number }[];
 }
 
-/** Truck of case A. */
-export interface TruckParams {
-  mass: number; radius: number; airDensity: number; dragCoefficient: number;
-  frontalArea: number; gravity: number; rollingResistance: number; motorLag: number;
-  /** Wheel torque limits [min, max] [N·m] where generateLog's driver saturates (default [−4000, 4000]). */ inputLimits?: [number, number];
-}
-/** BMW i3 of case B. */
-export interface CarParams {
+/**
+ * A physical plant: m v̇ = F(u_m, v) − ½ρ c_d A_f v² − m g (sin α + c_r cos α), T_m u̇_m = u − u_m,
+ * battery power η·P_mech (the Rust docs of `PlantParams` give the units and the paper's values).
+ */
+export interface PlantParams {
   mass: number; airDensity: number; dragCoefficient: number; frontalArea: number;
   gravity: number; rollingResistance: number; motorLag: number;
-  /** Motor power limits [min, max] [W] where generateLog's driver saturates (default [−50 000, 75 000]). */ inputLimits?: [number, number];
+  /** Input limits [min, max] where generateLog's driver saturates (default: the paper's truck's or car's, see `PlantParams::truck` / `PlantParams::car`). */ inputLimits?: [number, number];
+  /** Battery efficiency (default: see `Efficiency`). */ efficiency?: Efficiency;
 }
+/** Truck of case A: wheel-torque input through the effective radius [m]. */
+export interface TruckParams extends PlantParams { radius: number }
+/** BMW i3 of case B: power input. */
+export type CarParams = PlantParams;
 /**
  * A fitted model as the simulated vehicle: the model's forward equation and input lag, its own
  * energy model for the battery power; `inputLimits` [min, max] bound `generateLog`'s input

@@ -23,8 +23,8 @@ use ecodrive::estimate::{self, Bound, EvPresetOptions, FitSpec, FixedParam, Inpu
 use ecodrive::model::{Efficiency, InputKind, Model, PowerLosses, Term};
 use ecodrive::plan::{self, IpmSettings, Limits, PlanOptions, PlanStatus};
 use ecodrive::sim::{
-    generate_log, simulate, CarParams, Disturbance, LogGenOptions, ModelPlant, SimRequest,
-    SlopeProfile, TruckParams, TruthPlant, CYCLE_NAMES,
+    generate_log, simulate, Disturbance, LogGenOptions, ModelPlant, PlantParams, SimRequest,
+    SlopeProfile, TruthPlant, CYCLE_NAMES,
 };
 
 /// Splits the options line from the text.
@@ -391,10 +391,10 @@ fn factor(u: U) -> f64 {
 /// power input; coefficients perturbed, sometimes to near-degenerate values.
 fn model(u: U) -> Model {
     let mut m = match u.int_in_range(0u8..=3).unwrap_or(0) {
-        0 => TruckParams::default().true_model(),
-        1 => CarParams::default().true_model(),
+        0 => PlantParams::truck().true_model(),
+        1 => PlantParams::car().true_model(),
         2 => {
-            let mut m = TruckParams::default().true_model();
+            let mut m = PlantParams::truck().true_model();
             m.input = InputKind::Force;
             let i = m.terms.iter().position(|&t| t == Term::U).unwrap();
             m.theta[i] = 1.0 / 40_000.0;
@@ -872,12 +872,12 @@ fn traffic_violation(route: &Route, l: &Limits, p: &plan::Plan) -> Option<String
 fn small_log(u: U) -> Log {
     if coin(u, 0.6) {
         let plant = if coin(u, 0.5) {
-            TruthPlant::Truck(TruckParams {
+            TruthPlant::Physical(PlantParams {
                 motor_lag: choose(u, &[0.0, 1.0, 0.2]),
-                ..TruckParams::default()
+                ..PlantParams::truck()
             })
         } else {
-            TruthPlant::Car(CarParams::default())
+            TruthPlant::Physical(PlantParams::car())
         };
         let opts = LogGenOptions {
             cycle: choose(u, &CYCLE_NAMES).to_string(),
@@ -1029,8 +1029,8 @@ pub fn sim(data: &[u8]) -> Outcome {
     let u = &mut u;
     let which = u.int_in_range(0u8..=2).unwrap_or(0);
     let (plant, true_model) = match which {
-        0 => (TruthPlant::truck(), TruckParams::default().true_model()),
-        1 => (TruthPlant::car(), CarParams::default().true_model()),
+        0 => (TruthPlant::truck(), PlantParams::truck().true_model()),
+        1 => (TruthPlant::car(), PlantParams::car().true_model()),
         _ => {
             let m = model(u);
             let p = TruthPlant::Model(ModelPlant {
