@@ -13,6 +13,8 @@ setup:
 lint: setup
 	python3 scripts/check_layers.py --self-test
 	python3 scripts/check_layers.py src
+	python3 scripts/check_dts.py --self-test
+	python3 scripts/check_dts.py src
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
 	cargo clippy --target wasm32-unknown-unknown --lib -- -D warnings

@@ -1,6 +1,7 @@
 //! TypeScript declarations of the real shapes, appended to the generated `.d.ts`.
-//! Keep in step with the serde shapes of the core types (camelCase); `tests/js/` checks the
-//! runtime objects against these names.
+//! `scripts/check_dts.py` (run by `make lint`) compares them with the serde shapes of the core
+//! types: every serde type that crosses the boundary, its fields (camelCase, optionality,
+//! null) and enum variants; `tests/js/` checks the runtime objects against these names.
 
 use wasm_bindgen::prelude::*;
 
@@ -22,7 +23,9 @@ export type Series = Float64Array | number[];
 export type InputKind = { kind: "force" } | { kind: "torque"; radius: number } | { kind: "power" };
 
 /** Regressor names of v̇ = Σ θ_i φ_i(u, v, α). */
-export type Term = "u" | "u/v" | "1" | "v" | "v2" | "alpha" | "alpha2" | (string & {});
+export type Term = "u" | "u/v" | "1" | "v" | "v2" | "alpha" | "alpha2"
+  /** The split power input of the EV preset (traction, regeneration) and the speed-inverse term. */
+  | "u+/v" | "u-/v" | "1/v";
 
 /** Drive/regen efficiency (θ7, θ8): P_batt = η · P_mech. */
 export interface Efficiency { /** default 1.1 */ drive: number; /** default 0.9 */ regen: number }
@@ -256,6 +259,7 @@ export interface FitSpec {
 /** Result of `fitModel`. */
 export interface FitReport {
   model: Model; terms: Term[]; theta: Series; stderr: Series;
+  /** 95 % interval [lo, hi] per term. */ ci95: [number, number][];
   correlation: Series[]; fixed: boolean[]; method: "pem" | "lsq";
   /** 100 (1 − ‖v − v̂‖ / ‖v − mean v‖) */ fitPercent: number; rmse: number; aic: number;
   noiseVariance: number; freeParameters: number; iterations: number;
@@ -344,8 +348,11 @@ export interface StudyRow {
   quModelFree: number | null; quModelBased: number | null;
   msModelFree: number | null; mtModelFree: number | null; msModelBased: number | null; mtModelBased: number | null;
   gainModelFree: [number, number] | null; gainModelBased: [number, number] | null;
-  statusModelFree: string | null; paperModelFree: number | null; paperModelBased: number | null;
+  statusModelFree: LqrlStatus | null; paperModelFree: number | null; paperModelBased: number | null;
 }
+
+/** How the model-free policy iteration (LQ-RL) ended. */
+export type LqrlStatus = "converged" | "maxIterations" | "diverged" | "nonConvexQ" | "singular";
 
 /** Result of `robustnessStudy`. */
 export interface Study { rows: StudyRow[]; settings: Required<StudyOptions> }
