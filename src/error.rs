@@ -147,25 +147,88 @@ pub enum Error {
     },
 }
 
-impl Error {
-    /// A stable machine-readable code for the JS `Error.code` property.
-    pub fn code(&self) -> &'static str {
+/// The kind of an [`Error`], serialised as its stable code (`"NON_NUMERIC"`, …): the JS
+/// `Error.code`, and what a result that keeps a failure as data (a cross-validation cell)
+/// carries beside the message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
+pub enum ErrorCode {
+    /// [`Error::Empty`].
+    Empty,
+    /// [`Error::MissingColumn`].
+    MissingColumn,
+    /// [`Error::NonNumeric`].
+    NonNumeric,
+    /// [`Error::NonFinite`].
+    NonFinite,
+    /// [`Error::NonIncreasingTime`].
+    NonIncreasingTime,
+    /// [`Error::DuplicateTime`].
+    DuplicateTime,
+    /// [`Error::TooFewRows`].
+    TooFewRows,
+    /// [`Error::OutOfRange`].
+    OutOfRange,
+    /// [`Error::Format`].
+    Format,
+    /// [`Error::InvalidOption`].
+    InvalidOption,
+    /// [`Error::InvalidModel`].
+    InvalidModel,
+    /// [`Error::InvalidRoute`].
+    InvalidRoute,
+    /// [`Error::NotIdentifiable`].
+    NotIdentifiable,
+    /// [`Error::InvalidTrack`].
+    InvalidTrack,
+}
+
+impl ErrorCode {
+    /// The code as text, as serialised.
+    pub fn as_str(self) -> &'static str {
         match self {
-            Error::Empty { .. } => "EMPTY",
-            Error::MissingColumn { .. } => "MISSING_COLUMN",
-            Error::NonNumeric { .. } => "NON_NUMERIC",
-            Error::NonFinite { .. } => "NON_FINITE",
-            Error::NonIncreasingTime { .. } => "NON_INCREASING_TIME",
-            Error::DuplicateTime { .. } => "DUPLICATE_TIME",
-            Error::TooFewRows { .. } => "TOO_FEW_ROWS",
-            Error::OutOfRange { .. } => "OUT_OF_RANGE",
-            Error::Format { .. } => "FORMAT",
-            Error::InvalidOption { .. } => "INVALID_OPTION",
-            Error::InvalidModel { .. } => "INVALID_MODEL",
-            Error::InvalidRoute { .. } => "INVALID_ROUTE",
-            Error::NotIdentifiable { .. } => "NOT_IDENTIFIABLE",
-            Error::InvalidTrack { .. } => "INVALID_TRACK",
+            ErrorCode::Empty => "EMPTY",
+            ErrorCode::MissingColumn => "MISSING_COLUMN",
+            ErrorCode::NonNumeric => "NON_NUMERIC",
+            ErrorCode::NonFinite => "NON_FINITE",
+            ErrorCode::NonIncreasingTime => "NON_INCREASING_TIME",
+            ErrorCode::DuplicateTime => "DUPLICATE_TIME",
+            ErrorCode::TooFewRows => "TOO_FEW_ROWS",
+            ErrorCode::OutOfRange => "OUT_OF_RANGE",
+            ErrorCode::Format => "FORMAT",
+            ErrorCode::InvalidOption => "INVALID_OPTION",
+            ErrorCode::InvalidModel => "INVALID_MODEL",
+            ErrorCode::InvalidRoute => "INVALID_ROUTE",
+            ErrorCode::NotIdentifiable => "NOT_IDENTIFIABLE",
+            ErrorCode::InvalidTrack => "INVALID_TRACK",
         }
+    }
+}
+
+impl Error {
+    /// The kind of the error.
+    pub fn kind(&self) -> ErrorCode {
+        match self {
+            Error::Empty { .. } => ErrorCode::Empty,
+            Error::MissingColumn { .. } => ErrorCode::MissingColumn,
+            Error::NonNumeric { .. } => ErrorCode::NonNumeric,
+            Error::NonFinite { .. } => ErrorCode::NonFinite,
+            Error::NonIncreasingTime { .. } => ErrorCode::NonIncreasingTime,
+            Error::DuplicateTime { .. } => ErrorCode::DuplicateTime,
+            Error::TooFewRows { .. } => ErrorCode::TooFewRows,
+            Error::OutOfRange { .. } => ErrorCode::OutOfRange,
+            Error::Format { .. } => ErrorCode::Format,
+            Error::InvalidOption { .. } => ErrorCode::InvalidOption,
+            Error::InvalidModel { .. } => ErrorCode::InvalidModel,
+            Error::InvalidRoute { .. } => ErrorCode::InvalidRoute,
+            Error::NotIdentifiable { .. } => ErrorCode::NotIdentifiable,
+            Error::InvalidTrack { .. } => ErrorCode::InvalidTrack,
+        }
+    }
+
+    /// A stable machine-readable code for the JS `Error.code` property ([`ErrorCode`]).
+    pub fn code(&self) -> &'static str {
+        self.kind().as_str()
     }
 
     /// Shorthand for [`Error::InvalidOption`].
@@ -209,5 +272,29 @@ mod tests {
             m.contains("row 7") && m.contains("`v`") && m.contains("abc"),
             "{m}"
         );
+    }
+
+    #[test]
+    fn codes_serialise_as_their_text() {
+        let codes = [
+            ErrorCode::Empty,
+            ErrorCode::MissingColumn,
+            ErrorCode::NonNumeric,
+            ErrorCode::NonFinite,
+            ErrorCode::NonIncreasingTime,
+            ErrorCode::DuplicateTime,
+            ErrorCode::TooFewRows,
+            ErrorCode::OutOfRange,
+            ErrorCode::Format,
+            ErrorCode::InvalidOption,
+            ErrorCode::InvalidModel,
+            ErrorCode::InvalidRoute,
+            ErrorCode::NotIdentifiable,
+            ErrorCode::InvalidTrack,
+        ];
+        for c in codes {
+            assert_eq!(serde_json::to_value(c).unwrap(), c.as_str());
+        }
+        assert_eq!(Error::option("x", "y").code(), "INVALID_OPTION");
     }
 }

@@ -38,7 +38,7 @@ fn closed_loop(model: &Model, tf: f64) -> sim::Metrics {
     let mut req = sim::SimRequest::new(sim::TruthPlant::car(), model.clone(), ctrl, reference);
     req.route = Some(route);
     let tr = sim::simulate(&req).unwrap();
-    assert_eq!(tr.status, "completed");
+    assert_eq!(tr.status, sim::TraceStatus::Completed);
     tr.metrics
 }
 

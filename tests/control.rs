@@ -2,8 +2,8 @@
 //! anti-windup identity, feedforward, reference handling.
 
 use ecodrive::control::{
-    design_controller, design_point, feedforward, zoh, Controller, ControllerOptions, PiState,
-    Reference,
+    design_controller, design_point, feedforward, zoh, Controller, ControllerOptions,
+    ControllerStatus, PiState, Reference,
 };
 use ecodrive::model::{Model, Term};
 use ecodrive::sim::PlantParams;
@@ -36,7 +36,7 @@ fn truck_controller() -> Controller {
 fn lq_design_is_schur_stable_with_positive_gains() {
     for model in [truck(), car()] {
         let c = design_controller(&model, &ControllerOptions::default()).unwrap();
-        assert_eq!(c.status, "ok", "{}", c.message);
+        assert_eq!(c.status, ControllerStatus::Ok, "{}", c.message);
         assert_eq!(c.points.len(), 20);
         assert!((c.points[0].speed - 0.5).abs() < 1e-12);
         assert!((c.points[19].speed - 30.0).abs() < 1e-12);

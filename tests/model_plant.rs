@@ -7,7 +7,9 @@ use ecodrive::estimate::fit_ev;
 use ecodrive::model::Model;
 use ecodrive::plan::{minimum_time, plan_speed, Limits, Plan, PlanOptions, PlanStatus};
 use ecodrive::presets::{self, CASE_A_ACCEL_MAX, CASE_A_INPUT_MAX};
-use ecodrive::sim::{simulate, ModelPlant, PlantParams, SimRequest, Trace, TruthPlant};
+use ecodrive::sim::{
+    simulate, ModelPlant, PlantParams, SimRequest, Trace, TraceStatus, TruthPlant,
+};
 
 /// Case A's route with its slope removed: the truck's physics (sin α, c_r cos α) and its
 /// small-angle model agree exactly only on the flat.
@@ -62,7 +64,7 @@ fn the_trucks_model_as_plant_drives_like_the_truck() {
             input_limits: None,
         });
         let b = run(plant, &model, &reference, &route, mf);
-        assert_eq!(a.status, "completed");
+        assert_eq!(a.status, TraceStatus::Completed);
         assert_eq!(a.t.len(), b.t.len(), "mass factor {mf}");
         let rel = (a.metrics.energy / b.metrics.energy - 1.0).abs();
         assert!(rel < 1e-9, "mass factor {mf}: energy differs by {rel:e}");
@@ -138,7 +140,7 @@ fn a_fitted_ev_as_plant_realises_its_plan() {
     let mut req = SimRequest::new(plant, model.clone(), ctrl, reference);
     req.route = Some(route.clone());
     let tr = simulate(&req).unwrap();
-    assert_eq!(tr.status, "completed");
+    assert_eq!(tr.status, TraceStatus::Completed);
     let m = &tr.metrics;
     let err = m.energy / plan.energy - 1.0;
     assert!(

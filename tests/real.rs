@@ -587,3 +587,57 @@ fn a_log_whose_columns_disagree_is_an_error_for_the_ev_preset() {
         Err(Error::InvalidOption { ref field, .. }) if field == "v"
     ));
 }
+
+#[test]
+fn failed_cross_validation_fits_and_cells_keep_the_error_code() {
+    let udds = car_log("bev_motives_dyno_udds_2hz.csv", true);
+    // three samples: too few to fit or to validate on
+    let cut = |x: &Option<Vec<f64>>| x.as_ref().map(|x| x[..3].to_vec());
+    let short = Log {
+        t: udds.t[..3].to_vec(),
+        v: udds.v[..3].to_vec(),
+        u: udds.u[..3].to_vec(),
+        alpha: cut(&udds.alpha),
+        power: cut(&udds.power),
+        ..udds.clone()
+    };
+    let preset = presets::car_real_preset();
+    let logs = [
+        NamedLog {
+            name: "udds".into(),
+            log: udds,
+        },
+        NamedLog {
+            name: "short".into(),
+            log: short.clone(),
+        },
+    ];
+    let cv = cross_validate(&logs, &preset, &ValidationOptions::default()).unwrap();
+    // the same failure as fitting the log alone
+    let direct = fit_ev(&short, &preset).unwrap_err();
+    let failed = cv.fits.iter().find(|f| f.name == "short").unwrap();
+    assert_eq!(failed.error_code, Some(direct.kind()), "{failed:?}");
+    assert_eq!(failed.error.as_deref(), Some(direct.to_string().as_str()));
+    assert!(cv
+        .fits
+        .iter()
+        .any(|f| f.error.is_none() && f.error_code.is_none()));
+    let on_short = cv.cell("udds", "short").unwrap();
+    let direct = validate(
+        &cv_model(&logs[0].log, &preset),
+        &short,
+        &ValidationOptions::default(),
+    );
+    assert_eq!(
+        on_short.error_code,
+        Some(direct.unwrap_err().kind()),
+        "{on_short:?}"
+    );
+    let on_itself = cv.cell("udds", "udds").unwrap();
+    assert!(on_itself.error.is_none() && on_itself.error_code.is_none());
+}
+
+/// The model `cross_validate` fits on `log`.
+fn cv_model(log: &Log, preset: &EvPresetOptions) -> ecodrive::model::Model {
+    fit_ev(log, preset).unwrap().model
+}

@@ -74,8 +74,8 @@ fn lqrl_gain_converges_to_the_riccati_gain_when_tau_is_zero() {
     for qu in [1e2, 1e-1, 1.1e-3] {
         let r = lqrl_policy_iteration(&p, qu, &LqrlOptions::default()).unwrap();
         assert_eq!(r.status, LqrlStatus::Converged);
-        let d = dlqr(&p.a, &p.b, &q, &DMatrix::from_element(1, 1, qu));
-        assert!(d.ok, "{}", d.message);
+        let d = dlqr(&p.a, &p.b, &q, &DMatrix::from_element(1, 1, qu)).unwrap();
+        assert!(d.ok(), "{}", d.message);
         let err = ((r.gain[0] - d.k[0]).powi(2) + (r.gain[1] - d.k[1]).powi(2)).sqrt() / d.k.norm();
         assert!(
             err < 1e-6,

@@ -5,7 +5,9 @@ use ecodrive::control::{design_controller, Controller, ControllerOptions, Refere
 use ecodrive::data::Route;
 use ecodrive::model::{Model, Term};
 use ecodrive::presets::{case_a_route, CASE_A_INPUT_MAX};
-use ecodrive::sim::{simulate, Disturbance, PlantParams, SimRequest, Trace, TruthPlant};
+use ecodrive::sim::{
+    simulate, Disturbance, PlantParams, SimRequest, Trace, TraceStatus, TruthPlant,
+};
 use ecodrive::Error;
 
 const H: f64 = 0.1;
@@ -120,7 +122,7 @@ fn run(model: Model, plant: PlantParams, dist: Disturbance) -> (Trace, Reference
 fn show(name: &str, tr: &Trace) {
     let m = &tr.metrics;
     println!(
-        "{name}: status {} T {:.1} s, dist {:.1} m, E {:.4} kWh, rms {:.4}, max {:.4}, excess {:.4}, share {:.4}, sat {:.4}",
+        "{name}: status {:?} T {:.1} s, dist {:.1} m, E {:.4} kWh, rms {:.4}, max {:.4}, excess {:.4}, share {:.4}, sat {:.4}",
         tr.status,
         m.final_time,
         m.distance,
@@ -164,7 +166,7 @@ fn model_with_slope_tracks_case_a_on_feedforward() {
     let planned = reference.planned_energy(&fitted_model(true), true);
     let m = tr.metrics;
     println!("planned {:.4} kWh", planned / 3.6e6);
-    assert_eq!(tr.status, "completed");
+    assert_eq!(tr.status, TraceStatus::Completed);
     assert!(
         (m.energy - planned).abs() < 0.02 * planned,
         "{} vs {planned}",
@@ -223,7 +225,7 @@ fn the_planners_reference_is_tracked_within_the_papers_targets() {
         let (tr, planned, tf) = planned_run(slowdown);
         show(&format!("planned, slowdown {slowdown}"), &tr);
         let m = tr.metrics;
-        assert_eq!(tr.status, "completed");
+        assert_eq!(tr.status, TraceStatus::Completed);
         assert!(
             (m.energy - planned).abs() < 0.02 * planned,
             "{} vs {planned}",
@@ -366,7 +368,7 @@ fn loop_stays_stable_with_ten_second_motor_lag_and_mass_errors() {
         );
         show(name, &tr);
         let m = tr.metrics;
-        assert_eq!(tr.status, "completed", "{name}");
+        assert_eq!(tr.status, TraceStatus::Completed, "{name}");
         assert!(tr.v.iter().all(|v| v.is_finite()));
         // Bounded: the distance is covered to within 0.5 % (speed, not position, is tracked:
         // with T_m = 10 s the truck stops 68 m short), within the reference time (+ stopping),
@@ -586,7 +588,7 @@ fn power_input_car_tracks_case_b_with_the_same_default_design() {
     show("BMW i3", &tr);
     println!("planned {:.4} kWh", planned / 3.6e6);
     let m = tr.metrics;
-    assert_eq!(tr.status, "completed");
+    assert_eq!(tr.status, TraceStatus::Completed);
     assert!(m.rms_error < 0.1 && m.max_limit_excess < 0.278, "{m:?}");
     assert!(
         (m.energy - planned).abs() < 0.03 * planned,
@@ -678,7 +680,7 @@ fn random_requests_never_panic_and_never_return_nan() {
                     &tr.limit_excess,
                 ];
                 assert!(all.iter().all(|c| c.iter().all(|x| x.is_finite())));
-                n_diverged += (tr.status == "diverged") as usize;
+                n_diverged += (tr.status == TraceStatus::Diverged) as usize;
                 let m = tr.metrics;
                 assert!(m.rms_error.is_finite() && m.feedback_share.is_finite());
             }

@@ -23,12 +23,36 @@
 //! a singular W_k (no stabilising solution), no convergence within the iteration limit, or a
 //! closed loop A − BK that is not Schur stable.
 
+use crate::{Error, Result};
 use nalgebra::DMatrix;
+
+/// How [`dare`] ended: solved, or which check failed (`DareReport::message` says more).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DareStatus {
+    /// Converged, residual < 1e-8, X ⪰ 0 and A − BK Schur: X and K are valid.
+    Solved,
+    /// R is not positive definite.
+    RNotPositiveDefinite,
+    /// I + G H became singular during the doubling: no stabilising solution.
+    SingularDoubling,
+    /// The doubling iterates overflowed (is (A, B) stabilisable?).
+    Diverged,
+    /// The doubling did not converge in 100 iterations.
+    NotConverged,
+    /// R + BᵀXB is singular: no gain.
+    SingularGain,
+    /// The Riccati residual is above 1e-8.
+    LargeResidual,
+    /// X is not positive semidefinite.
+    NotPositiveSemidefinite,
+    /// A − BK is not Schur (spectral radius ≥ 1).
+    NotStabilising,
+}
 
 /// Outcome of [`dare`] / [`dlqr`].
 #[derive(Debug, Clone)]
 pub struct DareReport {
-    /// The solution X (meaningful only when `ok`).
+    /// The solution X (meaningful only when the status is [`DareStatus::Solved`]).
     pub x: DMatrix<f64>,
     /// LQ gain K = (R + BᵀXB)⁻¹BᵀXA.
     pub k: DMatrix<f64>,
@@ -42,10 +66,56 @@ pub struct DareReport {
     pub min_eigenvalue: f64,
     /// Spectral radius of A − BK (< 1 for a stabilising solution).
     pub closed_loop_radius: f64,
-    /// Whether every check passed: converged, residual < 1e-8, X ⪰ 0, A − BK Schur.
-    pub ok: bool,
-    /// Why `ok` is false (empty when it is true).
+    /// Whether every check passed, or which failed.
+    pub status: DareStatus,
+    /// Why the status is not `Solved`, in words with the figures (empty when solved).
     pub message: String,
+}
+
+impl DareReport {
+    /// Whether every check passed ([`DareStatus::Solved`]).
+    pub fn ok(&self) -> bool {
+        self.status == DareStatus::Solved
+    }
+}
+
+/// The shapes the DARE needs (A n×n, B n×m, Q n×n, R m×m) and finite entries; errors name
+/// the matrix (`INVALID_OPTION`).
+fn check_inputs(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<()> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let shape = |x: &DMatrix<f64>| format!("{}×{}", x.nrows(), x.ncols());
+    let wants = [
+        ("A", a, (n, n)),
+        ("B", b, (n, m)),
+        ("Q", q, (n, n)),
+        ("R", r, (m, m)),
+    ];
+    for (name, x, want) in wants {
+        if x.shape() != want {
+            return Err(Error::option(
+                name,
+                format!(
+                    "is {}, needs {}×{} (A {}, B {}, Q {}, R {}: A n×n, B n×m, Q n×n, R m×m)",
+                    shape(x),
+                    want.0,
+                    want.1,
+                    shape(a),
+                    shape(b),
+                    shape(q),
+                    shape(r)
+                ),
+            ));
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(Error::option(name, "has a NaN or infinite entry"));
+        }
+    }
+    Ok(())
 }
 
 fn spectral_radius(m: &DMatrix<f64>) -> f64 {
@@ -55,10 +125,18 @@ fn spectral_radius(m: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Solves the DARE for (A, B, Q, R); see the module docs. Dimensions: A n×n, B n×m, Q n×n, R m×m.
-pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> DareReport {
+/// Solves the DARE for (A, B, Q, R); see the module docs. Dimensions: A n×n, B n×m, Q n×n,
+/// R m×m. A wrong shape or a non-finite entry is an error (`INVALID_OPTION` naming the
+/// matrix); a DARE without a valid solution is a report whose status says which check failed.
+pub fn dare(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<DareReport> {
+    check_inputs(a, b, q, r)?;
     let n = a.nrows();
-    let fail = |msg: &str| DareReport {
+    let fail = |status: DareStatus, msg: &str| DareReport {
         x: DMatrix::zeros(n, n),
         k: DMatrix::zeros(b.ncols(), n),
         iterations: 0,
@@ -66,27 +144,17 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         asymmetry: f64::INFINITY,
         min_eigenvalue: f64::NAN,
         closed_loop_radius: f64::INFINITY,
-        ok: false,
+        status,
         message: msg.to_string(),
     };
-    if a.ncols() != n
-        || b.nrows() != n
-        || q.shape() != (n, n)
-        || r.shape() != (b.ncols(), b.ncols())
-    {
-        return fail("dimension mismatch");
-    }
-    if a.iter()
-        .chain(b.iter())
-        .chain(q.iter())
-        .chain(r.iter())
-        .any(|x| !x.is_finite())
-    {
-        return fail("non-finite entry in A, B, Q or R");
-    }
     let rinv = match r.clone().cholesky() {
         Some(c) => c.inverse(),
-        None => return fail("R is not positive definite"),
+        None => {
+            return Ok(fail(
+                DareStatus::RNotPositiveDefinite,
+                "R is not positive definite",
+            ))
+        }
     };
     let eye = DMatrix::<f64>::identity(n, n);
     let mut ak = a.clone();
@@ -100,7 +168,12 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         let lu = w.lu();
         let (winv_a, winv_g) = match (lu.solve(&ak), lu.solve(&gk)) {
             (Some(x), Some(y)) => (x, y),
-            _ => return fail("I + G H is singular: no stabilising solution"),
+            _ => {
+                return Ok(fail(
+                    DareStatus::SingularDoubling,
+                    "I + G H is singular: no stabilising solution",
+                ))
+            }
         };
         let a_next = &ak * &winv_a;
         let g_next = &gk + &ak * &winv_g * ak.transpose();
@@ -111,7 +184,10 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         gk = 0.5 * (&g_next + g_next.transpose());
         hk = 0.5 * (&h_next + h_next.transpose());
         if !hk.iter().all(|x| x.is_finite()) {
-            return fail("iteration diverged (is (A, B) stabilisable?)");
+            return Ok(fail(
+                DareStatus::Diverged,
+                "iteration diverged (is (A, B) stabilisable?)",
+            ));
         }
         if dh <= 1e-13 * scale {
             converged = true;
@@ -123,7 +199,7 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     let s = r + &btx * b;
     let k = match s.clone().lu().solve(&(&btx * a)) {
         Some(k) => k,
-        None => return fail("R + BᵀXB is singular"),
+        None => return Ok(fail(DareStatus::SingularGain, "R + BᵀXB is singular")),
     };
     let res = a.transpose() * &x * a - a.transpose() * &x * b * &k + q - &x;
     let scale = x.norm().max(1.0);
@@ -135,18 +211,31 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         .copied()
         .fold(f64::INFINITY, f64::min);
     let closed_loop_radius = spectral_radius(&(a - b * &k));
-    let mut message = String::new();
-    if !converged {
-        message = "doubling did not converge in 100 iterations".into();
+    let (status, message) = if !converged {
+        (
+            DareStatus::NotConverged,
+            "doubling did not converge in 100 iterations".into(),
+        )
     } else if residual > 1e-8 {
-        message = format!("residual {residual:.2e} above 1e-8");
+        (
+            DareStatus::LargeResidual,
+            format!("residual {residual:.2e} above 1e-8"),
+        )
     } else if min_eigenvalue < -1e-9 * scale {
-        message = format!("X is not positive semidefinite (λ_min = {min_eigenvalue:.3e})");
+        (
+            DareStatus::NotPositiveSemidefinite,
+            format!("X is not positive semidefinite (λ_min = {min_eigenvalue:.3e})"),
+        )
     } else if closed_loop_radius >= 1.0 {
-        message = format!("closed loop not stable (spectral radius {closed_loop_radius:.6})");
-    }
-    DareReport {
-        ok: message.is_empty(),
+        (
+            DareStatus::NotStabilising,
+            format!("closed loop not stable (spectral radius {closed_loop_radius:.6})"),
+        )
+    } else {
+        (DareStatus::Solved, String::new())
+    };
+    Ok(DareReport {
+        status,
         x,
         k,
         iterations,
@@ -155,12 +244,17 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         min_eigenvalue,
         closed_loop_radius,
         message,
-    }
+    })
 }
 
 /// Discrete LQ regulator: minimises Σ xᵀQx + uᵀRu for x⁺ = Ax + Bu; returns the report whose
-/// `k` is the gain of u = −Kx (same as [`dare`]).
-pub fn dlqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> DareReport {
+/// `k` is the gain of u = −Kx (same as [`dare`], errors as there).
+pub fn dlqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<DareReport> {
     dare(a, b, q, r)
 }
 
@@ -181,10 +275,11 @@ mod tests {
                 &DMatrix::from_element(1, 1, b),
                 &DMatrix::from_element(1, 1, q),
                 &DMatrix::from_element(1, 1, r),
-            );
+            )
+            .unwrap();
             let (qa, qb, qc) = (b * b, r - a * a * r - q * b * b, -q * r);
             let x = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
-            assert!(rep.ok, "{}", rep.message);
+            assert!(rep.ok(), "{}", rep.message);
             assert!((rep.x[(0, 0)] - x).abs() < 1e-10 * x.max(1.0));
             assert!((rep.k[(0, 0)] - a * b * x / (r + b * b * x)).abs() < 1e-10);
         }
@@ -196,8 +291,8 @@ mod tests {
         // K ≈ [0.4345, 1.0285] (e.g. MATLAB dlqr).
         let a = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
         let b = DMatrix::from_row_slice(2, 1, &[0.5, 1.0]);
-        let rep = dare(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1));
-        assert!(rep.ok, "{}", rep.message);
+        let rep = dare(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).unwrap();
+        assert!(rep.ok(), "{}", rep.message);
         assert!(rep.residual < 1e-12 && rep.asymmetry < 1e-14);
         assert!(rep.closed_loop_radius < 1.0);
         // Bellman check of optimality: the residual is tiny, K from X.
@@ -209,14 +304,40 @@ mod tests {
     fn unstabilisable_is_reported_not_panicking() {
         let a = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 0.5]);
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
-        let rep = dare(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1));
-        assert!(!rep.ok);
+        let rep = dare(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).unwrap();
+        assert_eq!(rep.status, DareStatus::NotStabilising, "{}", rep.message);
         let rep = dare(
             &a,
             &b,
             &DMatrix::identity(2, 2),
             &DMatrix::from_element(1, 1, -1.0),
+        )
+        .unwrap();
+        assert_eq!(rep.status, DareStatus::RNotPositiveDefinite);
+        assert!(rep.message.contains("positive definite"));
+    }
+
+    #[test]
+    fn wrong_shapes_and_non_finite_entries_are_errors_naming_the_matrix() {
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.5, 1.0]);
+        let (q, r) = (DMatrix::identity(2, 2), DMatrix::identity(1, 1));
+        let field = |e: crate::Error| match e {
+            crate::Error::InvalidOption { field, .. } => field,
+            other => panic!("{other}"),
+        };
+        let b3 = DMatrix::from_row_slice(3, 1, &[0.5, 1.0, 0.0]);
+        assert_eq!(field(dare(&a, &b3, &q, &r).unwrap_err()), "B");
+        assert_eq!(
+            field(dare(&a, &b, &DMatrix::identity(3, 3), &r).unwrap_err()),
+            "Q"
         );
-        assert!(!rep.ok && rep.message.contains("positive definite"));
+        assert_eq!(
+            field(dare(&a, &b, &q, &DMatrix::identity(2, 2)).unwrap_err()),
+            "R"
+        );
+        let mut an = a.clone();
+        an[(0, 1)] = f64::NAN;
+        assert_eq!(field(dare(&an, &b, &q, &r).unwrap_err()), "A");
     }
 }

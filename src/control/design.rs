@@ -74,9 +74,10 @@ pub struct GainPoint {
 /// A gain-scheduled LQ PI controller with feedforward and anti-windup (paper sections 5.2–5.4).
 ///
 /// Gains at an arbitrary v^r are interpolated linearly in v^r between the grid points
-/// ([`Controller::gains_at`]) and held constant outside the grid. `status` is `"ok"` when the
-/// DARE succeeded at every grid point, else `"dareFailed"` (those points then carry zero gains,
-/// i.e. feedforward only there, and `message` says where and why).
+/// ([`Controller::gains_at`]) and held constant outside the grid. `status` is
+/// [`ControllerStatus::Ok`] when the DARE succeeded at every grid point, else
+/// [`ControllerStatus::DareFailed`] (those points then carry zero gains, i.e. feedforward only
+/// there, and `message` says where and why).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct Controller {
@@ -100,10 +101,20 @@ pub struct Controller {
     pub max_closed_loop_radius: f64,
     /// Largest relative DARE residual over the grid.
     pub max_dare_residual: f64,
-    /// `"ok"` or `"dareFailed"`.
-    pub status: String,
+    /// Whether the design succeeded at every grid point.
+    pub status: ControllerStatus,
     /// Details when not ok.
     pub message: String,
+}
+
+/// Outcome of a controller design, serialised `"ok"` or `"dareFailed"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum ControllerStatus {
+    /// The DARE succeeded at every grid point.
+    Ok,
+    /// The DARE failed at some grid points (zero gains there).
+    DareFailed,
 }
 
 fn eig2(m: &DMatrix<f64>) -> [Pole; 2] {
@@ -159,11 +170,17 @@ pub fn design_point(model: &Model, speed: f64, h: f64, rho_i: f64, rho_u: f64) -
     let bm = DMatrix::from_row_slice(2, 1, &[gamma, 0.0]);
     let q = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, rho_i]);
     let rm = DMatrix::from_element(1, 1, r);
-    let rep = dlqr(&am, &bm, &q, &rm);
-    let (kp, ki) = if rep.ok {
-        (rep.k[(0, 0)], rep.k[(0, 1)])
-    } else {
-        (0.0, 0.0)
+    // a non-finite linearisation (A, B from the model) fails this point like a DARE failure
+    let (kp, ki, residual, ok, message) = match dlqr(&am, &bm, &q, &rm) {
+        Ok(rep) if rep.ok() => (
+            rep.k[(0, 0)],
+            rep.k[(0, 1)],
+            rep.residual,
+            true,
+            rep.message,
+        ),
+        Ok(rep) => (0.0, 0.0, rep.residual, false, rep.message),
+        Err(e) => (0.0, 0.0, f64::INFINITY, false, e.to_string()),
     };
     let ti = if ki != 0.0 { kp / ki } else { 0.0 };
     let cl = &am - &bm * DMatrix::from_row_slice(1, 2, &[kp, ki]);
@@ -186,13 +203,13 @@ pub fn design_point(model: &Model, speed: f64, h: f64, rho_i: f64, rho_u: f64) -
         ti_seconds: ti * h,
         poles,
         closed_loop_radius: radius,
-        dare_residual: if rep.residual.is_finite() {
-            rep.residual
+        dare_residual: if residual.is_finite() {
+            residual
         } else {
             f64::MAX
         },
-        ok: rep.ok,
-        message: rep.message,
+        ok,
+        message,
     }
 }
 
@@ -299,11 +316,10 @@ pub fn design_controller(model: &Model, opts: &ControllerOptions) -> Result<Cont
         anti_windup: opts.anti_windup,
         use_slope: opts.use_slope,
         status: if failed.is_empty() {
-            "ok"
+            ControllerStatus::Ok
         } else {
-            "dareFailed"
-        }
-        .into(),
+            ControllerStatus::DareFailed
+        },
         message: failed.join("; "),
     })
 }

@@ -8,8 +8,10 @@ mod options;
 mod pi;
 mod reference;
 
-pub use dare::{dare, dlqr, DareReport};
-pub use design::{design_controller, design_point, zoh, Controller, GainPoint, Pole};
+pub use dare::{dare, dlqr, DareReport, DareStatus};
+pub use design::{
+    design_controller, design_point, zoh, Controller, ControllerStatus, GainPoint, Pole,
+};
 pub use feedforward::{feedforward, invert_input_lag};
 pub use options::ControllerOptions;
 pub use pi::{PiOutput, PiState};

@@ -15,7 +15,7 @@ use super::ev_preset::{fit_ev, EvPhysics, EvPresetOptions};
 use super::validate::{validate, ValidationOptions};
 use super::FitStatus;
 use crate::data::Log;
-use crate::{Error, Result};
+use crate::{Error, ErrorCode, Result};
 use serde::{Deserialize, Serialize};
 
 /// A log with a name for the table.
@@ -48,6 +48,8 @@ pub struct CrossValidationCell {
     pub residuals_white: Option<bool>,
     /// Why the validation failed, if it did.
     pub error: Option<String>,
+    /// The code of that error.
+    pub error_code: Option<ErrorCode>,
 }
 
 /// The fit on one training log.
@@ -66,6 +68,8 @@ pub struct TrainingFit {
     pub derivative_window: Option<f64>,
     /// Why the fit failed, if it did.
     pub error: Option<String>,
+    /// The code of that error.
+    pub error_code: Option<ErrorCode>,
 }
 
 /// The cross-validation table.
@@ -155,6 +159,7 @@ pub fn cross_validate(
                     physics: None,
                     derivative_window: None,
                     error: Some(e.to_string()),
+                    error_code: Some(e.kind()),
                 });
                 continue;
             }
@@ -174,6 +179,7 @@ pub fn cross_validate(
                     measured_kwh: r.energy.measured_kwh,
                     residuals_white: Some(r.residual_autocorrelation.passes),
                     error: None,
+                    error_code: None,
                 },
                 Err(e) => CrossValidationCell {
                     train: tr.name.clone(),
@@ -184,6 +190,7 @@ pub fn cross_validate(
                     measured_kwh: None,
                     residuals_white: None,
                     error: Some(e.to_string()),
+                    error_code: Some(e.kind()),
                 },
             };
             cells.push(cell);
@@ -195,6 +202,7 @@ pub fn cross_validate(
             physics: Some(f.physics),
             derivative_window: Some(f.derivative_window),
             error: None,
+            error_code: None,
         });
     }
     Ok(CrossValidation {

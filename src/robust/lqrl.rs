@@ -230,8 +230,9 @@ mod tests {
                 &p.b,
                 &DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 0.0])),
                 &DMatrix::from_element(1, 1, qu),
-            );
-            assert!(d.ok);
+            )
+            .unwrap();
+            assert!(d.ok());
             let e =
                 ((r.gain[0] - d.k[0]).powi(2) + (r.gain[1] - d.k[1]).powi(2)).sqrt() / d.k.norm();
             assert!(e < 1e-6, "qu {qu}: {:?} vs {}", r.gain, d.k);

@@ -75,8 +75,8 @@ pub fn lq_gain(
     }
     let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 0.0]));
     let r = DMatrix::from_element(1, 1, qu);
-    let rep = dlqr(a_hat, b_hat, &q, &r);
-    if rep.ok {
+    let rep = dlqr(a_hat, b_hat, &q, &r)?;
+    if rep.ok() {
         Ok(([rep.k[0], rep.k[1]], true, String::new()))
     } else {
         Ok(([0.0, 0.0], false, rep.message))

@@ -15,7 +15,7 @@ use std::cell::Cell;
 
 /// Speed [m/s] at or below which the vehicle counts as at rest for the stopping rule.
 pub const REST_SPEED: f64 = 0.05;
-/// Speed [m/s] above which the plant counts as diverged (`status = "diverged"`).
+/// Speed [m/s] above which the plant counts as diverged ([`TraceStatus::Diverged`]).
 pub const DIVERGED_SPEED: f64 = 1e4;
 /// Most control steps one simulation may take.
 pub const MAX_STEPS: usize = 10_000_000;
@@ -145,11 +145,7 @@ pub struct Metrics {
 /// The simulated closed loop, one sample per control step.
 ///
 /// Sample k holds the state at t_k and the input applied over [t_k, t_k + dt).
-/// `status`: `"completed"` (stopping rule met), `"timeLimit"` (stopped at 1.5 × the reference
-/// duration before the rule was met) or `"diverged"` (the state became non-finite or faster than
-/// [`DIVERGED_SPEED`], or the input overflowed; the trace ends at the last sample before that,
-/// every value in it is finite; a metric that overflowed
-/// is reported as `f64::MAX`).
+/// `status`: see [`TraceStatus`].
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct Trace {
@@ -179,8 +175,23 @@ pub struct Trace {
     pub limit_excess: Vec<f64>,
     /// Summary.
     pub metrics: Metrics,
-    /// `"completed"`, `"timeLimit"` or `"diverged"`.
-    pub status: String,
+    /// How the run ended.
+    pub status: TraceStatus,
+}
+
+/// How a closed-loop run ended, serialised `"completed"`, `"timeLimit"` or `"diverged"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum TraceStatus {
+    /// The stopping rule was met.
+    Completed,
+    /// Stopped at 1.5 × the reference duration before the rule was met.
+    #[default]
+    TimeLimit,
+    /// The state became non-finite or faster than [`DIVERGED_SPEED`], or the input overflowed;
+    /// the trace ends at the last sample before that, every value in it is finite, and a
+    /// metric that overflowed is reported as `f64::MAX`.
+    Diverged,
 }
 
 /// Route lookups with a cached segment (positions along a simulation move forward, so each
@@ -262,7 +273,7 @@ impl RouteCursor<'_> {
 ///
 /// **Stopping rule**: stop at the first t_k ≥ t_end (end of the reference) at which the
 /// vehicle is at rest (v ≤ [`REST_SPEED`]) or has covered the reference distance
-/// (x ≥ x^r_end); in any case at t_k ≥ t_0 + 1.5·(t_end − t_0) (`status = "timeLimit"`).
+/// (x ≥ x^r_end); in any case at t_k ≥ t_0 + 1.5·(t_end − t_0) ([`TraceStatus::TimeLimit`]).
 ///
 /// Errors (bad input, never a panic): invalid reference, model, controller, plant parameters
 /// or route; dt ≤ 0 or non-finite; substeps outside 1 … 1000; σ < 0; massFactor ≤ 0;
@@ -365,7 +376,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     }
     let mut pi = PiState::default();
     let mut energy = 0.0;
-    let mut status = "timeLimit";
+    let mut status = TraceStatus::TimeLimit;
     let (mut sum_e2, mut max_e, mut max_exc) = (0.0f64, 0.0f64, 0.0f64);
     let (mut sum_du2, mut sum_u2, mut n_sat) = (0.0f64, 0.0f64, 0usize);
     let mut next_cursor = 0usize;
@@ -410,7 +421,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
         let err = state.v - r.v;
         if !(out.u_unsat.is_finite() && du.is_finite() && p0.is_finite() && excess.is_finite()) {
             // Only reachable with absurd models (e.g. a tiny input gain without input limits).
-            status = "diverged";
+            status = TraceStatus::Diverged;
             break;
         }
         tr.t.push(t);
@@ -431,7 +442,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
             || t >= t_cap - 1e-9 * dt;
         if done {
             if t < t_cap - 1e-9 * dt || state.v <= REST_SPEED || state.x >= x_end {
-                status = "completed";
+                status = TraceStatus::Completed;
             }
             break;
         }
@@ -443,7 +454,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
         }
         let next = plant.advance(&state, out.u_sat, dt, req.substeps, &slope);
         if !(next.x.is_finite() && next.v.abs() < DIVERGED_SPEED && next.um.is_finite()) {
-            status = "diverged";
+            status = TraceStatus::Diverged;
             break;
         }
         let delivered1 = if lagged { next.um } else { out.u_sat };
@@ -482,7 +493,11 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
             overflow = true;
         }
     }
-    tr.status = if overflow { "diverged" } else { status }.into();
+    tr.status = if overflow {
+        TraceStatus::Diverged
+    } else {
+        status
+    };
     Ok(tr)
 }
 

@@ -9,7 +9,8 @@ mod loggen;
 mod plant;
 
 pub use closed_loop::{
-    simulate, Disturbance, Metrics, SimRequest, Trace, DIVERGED_SPEED, MAX_STEPS, REST_SPEED,
+    simulate, Disturbance, Metrics, SimRequest, Trace, TraceStatus, DIVERGED_SPEED, MAX_STEPS,
+    REST_SPEED,
 };
 pub use loggen::{
     case_a_slope, drive_cycle, generate_log, CustomCycle, InputNoise, LogGenOptions, SlopeProfile,

@@ -303,11 +303,14 @@ export interface GainPoint {
   closedLoopRadius: number; dareResidual: number; ok: boolean; message: string;
 }
 
+/** Outcome of a controller design: the DARE solved at every grid speed, or failed at some (zero gains there; `message` says where). */
+export type ControllerStatus = "ok" | "dareFailed";
+
 /** A gain-scheduled PI controller with anti-windup. */
 export interface Controller {
   h: number; points: GainPoint[]; rhoI: number; rhoU: number;
   inputMin: number | null; inputMax: number | null; antiWindup: boolean; useSlope: boolean;
-  maxClosedLoopRadius: number; maxDareResidual: number; status: string; message: string;
+  maxClosedLoopRadius: number; maxDareResidual: number; status: ControllerStatus; message: string;
 }
 
 /** A reference sampled equidistantly in time. */
@@ -331,8 +334,11 @@ export interface Metrics {
 export interface Trace {
   t: Series; x: Series; v: Series; vRef: Series; u: Series; uRef: Series; du: Series;
   uUnsat: Series; power: Series; energy: Series; limitExcess: Series; metrics: Metrics;
-  status: "completed" | "timeLimit" | "diverged" | string;
+  status: TraceStatus;
 }
+
+/** How a closed-loop run ended: the stopping rule met, stopped at 1.5 × the reference duration, or diverged (the trace ends at the last finite sample). */
+export type TraceStatus = "completed" | "timeLimit" | "diverged";
 
 /** Options of `robustnessStudy` (defaults: the paper's τ, M_S ≤ 1.7, M_T ≤ 1.3, h = 0.1, 5000 samples). */
 export interface StudyOptions {
@@ -533,6 +539,7 @@ export interface NamedLog { name: string; log: Log }
 export interface TrainingFit {
   name: string; fitPercent: number | null; status: "converged" | "iterationLimit" | "stalled" | null;
   physics: EvPhysics | null; derivativeWindow: number | null; error: string | null;
+  /** The code of that error. */ errorCode: ErrorCode | null;
 }
 
 /** One (train, test) cell of `crossValidate`. */
@@ -540,6 +547,7 @@ export interface CrossValidationCell {
   train: string; test: string; fitPercent: number | null; energyErrorPercent: number | null;
   predictedKwh: number | null; measuredKwh: number | null; residualsWhite: boolean | null;
   /** Why the test failed, if it did. */ error: string | null;
+  /** The code of that error. */ errorCode: ErrorCode | null;
 }
 
 /** Result of `crossValidate`: cells train-major. */

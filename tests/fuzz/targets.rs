@@ -24,7 +24,7 @@ use ecodrive::model::{Efficiency, InputKind, Model, PowerLosses, Term};
 use ecodrive::plan::{self, IpmSettings, Limits, PlanOptions, PlanStatus};
 use ecodrive::sim::{
     generate_log, simulate, Disturbance, LogGenOptions, ModelPlant, PlantParams, SimRequest,
-    SlopeProfile, TruthPlant, CYCLE_NAMES,
+    SlopeProfile, TraceStatus, TruthPlant, CYCLE_NAMES,
 };
 
 /// Splits the options line from the text.
@@ -1134,8 +1134,13 @@ pub fn sim(data: &[u8]) -> Outcome {
     }
     let (mut o, tr) = result(simulate(&req), u64::from(which));
     if let Some(tr) = tr {
-        o = o.mix(hash(tr.status.as_bytes()));
-        o.success = tr.status == "completed";
+        o = o.mix(hash(
+            serde_json::to_string(&tr.status)
+                .unwrap_or_default()
+                .trim_matches('"')
+                .as_bytes(),
+        ));
+        o.success = tr.status == TraceStatus::Completed;
         let n = tr.t.len();
         let lens = [
             tr.x.len(),
