@@ -12,6 +12,8 @@ For every struct or enum under `src/` that derives `Serialize` or `Deserialize`:
   the TypeScript; a member optional in the TypeScript must be one serde accepts missing
   (`default`, an `Option`, or left out of the output); a field that serialises `None` as null
   (an `Option` without `skip_serializing_if`) must allow `null`;
+- a comment must not state a default value (`default 0`, `defaults: …`): the Rust docs are the
+  one place, and the TypeScript says `default: see <RustType>`;
 - a unit-only enum must be a string union with exactly its variants' names; an internally
   tagged enum (`tag = "…"`) a union whose tags are exactly its variants' names; an open union
   (`(string & {})`) is a mismatch, as it hides a missing name.
@@ -360,9 +362,26 @@ def top_level_strings(alias):
     return set(re.findall(r'"([^"]*)"', flat))
 
 
+STATED_DEFAULT = re.compile(
+    r"\b[Dd]efaults?\b\s*(?::(?!\s*see\b))?\s*(?:[-−+]?\d|\"|true\b|false\b|none\b|on\b|off\b|[a-z]\w*\s+[-−+]?\d)"
+)
+
+
+def stated_defaults(ts_text):
+    """Comments of the declarations that state a default value instead of pointing to Rust."""
+    out = []
+    for c in re.findall(r"/\*.*?\*/", ts_text, re.S):
+        m = STATED_DEFAULT.search(c)
+        if m:
+            out.append(" ".join(c[max(0, m.start() - 30) : m.end() + 20].split()))
+    return out
+
+
 def check(types, ts_text, cross=None):
     interfaces, aliases = ts_declarations(ts_text)
     errors = []
+    for c in stated_defaults(ts_text):
+        errors.append(f"a comment states a default (write `default: see <RustType>`): …{c}…")
     open_unions = [n for n, a in aliases.items() if re.search(r"\(\s*string\s*&\s*\{\s*\}\s*\)", a)]
     for n in open_unions:
         errors.append(f"{n}: an open union `(string & {{}})` accepts any string and hides a missing name")
@@ -487,6 +506,7 @@ def self_test():
         ("a wrongly required member", lambda t: t.replace("dwell?: Series", "dwell: Series", 1), "dwell"),
         ("a wrongly optional member", lambda t: t.replace("energy: number; /** [W] */ peakPower", "energy?: number; /** [W] */ peakPower", 1), "energy"),
         ("a null dropped", lambda t: t.replace("minTime: number | null", "minTime: number", 1), "minTime"),
+        ("a default stated again", lambda t: t.replace("/** Drop leading and trailing standstill. */", "/** Drop leading and trailing standstill (default false). */", 1), "states a default"),
     ]
     failed = 0
     for what, plant, needle in plants:

@@ -28,7 +28,7 @@ export type Term = "u" | "u/v" | "1" | "v" | "v2" | "alpha" | "alpha2"
   | "u+/v" | "u-/v" | "1/v";
 
 /** Drive/regen efficiency (θ7, θ8): P_batt = η · P_mech. */
-export interface Efficiency { /** default 1.1 */ drive: number; /** default 0.9 */ regen: number }
+export interface Efficiency { /** θ7 (default: see `Efficiency`) */ drive: number; /** θ8 (default: see `Efficiency`) */ regen: number }
 
 /**
  * Drive-train losses of a split-power (EV) energy model, with R = v̇ − road-load terms [m/s²]:
@@ -55,30 +55,30 @@ export interface Log {
   input: InputKind; warnings: string[];
 }
 
-/** Column names of a log file (defaults try common names: t, t_s, v, speed_kmh, u, torque, …). */
+/** Column names of a log file (absent: the reader tries common names, see `LogColumns`). */
 export interface LogColumns {
   time?: string; speed?: string; input?: string; alpha?: string; power?: string;
   voltage?: string; current?: string; voltage2?: string; current2?: string; elevation?: string;
   /** Engine speed [rpm; rad/s when the header ends in `_rad_s`] for `powerFromTorqueSpeed`. */ engineSpeed?: string;
 }
 
-/** Options of `parseLog`. Units left out are taken from header suffixes (`_kmh`, `_ms`, `_kW`, `_pct`), else SI. */
+/** Options of `parseLog` (default: see `LogOptions`). Units left out are taken from header suffixes (`_kmh`, `_ms`, `_kW`, `_pct`), else SI. */
 export interface LogOptions {
   columns?: LogColumns;
   timeUnit?: "s" | "ms"; speedUnit?: "m/s" | "km/h" | "mph"; inputKind?: InputKind;
   /** Factor on the input column (e.g. 1000 for kW). */ inputScale?: number;
   slopeUnit?: "rad" | "percent" | "deg" | "fraction"; powerUnit?: "W" | "kW";
-  /** Power = currentSign · V · I (default false). */ powerFromVoltageCurrent?: boolean;
-  /** default −1 (negative current = discharge). */ currentSign?: number;
-  /** Slope from an elevation column, smoothed over `elevationWindow` m (default false, 200 m). */
+  /** Power = currentSign · V · I. */ powerFromVoltageCurrent?: boolean;
+  /** Sign of the current that discharges the battery. */ currentSign?: number;
+  /** Slope from an elevation column, smoothed over `elevationWindow` m. */
   slopeFromElevation?: boolean; elevationWindow?: number;
-  /** Average repeated timestamps with a warning instead of an error (default false). */
+  /** Average repeated timestamps with a warning instead of an error. */
   mergeDuplicateTimes?: boolean;
   /** Resample to this rate with an anti-alias filter. */ resampleHz?: number;
-  /** Drop leading and trailing standstill (default false). */ trimStandstill?: boolean;
+  /** Drop leading and trailing standstill. */ trimStandstill?: boolean;
   /** Numbers written with a decimal comma ("3,5"); omitted/null: detected for ";"- or tab-separated CSV. */ decimalComma?: boolean | null;
   format?: "auto" | "csv" | "json";
-  /** Input = shaft power T·ω [W] from the torque input column and `columns.engineSpeed` (inputKind power; default false). */
+  /** Input = shaft power T·ω [W] from the torque input column and `columns.engineSpeed` (inputKind power). */
   powerFromTorqueSpeed?: boolean;
 }
 
@@ -96,14 +96,14 @@ export interface LogInspection {
   /** Each suggestion and what is missing, in words. */ notes: string[];
 }
 
-/** Route in SI units: speedLimit[i] [m/s] applies from x[i] on; slope [rad] at x[i]. */
+/** Route in SI units: speedLimit[i] [m/s] applies from x[i] on; slope [rad] at x[i] (default: see `Route`). */
 export interface Route {
   x: Series; speedLimit: Series; slope: Series;
-  /** Speed at the start [m/s], default 0. */ startSpeed?: number;
-  /** Speed at the end [m/s], default 0. */ endSpeed?: number;
-  /** Stops strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing in x; default none. A number is a stop without dwell; the dwell is part of finalTime. */ stops?: (number | Stop)[];
-  /** Traffic signals with fixed timing, increasing in x; default none: a plan crosses each inside a green (see `Plan.signals`). */ signals?: Signal[];
-  /** Time windows: position x [m] passed between earliest and latest [s] after departure (either may be null); default none. A window outside the route, closing before it opens or that no plan can meet makes the plan `infeasible` with a `reason`. */
+  /** Speed at the start [m/s]. */ startSpeed?: number;
+  /** Speed at the end [m/s]. */ endSpeed?: number;
+  /** Stops strictly inside the route where the vehicle comes to rest (bus stops, stop signs), increasing in x. A number is a stop without dwell; the dwell is part of finalTime. */ stops?: (number | Stop)[];
+  /** Traffic signals with fixed timing, increasing in x: a plan crosses each inside a green (see `Plan.signals`). */ signals?: Signal[];
+  /** Time windows: position x [m] passed between earliest and latest [s] after departure (either may be null). A window outside the route, closing before it opens or that no plan can meet makes the plan `infeasible` with a `reason`. */
   timeWindows?: TimeWindow[];
   /** Drawing fields of an `ImportedRoute`: accepted, and ignored, by every function that takes a route. */
   format?: RouteFormat; lat?: Series | null; lon?: Series | null; elevation?: Series | null;
@@ -111,7 +111,8 @@ export interface Route {
 }
 
 /** A stop with dwell and timetable: arrival ≥ arriveAfter, arrival + dwell ≤ departBy [s after departure]. */
-export interface Stop { x: number; /** [s], default 0 */ dwell?: number; arriveAfter?: number | null; departBy?: number | null }
+/** (default: see `Stop`) */
+export interface Stop { x: number; /** [s] */ dwell?: number; arriveAfter?: number | null; departBy?: number | null }
 
 /** A signal with fixed timing: green on [greenStart + k·cycle, greenStart + k·cycle + greenDuration] for every integer k [s]; red (and yellow) otherwise. */
 export interface Signal { x: number; cycle: number; greenStart: number; greenDuration: number }
@@ -142,7 +143,7 @@ export interface TrackSummary {
   /** Points read. */ points: number; /** Points left after dropping and merging. */ pointsUsed: number;
   /** Node spacing [m]. */ spacing: number; /** Elevation smoothing window [m]. */ elevationWindow: number;
   /** Grade range 100·tan(slope) [%]. */ gradeMinPercent: number; gradeMaxPercent: number;
-  /** Grade noise σ [%] per metre of independent elevation noise (0.36 at the defaults). */ gradeNoisePercentPerMetre: number;
+  /** Grade noise σ [%] per metre of independent elevation noise (0.36 with the default smoothing). */ gradeNoisePercentPerMetre: number;
   /** Sum of rises and of falls of the node elevations [m]. */ elevationGain: number; elevationLoss: number;
 }
 
@@ -157,20 +158,20 @@ export interface ImportedRoute extends Route {
 /** A time window at a position of a route. */
 export interface TimeWindow { x: number; earliest?: number | null; latest?: number | null }
 
-/** Options of `parseRoute`. JSON may also be `{segments: [{from, to?, limitKmh? | limit?}], length?, slope?}`. */
+/** Options of `parseRoute` (default: see `RouteOptions`). JSON may also be `{segments: [{from, to?, limitKmh? | limit?}], length?, slope?}`. */
 export interface RouteOptions {
   columns?: { x?: string; speedLimit?: string; slope?: string; elevation?: string };
   speedUnit?: "m/s" | "km/h" | "mph"; slopeUnit?: "rad" | "percent" | "deg" | "fraction";
-  /** default 0 */ startSpeed?: number; /** default 0 */ endSpeed?: number;
-  /** Limit [m/s] where the file has none (tables without a limit column; GPX; GeoJSON lines without a usable maxspeed, default 50 km/h with a warning). */ constantSpeedLimit?: number;
-  /** default "auto": `<` → gpx, JSON with a GeoJSON `type` → geojson, other JSON → json, else csv. */ format?: "auto" | RouteFormat;
-  /** Stops for the parsed route (a JSON document's own `stops` win); default none. */ stops?: (number | Stop)[];
-  /** Signals for the parsed route (a JSON document's own `signals` win); default none. */ signals?: Signal[];
-  /** Node spacing [m] of an imported track, default 10; GPS fixes closer than min(spacing, 10 m) are merged. */ spacing?: number;
-  /** Elevation smoothing window [m] (least-squares gradient over ±window/2), default 200; 0 = none. */ elevationWindow?: number;
-  /** Longest jump [m] between consecutive points or parts before the track is rejected, default 5000. */ maxGap?: number;
-  /** Speed [m/s] planned where maxspeed is "none", default 130 km/h. */ unlimitedSpeed?: number;
-  /** Speed-limit signs laid over the route by distance: `limit` (in `speedUnit`, default m/s) from `x` [m] on. */ speedLimits?: { x: number; limit: number }[];
+  startSpeed?: number; endSpeed?: number;
+  /** Limit [m/s] where the file has none (tables without a limit column; GPX; GeoJSON lines without a usable maxspeed, with a warning). */ constantSpeedLimit?: number;
+  /** "auto": `<` → gpx, JSON with a GeoJSON `type` → geojson, other JSON → json, else csv. */ format?: "auto" | RouteFormat;
+  /** Stops for the parsed route (a JSON document's own `stops` win). */ stops?: (number | Stop)[];
+  /** Signals for the parsed route (a JSON document's own `signals` win). */ signals?: Signal[];
+  /** Node spacing [m] of an imported track; GPS fixes closer than min(spacing, 10 m) are merged. */ spacing?: number;
+  /** Elevation smoothing window [m] (least-squares gradient over ±window/2); 0 = none. */ elevationWindow?: number;
+  /** Longest jump [m] between consecutive points or parts before the track is rejected. */ maxGap?: number;
+  /** Speed [m/s] planned where maxspeed is "none". */ unlimitedSpeed?: number;
+  /** Speed-limit signs laid over the route by distance: `limit` (in `speedUnit`) from `x` [m] on. */ speedLimits?: { x: number; limit: number }[];
 }
 
 /**
@@ -180,7 +181,7 @@ export interface RouteOptions {
 export interface PlantParams {
   mass: number; airDensity: number; dragCoefficient: number; frontalArea: number;
   gravity: number; rollingResistance: number; motorLag: number;
-  /** Input limits [min, max] where generateLog's driver saturates (default: the paper's truck's or car's, see `PlantParams::truck` / `PlantParams::car`). */ inputLimits?: [number, number];
+  /** Input limits [min, max] where generateLog's driver saturates (default: see `PlantParams::truck` / `PlantParams::car`). */ inputLimits?: [number, number];
   /** Battery efficiency (default: see `Efficiency`). */ efficiency?: Efficiency;
 }
 /** Truck of case A: wheel-torque input through the effective radius [m]. */
@@ -190,7 +191,7 @@ export type CarParams = PlantParams;
 /**
  * A fitted model as the simulated vehicle: the model's forward equation and input lag, its own
  * energy model for the battery power; `inputLimits` [min, max] bound `generateLog`'s input
- * (default none). The closed loop's disturbances divide the mass-proportional coefficients.
+ * (absent: unlimited). The closed loop's disturbances divide the mass-proportional coefficients.
  */
 export interface ModelPlant { model: Model; inputLimits?: [number, number] | null; }
 /** A truth plant: the truck of case A, the car of case B, or a fitted model. */
@@ -232,7 +233,7 @@ export interface Case {
 /** Kinds of shipped real log (`realLogOptions`): BEV on the road or the chassis dyno, or the class-4 truck. */
 export type RealLogKind = "road" | "dyno" | "truck";
 
-/** Options of `generateLog` (defaults: cycle "udds", 300 s, 10 Hz, σ_v 0.05 m/s, σ_u 1 %, case A slope). */
+/** Options of `generateLog` (default: see `LogGenOptions`). */
 export interface LogGenOptions {
   cycle?: "udds" | "hwfet" | "nedc" | "us06" | "wltc_class3b" | "custom";
   customCycle?: { t: Series; v: Series };
@@ -242,15 +243,15 @@ export interface LogGenOptions {
   speedScale?: number; substeps?: number;
 }
 
-/** Options of `fitModel` (defaults: automatic selection on held-out data, the lag a candidate, prediction-error method). */
+/** Options of `fitModel` (default: see `FitSpec`). */
 export interface FitSpec {
   /** Terms to fit; omitted = automatic selection from all applicable terms. */ terms?: Term[];
   fixed?: { term: Term; value: number }[];
   bounds?: { term: Term; min: number; max: number }[];
-  /** First-order input lag T: true, false, or "auto" (default: a candidate kept when it improves the held-out fit). */ inputLag?: boolean | "auto";
-  /** How candidates are compared: "heldOut" (default, blocked folds in time) or "aic". */ selection?: "heldOut" | "aic";
-  /** Number of blocked folds (2…10, default 3). */ folds?: number;
-  /** Prefer structures whose coefficients have their physical signs (default true). */ physicsChecks?: boolean;
+  /** First-order input lag T: true, false, or "auto" (a candidate kept when it improves the held-out fit). */ inputLag?: boolean | "auto";
+  /** How candidates are compared: "heldOut" (blocked folds in time) or "aic". */ selection?: "heldOut" | "aic";
+  /** Number of blocked folds (2…10). */ folds?: number;
+  /** Prefer structures whose coefficients have their physical signs. */ physicsChecks?: boolean;
   inputLagGuess?: number; fitEfficiency?: boolean | null; method?: "pem" | "lsq";
   maxIterations?: number; tolerance?: number; minSpeedPowerForm?: number;
   minSpeedForceForm?: number; derivativeWindow?: number;
@@ -289,7 +290,7 @@ export interface FitCandidate {
   /** (H − H_best)/SE */ heldOutExcess: number | null; physical: boolean; violations: string[]; selected: boolean;
 }
 
-/** Options of `designController` (defaults: h 0.1 s, rhoI 1e-4, rhoU 25, 20 speeds in [0.5, 30] m/s, anti-windup on). */
+/** Options of `designController` (default: see `ControllerOptions`). */
 export interface ControllerOptions {
   h?: number; rhoI?: number; rhoU?: number; speedMin?: number; speedMax?: number;
   gridPoints?: number; grid?: number[]; inputMin?: number; inputMax?: number;
@@ -316,11 +317,11 @@ export interface Controller {
 /** A reference sampled equidistantly in time. */
 export interface Reference { t: Series; x: Series; v: Series; vdot: Series; alpha: Series }
 
-/** Closed-loop disturbances (defaults: none). */
+/** Closed-loop disturbances (default: see `Disturbance`). */
 export interface Disturbance {
   massFactor?: number; extraMotorLag?: number; unknownSlope?: boolean;
-  /** Payload [kg] on top of the plant (default 0); a model plant's mass is `vehicleMass` or the one its θ implies. */ payload?: number;
-  /** The plant's mass [kg] for `payload` (default: the truck's or car's, or the model's implied mass). */ vehicleMass?: number | null;
+  /** Payload [kg] on top of the plant; a model plant's mass is `vehicleMass` or the one its θ implies. */ payload?: number;
+  /** The plant's mass [kg] for `payload` (absent: the plant's own, or the model's implied mass). */ vehicleMass?: number | null;
 }
 
 /** Summary of a closed-loop run. */
@@ -340,7 +341,7 @@ export interface Trace {
 /** How a closed-loop run ended: the stopping rule met, stopped at 1.5 × the reference duration, or diverged (the trace ends at the last finite sample). */
 export type TraceStatus = "completed" | "timeLimit" | "diverged";
 
-/** Options of `robustnessStudy` (defaults: the paper's τ, M_S ≤ 1.7, M_T ≤ 1.3, h = 0.1, 5000 samples). */
+/** Options of `robustnessStudy` (default: see `StudyOptions`). */
 export interface StudyOptions {
   taus?: Series; msMax?: number; mtMax?: number; h?: number; quGrid?: Series;
   bisectionSteps?: number; samples?: number; episodeLength?: number; explorationNoise?: number;
@@ -368,26 +369,26 @@ export interface Limits {
   powerMin?: number | null; powerMax?: number | null;
 }
 
-/** Formulation: "spatial" (default: node kinetic energies, exact kinetic energy and efficiency step, structured interior-point method), "temporal" (the paper's SQP), "reference" (the spatial problem on Clarabel, force/torque models). */
+/** Formulation: "spatial" (the default method: node kinetic energies, exact kinetic energy and efficiency step, structured interior-point method), "temporal" (the paper's SQP), "reference" (the spatial problem on Clarabel, force/torque models). */
 export type Method = "spatial" | "temporal" | "reference";
 
-/** Interior-point settings of the spatial method (defaults in the Rust docs of `IpmSettings`: 100 iterations, tolerance 1e-8, dual tolerance 1e-6, step fraction 0.995, reduced tolerance 1e-5). */
+/** Interior-point settings of the spatial method (default: see `IpmSettings`). */
 export interface IpmSettings {
   maxIterations?: number; tolerance?: number; toleranceDual?: number; stepFraction?: number;
   toleranceReduced?: number;
 }
 
-/** Options of `planSpeed` (defaults: energy objective, method "spatial", 10 m spacing, no reference; `gamma`, `tolerance` and `maxIterations` are the temporal SQP's). */
+/** Options of `planSpeed` (default: see `PlanOptions`; `gamma`, `tolerance` and `maxIterations` are the temporal SQP's). */
 export interface PlanOptions {
   /** T_f [s]; omitted = the minimum time. */ finalTime?: number;
   limits: Limits; objective?: "energy" | "pseudoPower"; method?: Method;
   spacing?: number; gamma?: number | null; tolerance?: number; maxIterations?: number;
-  /** Also solve the Clarabel reference and report the gap (default false): the certificate of the spatial method (or its convex relaxation, with power limits or a `v` term). */ reference?: boolean;
+  /** Also solve the Clarabel reference and report the gap: the certificate of the spatial method (or its convex relaxation, with power limits or a `v` term). */ reference?: boolean;
   /** Spatial method: interior-point settings. */ ipm?: IpmSettings;
   /** Spatial method: node speeds [m/s] to start from (a previous plan's `nodeSpeed` on the same grid, e.g. for a new final time); ignored when the length differs. */ warmStart?: Series | null;
-  /** Routes with signals: the most interior-point solves the choice of greens may take (default 64). */ maxSignalPlans?: number;
+  /** Routes with signals: the most interior-point solves the choice of greens may take. */ maxSignalPlans?: number;
   /** Payload [kg] on top of the vehicle the model describes (negative: unloaded); the plan reports `payload`. */ payload?: number | null;
-  /** The vehicle's mass [kg] for `payload` (default: the mass the model implies: 1/θ_u for force, 1/(θ_u R) for torque, m/η = 1/θ_u for power, 1/√(θ⁺θ⁻) for the EV preset). */ vehicleMass?: number | null;
+  /** The vehicle's mass [kg] for `payload` (absent: the mass the model implies: 1/θ_u for force, 1/(θ_u R) for torque, m/η = 1/θ_u for power, 1/√(θ⁺θ⁻) for the EV preset). */ vehicleMass?: number | null;
 }
 
 /** Solver outcome of a plan: never an exception. */
@@ -414,7 +415,7 @@ export interface Plan {
 /** Result of `minimumTime`. */
 export interface MinTime { time: number; plan: Plan }
 
-/** Options of `sweepFinalTime` (default slowdowns 0, 2.56 %, 7.7 %, 12.8 %: the paper's table). */
+/** Options of `sweepFinalTime` (default: see `SweepOptions`; the default slowdowns are the paper's table). */
 export interface SweepOptions {
   slowdowns?: number[]; limits: Limits; spacing?: number;
   objective?: "energy" | "pseudoPower"; reference?: boolean; method?: Method;
@@ -430,26 +431,20 @@ export interface SweepRow {
 /** Result of `sweepFinalTime`. */
 export interface Sweep { minTime: number; rows: SweepRow[] }
 
-/** Arguments of `simulate`: a `plan` (resampled at the control step, needs `route`) or a `reference`. */
+/** Arguments of `simulate`: a `plan` (resampled at the control step, needs `route`) or a `reference` (default: see `SimRequest`; the smoothing's `DEFAULT_SMOOTHING`). */
 export interface SimulateArgs {
   plant: TruthPlant; model: Model; controller: Controller;
   plan?: Plan; reference?: Reference; route?: Route;
-  /** Control step [s], default the controller's h. */ dt?: number;
-  /** RK4 steps per control step (1 … 1000), default 4 (25 ms at h = 0.1 s; raise it for plants with time constants below ~0.2 s). */ substeps?: number;
-  /** σ of the speed measurement [m/s], default 0. */ noiseSpeed?: number;
+  /** Control step [s] (absent: the controller's h). */ dt?: number;
+  /** RK4 steps per control step (1 … 1000; raise it for plants with time constants below ~0.2 s). */ substeps?: number;
+  /** σ of the speed measurement [m/s]. */ noiseSpeed?: number;
   seed?: number; disturbance?: Disturbance;
-  /** Smoothing window [s] applied to a `plan`'s reference (default 2; 0 = none). */ smoothing?: number;
+  /** Smoothing window [s] applied to a `plan`'s reference (0 = none). */ smoothing?: number;
 }
 
 /**
  * Options of `fitEv`, the electric-vehicle preset (battery-power input, split drive/regen,
- * auxiliaries, road load A + B v + C v²). Defaults: massMin 800 kg, massMax 4000 kg,
- * driveEfficiencyMin 0.5, regenEfficiencyMin 0.3, auxPowerMax 5000 W, rollingMin 0.005,
- * rollingMax 0.03, linearMax 50 N/(m/s), dragMin 0.2, dragMax 1.5 N/(m/s)², linearTerm true,
- * gradeCoefficient −9.81 m/s², fitGrade false, mass none (η_d = η_r assumed), maxIterations 100, auxPower none
- * (median battery power at standstill), standstillSpeed 0.1 m/s, minStandstillSamples 5,
- * objective "power", regenFadeMax 10 m/s, ohmicMax 5000 W/(m/s²)², derivativeWindow none
- * (chosen from the log).
+ * auxiliaries, road load A + B v + C v²); default: see `EvPresetOptions`.
  */
 export interface EvPresetOptions {
   /** Least equivalent mass [kg]. */ massMin?: number; /** Largest equivalent mass [kg]. */ massMax?: number;
@@ -466,7 +461,7 @@ export interface EvPresetOptions {
   /** Known auxiliary power [W]. */ auxPower?: number | null;
   /** Standstill speed [m/s] for the auxiliary-power estimate. */ standstillSpeed?: number;
   minStandstillSamples?: number;
-  /** "power": PEM, then fit the measured battery power (default); "speed": PEM only. */ objective?: "power" | "speed";
+  /** "power": PEM, then fit the measured battery power; "speed": PEM only. */ objective?: "power" | "speed";
   /** Largest regeneration blend-out speed v_r [m/s]. */ regenFadeMax?: number;
   /** Largest ohmic-loss coefficient κ [W/(m/s²)²]. */ ohmicMax?: number;
   /** Half-width [s] of the v̇ window of the power fit. */ derivativeWindow?: number | null;
@@ -501,7 +496,7 @@ export interface EvFit {
   /** Windows tried and their power RMS, [window s, RMS W]. */ derivativeWindowSearch: [number, number][];
 }
 
-/** Options of `validateModel` (defaults: maxLag 20 samples, derivativeWindow 1 s, minSpeedPowerForm 1 m/s). */
+/** Options of `validateModel` (default: see `ValidationOptions`). */
 export interface ValidationOptions {
   /** Largest lag of the correlation tests [samples], 1…1000. */ maxLag?: number;
   /** Half-width [s] of the v̇ fit of the energy metric (use `EvFit.derivativeWindow`). */ derivativeWindow?: number;
@@ -552,7 +547,7 @@ export interface CrossValidationCell {
 
 /** Result of `crossValidate`: cells train-major. */
 export interface CrossValidation { names: string[]; fits: TrainingFit[]; cells: CrossValidationCell[] }
-/** Options of `tripFromLog` (defaults: 250 m segments, limits rounded up to 10 km/h, at least 20 km/h, slope every 25 m, stops where the vehicle stood ≥ 2 s, 20 m apart). */
+/** Options of `tripFromLog` (default: see `TripOptions`). */
 export interface TripOptions {
   segmentLength?: number; limitStepKmh?: number; minLimitKmh?: number; slopeSpacing?: number;
   stops?: boolean; minStopTime?: number; minStopGap?: number;
