@@ -110,8 +110,7 @@ export interface Route {
   warnings?: RouteWarning[]; track?: TrackSummary | null;
 }
 
-/** A stop with dwell and timetable: arrival ≥ arriveAfter, arrival + dwell ≤ departBy [s after departure]. */
-/** (default: see `Stop`) */
+/** A stop with dwell and timetable: arrival ≥ arriveAfter, arrival + dwell ≤ departBy [s after departure] (default: see `Stop`). */
 export interface Stop { x: number; /** [s] */ dwell?: number; arriveAfter?: number | null; departBy?: number | null }
 
 /** A signal with fixed timing: green on [greenStart + k·cycle, greenStart + k·cycle + greenDuration] for every integer k [s]; red (and yellow) otherwise. */
