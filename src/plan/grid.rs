@@ -78,6 +78,95 @@ pub(crate) fn stop_nodes(route: &Route, x: &[f64]) -> Result<Vec<bool>> {
     Ok(rest)
 }
 
+/// `spacing` finite and > 0, the route valid, and at most 10⁷ segments.
+fn check_spacing(route: &Route, spacing: f64) -> Result<()> {
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return Err(Error::option(
+            "spacing",
+            format!("must be a finite number > 0 m, got {spacing}"),
+        ));
+    }
+    validate_route(route)?;
+    let length = route.length();
+    let count = (length / spacing).ceil();
+    if count > 1e7 {
+        return Err(Error::option(
+            "spacing",
+            format!(
+                "{spacing} m gives {count} segments on {length} m; use at least {} m",
+                length / 1e7
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The node positions: every `spacing` metres, each sign, the end, the stops, signals and
+/// time windows inside the route, sorted; nodes closer than `MERGE`·spacing merged into the
+/// later one (never moving x_0 = 0 or a stop), the last one at the route's length.
+fn node_positions(route: &Route, spacing: f64) -> Vec<f64> {
+    let length = route.length();
+    let count = (length / spacing).ceil();
+    let mut xs: Vec<f64> = (0..count as usize)
+        .map(|i| i as f64 * spacing)
+        .filter(|&x| x < length)
+        .collect();
+    for i in 1..route.x.len() {
+        if route.speed_limit[i] != route.speed_limit[i - 1] {
+            xs.push(route.x[i]);
+        }
+    }
+    xs.push(length);
+    xs.extend(route.stops.iter().map(|s| s.x));
+    xs.extend(route.signals.iter().map(|s| s.x));
+    let inside = |p: f64| p > 0.0 && p <= length;
+    xs.extend(
+        route
+            .time_windows
+            .iter()
+            .map(|w| w.x)
+            .filter(|&p| inside(p)),
+    );
+    xs.sort_by(f64::total_cmp);
+    let tol = MERGE * spacing;
+    let is_stop = |p: f64| route.stops.iter().any(|s| s.x == p);
+    let mut x: Vec<f64> = Vec::with_capacity(xs.len());
+    for p in xs {
+        let len = x.len();
+        match x.last_mut() {
+            Some(l) if p - *l < tol => {
+                // keep the later (sign / end) position, but never move x_0 = 0 or a stop
+                if len > 1 && (!is_stop(*l) || is_stop(p)) {
+                    *l = p;
+                }
+            }
+            _ => x.push(p),
+        }
+    }
+    if let Some(l) = x.last_mut() {
+        *l = length;
+    }
+    x
+}
+
+/// Segment speed limits: the least limit on each segment; a segment that starts at a sign
+/// raising the limit keeps the lower one (see the type documentation).
+fn segment_limits(route: &Route, x: &[f64]) -> Vec<f64> {
+    let own: Vec<f64> = x
+        .windows(2)
+        .map(|w| route.min_limit_on(w[0], w[1]))
+        .collect();
+    (0..own.len())
+        .map(|k| {
+            if k > 0 {
+                own[k].min(own[k - 1])
+            } else {
+                own[k]
+            }
+        })
+        .collect()
+}
+
 impl Grid {
     /// Mean segment length Σ Δx_k / N [m].
     pub fn mean_spacing(&self) -> f64 {
@@ -86,63 +175,9 @@ impl Grid {
 
     /// Discretises `route` at `spacing` [m] (see the type documentation).
     pub fn new(route: &Route, spacing: f64) -> Result<Grid> {
-        if !(spacing.is_finite() && spacing > 0.0) {
-            return Err(Error::option(
-                "spacing",
-                format!("must be a finite number > 0 m, got {spacing}"),
-            ));
-        }
-        validate_route(route)?;
+        check_spacing(route, spacing)?;
         let length = route.length();
-        let count = (length / spacing).ceil();
-        if count > 1e7 {
-            return Err(Error::option(
-                "spacing",
-                format!(
-                    "{spacing} m gives {count} segments on {length} m; use at least {} m",
-                    length / 1e7
-                ),
-            ));
-        }
-        let mut xs: Vec<f64> = (0..count as usize)
-            .map(|i| i as f64 * spacing)
-            .filter(|&x| x < length)
-            .collect();
-        for i in 1..route.x.len() {
-            if route.speed_limit[i] != route.speed_limit[i - 1] {
-                xs.push(route.x[i]);
-            }
-        }
-        xs.push(length);
-        xs.extend(route.stops.iter().map(|s| s.x));
-        xs.extend(route.signals.iter().map(|s| s.x));
-        let inside = |p: f64| p > 0.0 && p <= length;
-        xs.extend(
-            route
-                .time_windows
-                .iter()
-                .map(|w| w.x)
-                .filter(|&p| inside(p)),
-        );
-        xs.sort_by(f64::total_cmp);
-        let tol = MERGE * spacing;
-        let is_stop = |p: f64| route.stops.iter().any(|s| s.x == p);
-        let mut x: Vec<f64> = Vec::with_capacity(xs.len());
-        for p in xs {
-            let len = x.len();
-            match x.last_mut() {
-                Some(l) if p - *l < tol => {
-                    // keep the later (sign / end) position, but never move x_0 = 0 or a stop
-                    if len > 1 && (!is_stop(*l) || is_stop(p)) {
-                        *l = p;
-                    }
-                }
-                _ => x.push(p),
-            }
-        }
-        if let Some(l) = x.last_mut() {
-            *l = length;
-        }
+        let x = node_positions(route, spacing);
         let n = x.len() - 1;
         if n < 2 {
             return Err(Error::InvalidRoute {
@@ -154,26 +189,13 @@ impl Grid {
             });
         }
         let dx: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-        let own: Vec<f64> = x
-            .windows(2)
-            .map(|w| route.min_limit_on(w[0], w[1]))
-            .collect();
-        // A segment that starts at a sign raising the limit keeps the lower one (see the doc).
-        let limit = (0..own.len())
-            .map(|k| {
-                if k > 0 {
-                    own[k].min(own[k - 1])
-                } else {
-                    own[k]
-                }
-            })
-            .collect();
         let slope = x
             .windows(2)
             .map(|w| route.slope_at(0.5 * (w[0] + w[1])))
             .collect();
         let rest = stop_nodes(route, &x)?;
         let stops = (0..x.len()).filter(|&k| rest[k]).collect();
+        let inside = |p: f64| p > 0.0 && p <= length;
         let windows = route
             .time_windows
             .iter()
@@ -185,9 +207,9 @@ impl Grid {
             })
             .collect();
         Ok(Grid {
+            limit: segment_limits(route, &x),
             x,
             dx,
-            limit,
             slope,
             start_speed: route.start_speed,
             end_speed: route.end_speed,

@@ -600,43 +600,18 @@ pub(crate) fn plan_on_grid(
         mean_dx: grid.mean_spacing(),
         settings: SqpSettings::default(),
     };
-    // The convex reference (force/torque models): for the gap, and as the warm start — its
-    // segment mean speeds (w_k + w_{k+1})/2, rescaled so that Σ Δx/v = T_f, are near the
-    // optimum; otherwise the previous sweep row or the minimum-time profile, scaled.
-    let refsol = if goal == Goal::Energy || opts.reference {
-        ref_min_time
-            .or_else(|| reference::solve(grid, model, limits, None).map(|r| r.time))
-            .and_then(|rmin| {
-                let tf_ref = rmin * tf / tmin;
-                reference::solve(grid, model, limits, Some(tf_ref))
-                    .filter(|r| r.status == super::conic::ConicStatus::Solved)
-                    .map(|r| (r, tf_ref))
-            })
-    } else {
-        None
-    };
-    let scaled = |w: &[f64]| -> Vec<f64> {
-        let tw: f64 = grid.dx.iter().zip(w).map(|(d, v)| d / v).sum();
-        let c = tw / tf;
-        w.iter().map(|v| v * c).collect()
-    };
-    let from_ref: Option<Vec<f64>> =
-        refsol
-            .as_ref()
-            .filter(|_| goal == Goal::Energy)
-            .map(|(r, _)| {
-                let v: Vec<f64> = grid.dx.iter().zip(&r.tau).map(|(d, t)| d / t).collect();
-                scaled(&v)
-            });
-    let fallback: Vec<f64> = match warm {
-        Some(w) if w.len() == mt.v.len() => {
-            let tw: f64 = grid.dx.iter().zip(w).map(|(d, v)| d / v).sum();
-            let c = (tw / tf).min(1.0);
-            w.iter().map(|v| v * c).collect()
-        }
-        _ => mt.v.iter().map(|v| v * tmin / tf).collect(),
-    };
-    let r = prob.solve(from_ref.as_deref().unwrap_or(&fallback));
+    let refsol = (goal == Goal::Energy || opts.reference)
+        .then(|| reference_at(grid, model, limits, tf, tmin, ref_min_time))
+        .flatten();
+    let start = start_speeds(
+        grid,
+        tf,
+        tmin,
+        mt,
+        warm,
+        refsol.as_ref().filter(|_| goal == Goal::Energy),
+    );
+    let r = prob.solve(&start);
     let t = times_of(grid, &r.v);
     let mut plan = assemble(
         route,
@@ -663,4 +638,54 @@ pub(crate) fn plan_on_grid(
     }
     plan.solve_time_ms = started.elapsed().as_secs_f64() * 1e3;
     Ok(plan)
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+/// The convex reference (force/torque models) at the final time matching `tf`: T_ref,min ·
+/// tf/T_min with T_ref,min from `ref_min_time` or solved; with that final time. `None` when
+/// the model has no reference or it is not solved.
+fn reference_at(
+    grid: &Grid,
+    model: &Model,
+    limits: &Limits,
+    tf: f64,
+    tmin: f64,
+    ref_min_time: Option<f64>,
+) -> Option<(reference::RefSolution, f64)> {
+    ref_min_time
+        .or_else(|| reference::solve(grid, model, limits, None).map(|r| r.time))
+        .and_then(|rmin| {
+            let tf_ref = rmin * tf / tmin;
+            reference::solve(grid, model, limits, Some(tf_ref))
+                .filter(|r| r.status == super::conic::ConicStatus::Solved)
+                .map(|r| (r, tf_ref))
+        })
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+/// The SQP's start: the reference's segment mean speeds (w_k + w_{k+1})/2 rescaled so that
+/// Σ Δx/v = T_f, near the optimum; else the previous sweep row `warm` (slowed to T_f, never
+/// sped up) or the minimum-time profile scaled by T_min/T_f.
+fn start_speeds(
+    grid: &Grid,
+    tf: f64,
+    tmin: f64,
+    mt: &SqpResult,
+    warm: Option<&[f64]>,
+    refsol: Option<&(reference::RefSolution, f64)>,
+) -> Vec<f64> {
+    if let Some((r, _)) = refsol {
+        let w: Vec<f64> = grid.dx.iter().zip(&r.tau).map(|(d, t)| d / t).collect();
+        let tw: f64 = grid.dx.iter().zip(&w).map(|(d, v)| d / v).sum();
+        let c = tw / tf;
+        return w.iter().map(|v| v * c).collect();
+    }
+    match warm {
+        Some(w) if w.len() == mt.v.len() => {
+            let tw: f64 = grid.dx.iter().zip(w).map(|(d, v)| d / v).sum();
+            let c = (tw / tf).min(1.0);
+            w.iter().map(|v| v * c).collect()
+        }
+        _ => mt.v.iter().map(|v| v * tmin / tf).collect(),
+    }
 }

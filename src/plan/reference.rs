@@ -22,7 +22,7 @@
 //! further relaxation). Models with a power input (`u/v`) are not supported (`None`).
 //! Minimum time of this formulation: the same SOCP minimising Σ τ_k.
 
-use super::conic::{Conic, ConicStatus};
+use super::conic::{Conic, ConicSolution, ConicStatus};
 use super::grid::Grid;
 use super::Limits;
 use crate::model::{InputKind, Model, Term};
@@ -59,41 +59,102 @@ pub(crate) fn solve(
         InputKind::Torque { radius } => 1.0 / radius,
         InputKind::Power => return None,
     };
-    let th_u = model.input_coefficient();
-    let th = |t: Term| model.coefficient(t).unwrap_or(0.0);
     let n = grid.segments();
-    let (ie, iw, it, ien) = (0, n + 1, 2 * n + 2, 3 * n + 2);
-    let nv = 4 * n + 2;
+    let th_u = model.input_coefficient();
     let dxm = grid.dx.iter().sum::<f64>() / n as f64;
-    let escale = (cp / th_u.abs()) * dxm; // work of 1 m/s² over a mean segment [J]
-    let uscale = limits.input_scale().unwrap_or(1.0);
-    let mut c = Conic::new(nv);
+    let p = Layout {
+        grid,
+        model,
+        limits,
+        n,
+        ie: 0,
+        iw: n + 1,
+        it: 2 * n + 2,
+        ien: 3 * n + 2,
+        cp,
+        th_u,
+        escale: (cp / th_u.abs()) * dxm, // work of 1 m/s² over a mean segment [J]
+        uscale: limits.input_scale().unwrap_or(1.0),
+    };
+    let mut c = Conic::new(4 * n + 2);
     match final_time {
-        Some(_) => (0..n).for_each(|k| c.q[ien + k] = 1.0),
-        None => (0..n).for_each(|k| c.q[it + k] = 1.0 / dxm),
+        Some(_) => (0..n).for_each(|k| c.q[p.ien + k] = 1.0),
+        None => (0..n).for_each(|k| c.q[p.it + k] = 1.0 / dxm),
     }
-    let (vs, ve) = (grid.start_speed, grid.end_speed);
-    c.eq(&[(ie, 1.0)], 0.5 * vs * vs);
-    c.eq(&[(ie + n, 1.0)], 0.5 * ve * ve);
-    c.eq(&[(iw, 1.0)], vs);
-    c.eq(&[(iw + n, 1.0)], ve);
-    for &j in &grid.stops {
-        c.eq(&[(ie + j, 1.0)], 0.0);
-        c.eq(&[(iw + j, 1.0)], 0.0);
-    }
-    for j in 1..n {
-        let lim = grid.limit[j - 1].min(grid.limit[j]);
-        c.le(&[(iw + j, 1.0)], lim);
-        c.le(&[(iw + j, -1.0)], 0.0);
-        c.le(&[(ie + j, 1.0)], 0.5 * lim * lim);
-    }
+    p.node_rows(&mut c);
     if let Some(tf) = final_time {
-        let co: Vec<(usize, f64)> = (0..n).map(|k| (it + k, 1.0)).collect();
+        let co: Vec<(usize, f64)> = (0..n).map(|k| (p.it + k, 1.0)).collect();
         c.le(&co, tf);
     }
     for k in 0..n {
-        let dx = grid.dx[k];
-        let al = grid.slope[k];
+        p.segment_rows(&mut c, k);
+    }
+    for j in 1..n {
+        // w² ≤ 2E:  ‖(2w, 2E − 1)‖ ≤ 2E + 1
+        c.soc(&[
+            (&[(p.ie + j, -2.0)], 1.0),
+            (&[(p.iw + j, -2.0)], 0.0),
+            (&[(p.ie + j, -2.0)], -1.0),
+        ]);
+    }
+    Some(p.solution(c.solve()))
+}
+
+/// The reference problem's variables: node energies E (at `ie`), node speeds w (`iw`),
+/// segment durations τ (`it`) and segment energies e (`ien`), with the model's constants.
+struct Layout<'a> {
+    grid: &'a Grid,
+    model: &'a Model,
+    limits: &'a Limits,
+    n: usize,
+    ie: usize,
+    iw: usize,
+    it: usize,
+    ien: usize,
+    /// Force per unit input (1, or 1/R for torque).
+    cp: f64,
+    /// θ_u.
+    th_u: f64,
+    /// Work of 1 m/s² over a mean segment [J] (scale of the energy rows).
+    escale: f64,
+    /// Scale of the input rows.
+    uscale: f64,
+}
+
+impl Layout<'_> {
+    /// θ of `t` (0 when the model has no such term).
+    fn th(&self, t: Term) -> f64 {
+        self.model.coefficient(t).unwrap_or(0.0)
+    }
+
+    /// Boundary and stop speeds, node speed limits.
+    fn node_rows(&self, c: &mut Conic) {
+        let (g, n, ie, iw) = (self.grid, self.n, self.ie, self.iw);
+        let (vs, ve) = (g.start_speed, g.end_speed);
+        c.eq(&[(ie, 1.0)], 0.5 * vs * vs);
+        c.eq(&[(ie + n, 1.0)], 0.5 * ve * ve);
+        c.eq(&[(iw, 1.0)], vs);
+        c.eq(&[(iw + n, 1.0)], ve);
+        for &j in &g.stops {
+            c.eq(&[(ie + j, 1.0)], 0.0);
+            c.eq(&[(iw + j, 1.0)], 0.0);
+        }
+        for j in 1..n {
+            let lim = g.limit[j - 1].min(g.limit[j]);
+            c.le(&[(iw + j, 1.0)], lim);
+            c.le(&[(iw + j, -1.0)], 0.0);
+            c.le(&[(ie + j, 1.0)], 0.5 * lim * lim);
+        }
+    }
+
+    /// Segment k: acceleration and input limits, the energy epigraph e_k ≥ η W_k and the
+    /// duration cone τ (w_k + w_{k+1}) ≥ 2 dx.
+    fn segment_rows(&self, c: &mut Conic, k: usize) {
+        let (ie, iw, it, ien) = (self.ie, self.iw, self.it, self.ien);
+        let (limits, th_u) = (self.limits, self.th_u);
+        let th = |t: Term| self.th(t);
+        let dx = self.grid.dx[k];
+        let al = self.grid.slope[k];
         // a_k = (E_{k+1} − E_k)/dx
         let acc = [(ie + k + 1, 1.0 / dx), (ie + k, -1.0 / dx)];
         c.le(&acc, limits.accel_max);
@@ -111,16 +172,16 @@ pub(crate) fn solve(
         ];
         let u0 = -r0 / th_u;
         if let Some(hi) = limits.input_max {
-            let r: Vec<_> = cu.iter().map(|&(i, a)| (i, a / uscale)).collect();
-            c.le(&r, (hi - u0) / uscale);
+            let r: Vec<_> = cu.iter().map(|&(i, a)| (i, a / self.uscale)).collect();
+            c.le(&r, (hi - u0) / self.uscale);
         }
         if let Some(lo) = limits.input_min {
-            let r: Vec<_> = cu.iter().map(|&(i, a)| (i, -a / uscale)).collect();
-            c.le(&r, (u0 - lo) / uscale);
+            let r: Vec<_> = cu.iter().map(|&(i, a)| (i, -a / self.uscale)).collect();
+            c.le(&r, (u0 - lo) / self.uscale);
         }
         // e_k ≥ η W_k, W = cp dx u (scaled by escale): η W − e ≤ 0
-        for eta in [model.efficiency.drive, model.efficiency.regen] {
-            let f = eta * cp * dx / escale;
+        for eta in [self.model.efficiency.drive, self.model.efficiency.regen] {
+            let f = eta * self.cp * dx / self.escale;
             let mut r: Vec<_> = cu.iter().map(|&(i, a)| (i, a * f)).collect();
             r.push((ien + k, -1.0));
             c.le(&r, -u0 * f);
@@ -133,39 +194,37 @@ pub(crate) fn solve(
             (&[(it + k, -1.0), (iw + k, 1.0), (iw + k + 1, 1.0)], 0.0),
         ]);
     }
-    for j in 1..n {
-        // w² ≤ 2E:  ‖(2w, 2E − 1)‖ ≤ 2E + 1
-        c.soc(&[
-            (&[(ie + j, -2.0)], 1.0),
-            (&[(iw + j, -2.0)], 0.0),
-            (&[(ie + j, -2.0)], -1.0),
-        ]);
+
+    /// The energy η(W)·W of the solution's node energies and speeds, and the durations they
+    /// imply.
+    fn solution(&self, s: ConicSolution) -> RefSolution {
+        let (g, n, ie, iw) = (self.grid, self.n, self.ie, self.iw);
+        let th = |t: Term| self.th(t);
+        let x = &s.x;
+        let mut energy = 0.0;
+        let mut tau = Vec::with_capacity(n);
+        for k in 0..n {
+            let dx = g.dx[k];
+            let (e0, e1, w0, w1) = (x[ie + k], x[ie + k + 1], x[iw + k], x[iw + k + 1]);
+            let a = (e1 - e0) / dx;
+            let r = th(Term::One)
+                + th(Term::V) * 0.5 * (w0 + w1)
+                + th(Term::V2) * (e0 + e1)
+                + th(Term::Alpha) * g.slope[k]
+                + th(Term::Alpha2) * g.slope[k].powi(2);
+            let w = self.cp * dx * (a - r) / self.th_u;
+            energy += self.model.efficiency.exact(w) * w;
+            // the duration implied by the node speeds (≥ τ up to solver accuracy)
+            let sig = (w0 + w1).max(1e-12);
+            tau.push(2.0 * dx / sig);
+        }
+        let time = tau.iter().sum();
+        RefSolution {
+            status: s.status,
+            energy,
+            time,
+            tau,
+            e: x[ie..=ie + n].iter().map(|v| v.max(0.0)).collect(),
+        }
     }
-    let s = c.solve();
-    let x = &s.x;
-    let mut energy = 0.0;
-    let mut tau = Vec::with_capacity(n);
-    for k in 0..n {
-        let dx = grid.dx[k];
-        let (e0, e1, w0, w1) = (x[ie + k], x[ie + k + 1], x[iw + k], x[iw + k + 1]);
-        let a = (e1 - e0) / dx;
-        let r = th(Term::One)
-            + th(Term::V) * 0.5 * (w0 + w1)
-            + th(Term::V2) * (e0 + e1)
-            + th(Term::Alpha) * grid.slope[k]
-            + th(Term::Alpha2) * grid.slope[k].powi(2);
-        let w = cp * dx * (a - r) / th_u;
-        energy += model.efficiency.exact(w) * w;
-        // the duration implied by the node speeds (≥ τ up to solver accuracy)
-        let sig = (w0 + w1).max(1e-12);
-        tau.push(2.0 * dx / sig);
-    }
-    let time = tau.iter().sum();
-    Some(RefSolution {
-        status: s.status,
-        energy,
-        time,
-        tau,
-        e: x[ie..=ie + n].iter().map(|v| v.max(0.0)).collect(),
-    })
 }

@@ -66,6 +66,20 @@ pub struct TimePlan {
 pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<TimePlan> {
     super::grid::validate_route(route)?;
     model.validate()?;
+    check_plan(plan)?;
+    let rest = super::grid::stop_nodes(route, &plan.x)?;
+    let (s, w) = match &plan.node_speed {
+        Some(ns) if ns.len() == plan.x.len() && ns.iter().all(|v| v.is_finite() && *v >= 0.0) => {
+            (plan.x.clone(), ns.clone())
+        }
+        _ => knots(plan, route.start_speed, route.end_speed, &rest),
+    };
+    let pieces = pieces(plan, &s, &w)?;
+    sample(&pieces, s[s.len() - 1], route, model, dt)
+}
+
+/// A plan with a trajectory: not infeasible, matching lengths, finite speeds > 0.
+fn check_plan(plan: &Plan) -> Result<()> {
     let n = plan.v.len();
     if plan.status == PlanStatus::Infeasible
         || plan.t.len() < 2
@@ -79,22 +93,24 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
             "has no trajectory to resample (infeasible or malformed)",
         ));
     }
-    let rest = super::grid::stop_nodes(route, &plan.x)?;
-    let (s, w) = match &plan.node_speed {
-        Some(ns) if ns.len() == plan.x.len() && ns.iter().all(|v| v.is_finite() && *v >= 0.0) => {
-            (plan.x.clone(), ns.clone())
-        }
-        _ => knots(plan, route.start_speed, route.end_speed, &rest),
-    };
-    // Pieces: (start position, start speed, acceleration, duration), with a hold of speed 0
-    // for each stop's dwell (spatial plans: the knots are the nodes, `plan.dwell` per node).
+    Ok(())
+}
+
+/// A piece of constant acceleration: (start position [m], start speed [m/s], acceleration
+/// [m/s²], duration [s]).
+type Piece = (f64, f64, f64, f64);
+
+/// The pieces between the knots (s_i, w_i), with a hold of speed 0 for each stop's dwell
+/// (spatial plans: the knots are the nodes, `plan.dwell` per node). Errors: a piece that
+/// stands still (`plan`).
+fn pieces(plan: &Plan, s: &[f64], w: &[f64]) -> Result<Vec<Piece>> {
     let hold = |i: usize| {
         plan.dwell
             .get(i)
             .copied()
             .filter(|_| s.len() == plan.x.len())
     };
-    let mut pieces: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(s.len());
+    let mut pieces: Vec<Piece> = Vec::with_capacity(s.len());
     for i in 0..s.len() - 1 {
         if let Some(d) = hold(i).filter(|&d| d > 0.0) {
             pieces.push((s[i], 0.0, 0.0, d));
@@ -109,11 +125,16 @@ pub fn resample(plan: &Plan, route: &Route, model: &Model, dt: f64) -> Result<Ti
         let a = (w[i + 1] * w[i + 1] - w[i] * w[i]) / (2.0 * ds);
         pieces.push((s[i], w[i], a, 2.0 * ds / (w[i] + w[i + 1])));
     }
+    Ok(pieces)
+}
+
+/// Samples the pieces every `dt` (the plan's end `s_end` [m] closing the last piece).
+fn sample(pieces: &[Piece], s_end: f64, route: &Route, model: &Model, dt: f64) -> Result<TimePlan> {
     let ends: Vec<f64> = pieces
         .iter()
         .skip(1)
         .map(|p| p.0)
-        .chain(std::iter::once(s[s.len() - 1]))
+        .chain(std::iter::once(s_end))
         .collect();
     let dur: Vec<f64> = pieces.iter().map(|p| p.3).collect();
     let total: f64 = dur.iter().sum();
