@@ -9,8 +9,8 @@ use ecodrive::model::{Model, Term};
 use ecodrive::sim::{CarParams, TruckParams};
 use ecodrive::Error;
 use nalgebra::DMatrix;
-use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha12Rng;
 
 fn truck() -> Model {
     TruckParams::default().true_model()
@@ -170,7 +170,7 @@ fn anti_windup_form_equals_the_plain_pi_when_unsaturated() {
     // limit the anti-windup controller and the plain discrete PI Δu_k = K_P e_k + K_I Σ_{l<k} e_l
     // give the same Δu sequence, also with gains that change every step (scheduling).
     let c = truck_controller();
-    let mut rng = StdRng::seed_from_u64(42);
+    let mut rng = ChaCha12Rng::seed_from_u64(42);
     let (mut aw, mut pi) = (PiState::default(), PiState::default());
     let mut max_diff = 0.0f64;
     let mut max_du = 0.0f64;

@@ -601,13 +601,13 @@ fn power_input_car_tracks_case_b_with_the_same_default_design() {
 
 #[test]
 fn random_requests_never_panic_and_never_return_nan() {
-    use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
-    let mut rng = StdRng::seed_from_u64(2024);
+    use rand_chacha::ChaCha12Rng;
+    let mut rng = ChaCha12Rng::seed_from_u64(2024);
     let model = fitted_model(true);
     let controller = truck_controller(&model, true);
     let specials = [f64::NAN, f64::INFINITY, -1.0, 0.0, 1e300, -1e-300];
-    let pick = |rng: &mut StdRng, normal: f64| {
+    let pick = |rng: &mut ChaCha12Rng, normal: f64| {
         if rng.random_bool(0.003) {
             specials[rng.random_range(0..specials.len())]
         } else {

@@ -262,14 +262,14 @@ pub fn fit_state_space(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::rngs::StdRng;
     use rand::SeedableRng;
+    use rand_chacha::ChaCha12Rng;
     use rand_distr::{Distribution, Normal};
 
     #[test]
     fn second_order_siso_arx_recovers_parameters_and_noise_variance() {
         // y_k − 1.5 y_{k−1} + 0.7 y_{k−2} = 1.0 u_{k−1} + 0.5 u_{k−2} + e_k, σ_e = 0.1.
-        let mut rng = StdRng::seed_from_u64(7);
+        let mut rng = ChaCha12Rng::seed_from_u64(7);
         let nrm = Normal::new(0.0, 1.0).unwrap();
         let n = 5000;
         let mut y = DMatrix::zeros(n, 1);
@@ -298,7 +298,7 @@ mod tests {
     fn state_space_from_noise_free_transitions_is_exact() {
         let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.1, -0.2, 0.9]);
         let b = DMatrix::from_row_slice(2, 1, &[0.005, 0.1]);
-        let mut rng = StdRng::seed_from_u64(3);
+        let mut rng = ChaCha12Rng::seed_from_u64(3);
         let nrm = Normal::new(0.0, 1.0).unwrap();
         let n = 50;
         let x = DMatrix::from_fn(n, 2, |_, _| nrm.sample(&mut rng));

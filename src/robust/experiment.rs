@@ -9,7 +9,7 @@
 //!
 //! in episodes of `episodeLength` steps; each episode starts from a fresh state with every
 //! component (x1, x2 and x3) drawn from N(0, σ_0²). All randomness comes from one
-//! `StdRng::seed_from_u64(seed)`: the same options give the same data.
+//! `ChaCha12Rng::seed_from_u64(seed)`: the same options give the same data.
 //!
 //! Failure modes: invalid options give [`Error::InvalidOption`]; a destabilising K makes the
 //! states grow, and [`Transitions::diverged`] is set when any |x| exceeds 10⁸ (the experiment
@@ -17,8 +17,8 @@
 
 use super::servo::ServoPlant;
 use crate::{Error, Result};
-use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
@@ -110,7 +110,7 @@ pub fn collect(
     plant: &ServoPlant,
     k: [f64; 2],
     opts: &ExperimentOptions,
-    rng: &mut StdRng,
+    rng: &mut ChaCha12Rng,
 ) -> Result<Transitions> {
     opts.validate()?;
     let noise = Normal::new(0.0, opts.exploration_noise)
@@ -149,8 +149,8 @@ pub fn collect(
 }
 
 /// A generator seeded as the options say.
-pub fn seeded_rng(opts: &ExperimentOptions) -> StdRng {
-    StdRng::seed_from_u64(opts.seed)
+pub fn seeded_rng(opts: &ExperimentOptions) -> ChaCha12Rng {
+    ChaCha12Rng::seed_from_u64(opts.seed)
 }
 
 #[cfg(test)]

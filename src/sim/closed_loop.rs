@@ -7,8 +7,8 @@ use crate::data::Route;
 use crate::error::finite_nonneg;
 use crate::model::Model;
 use crate::{Error, Result};
-use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
@@ -325,7 +325,7 @@ pub fn simulate(req: &SimRequest) -> Result<Trace> {
     let use_slope = ctl.use_slope && !d.unknown_slope;
     let noise = Normal::new(0.0, req.noise_speed)
         .map_err(|e| Error::option("noiseSpeed", e.to_string()))?;
-    let mut rng = StdRng::seed_from_u64(req.seed);
+    let mut rng = ChaCha12Rng::seed_from_u64(req.seed);
 
     let cap = n_max.min(1 << 20);
     let mut tr = Trace {

@@ -26,8 +26,8 @@ use crate::data::Log;
 use crate::error::finite_nonneg;
 use crate::sim::{PlantState, TruthPlant};
 use crate::{Error, Result};
-use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
@@ -121,7 +121,7 @@ pub struct LogGenOptions {
     pub noise_power: f64,
     /// Whether e_u is in the command or only in the record.
     pub input_noise: InputNoise,
-    /// Seed of the noise generator (`StdRng::seed_from_u64`).
+    /// Seed of the noise generator (`ChaCha12Rng::seed_from_u64`).
     pub seed: u64,
     /// Slope profile along distance.
     pub slope: SlopeProfile,
@@ -308,7 +308,7 @@ pub fn generate_log(plant: &TruthPlant, opts: &LogGenOptions) -> Result<Log> {
     let ki = kp * kp / 4.0;
     let slope = |x: f64| opts.slope.at(x);
     let vr = |t: f64| opts.speed_scale * cycle_speed(&cycle, t);
-    let mut rng = StdRng::seed_from_u64(opts.seed);
+    let mut rng = ChaCha12Rng::seed_from_u64(opts.seed);
     let std_normal = Normal::new(0.0, 1.0).map_err(|e| Error::option("seed", e.to_string()))?;
 
     let mut s = PlantState {
