@@ -15,10 +15,31 @@ fn fit(samples: usize, seed: u64) -> Result<estimate::FitReport, String> {
     estimate::fit(&log, &estimate::FitSpec::default()).map_err(|e| e.to_string())
 }
 
+/// The paper's comparison (section 7.2) is of its temporal SQP, so ecodrive plans by it here
+/// (as `tests/case_b.rs` does).
+const METHOD: plan::Method = plan::Method::Temporal;
+
+/// The plan options of the comparison at `tf`.
+fn plan_options(tf: f64) -> plan::PlanOptions {
+    plan::PlanOptions {
+        method: METHOD,
+        ..presets::case_b_plan_options(tf)
+    }
+}
+
+/// The least final time of the track for `model` within the case B limits.
+fn min_time(model: &ecodrive::model::Model) -> Option<f64> {
+    let opts = plan_options(0.0);
+    let route = presets::case_b_route();
+    plan::minimum_time_by(&route, model, &opts.limits, opts.spacing, METHOD)
+        .ok()
+        .map(|m| m.time)
+}
+
 /// Plans at `tf` and tracks in the closed loop: (planned kWh, realised kWh, realised time, max excess km/h).
 fn ours(model: &ecodrive::model::Model, tf: f64) -> Result<(f64, f64, f64, f64, String), String> {
     let route = presets::case_b_route();
-    let opts = presets::case_b_plan_options(tf);
+    let opts = plan_options(tf);
     let p = plan::plan_speed(&route, model, &opts).map_err(|e| format!("plan: {e}"))?;
     if p.status == plan::PlanStatus::Infeasible {
         return Err(format!(
@@ -149,6 +170,7 @@ pub fn run() -> Value {
                 let why = ours(&base.model, t).err().unwrap_or_default();
                 json!({ "algo": r["algo"], "zetaEnergy": r["zetaEnergy"], "seed": r["seed"], "steps": r["steps"],
                         "drlEnergyKwh": e, "drlTime": t, "drlMaxExcessKmh": fin["maxSpeedExcessKmh"],
+                        "oursMinTime": min_time(&base.model),
                         "error": format!("no plan within the limits at the policy's time: {why}") })
             }
         };
@@ -161,10 +183,12 @@ pub fn run() -> Value {
         let mut energies = vec![];
         let mut errs = vec![];
         let mut errors: Vec<String> = vec![];
+        let mut min_times = vec![];
         for seed in 1..=3u64 {
             match fit(n, seed) {
                 Err(e) => errors.push(format!("seed {seed}: {e}")),
                 Ok(f) => {
+                    min_times.push(min_time(&f.model));
                     let err = f
                         .terms
                         .iter()
@@ -182,7 +206,7 @@ pub fn run() -> Value {
         let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
         eff.push(
             json!({ "samples": n, "realisedEnergyKwh": energies, "meanEnergyKwh": mean(&energies),
-                         "maxThetaErrorPercent": errs, "errors": errors }),
+                         "maxThetaErrorPercent": errs, "minTimes": min_times, "errors": errors }),
         );
     }
     let best = eff
@@ -201,6 +225,7 @@ pub fn run() -> Value {
         .and_then(|r| r["samples"].as_u64());
     json!({
         "case": "B (BMW i3, LongiControl track, 1000 m)",
+        "method": METHOD,
         "paper": { "oursKwh": 0.181, "td3Kwh": 0.197, "time": 75.2, "drlStepsToMatch": 50000 },
         "fit": { "samples": 1000, "terms": base.terms, "theta": base.theta, "fitPercent": base.fit_percent },
         "comparison": table,

@@ -122,8 +122,11 @@ pub fn run() -> Value {
         input_lag: true.into(),
         ..Default::default()
     };
+    // The paper's structure without the lag term (the default would add the lag as a
+    // candidate, which the cases named "no lag term" must not).
     let paper_terms = FitSpec {
         terms: Some(vec![Term::U, Term::One, Term::V2, Term::Alpha]),
+        input_lag: false.into(),
         ..Default::default()
     };
     let lsq = FitSpec {
@@ -154,6 +157,7 @@ pub fn run() -> Value {
             case("truck Tm=1 hwfet, equation-error LSQ, paper terms", &truck(1.0), &hwfet, &lsq),
             case("truck Tm=1 udds, automatic selection, with input lag", &truck(1.0), &udds, &lag),
             case("truck Tm=10 us06, automatic selection, no lag term", &truck(10.0), &us06, &auto),
+            case("truck Tm=10 us06, paper terms, no lag term", &truck(10.0), &us06, &paper_terms),
             case("truck Tm=10 us06, automatic selection, with input lag", &truck(10.0), &us06, &lag),
             case("car (BMW i3) udds flat, automatic selection", &TruthPlant::car(), &car_opts, &auto),
             case("truck Tm=1 us06, default options (held-out selection, lag a candidate)", &truck(1.0), &us06, &default),

@@ -5,6 +5,9 @@
 //! slope, as in the paper's second figure — then each model plans case A at the paper's four
 //! final times and the plan is tracked by feedforward + gain-scheduled LQ PI with anti-windup on
 //! the truth plant. Robustness: motor lag 10 s (fitted from a log of that plant) and ±10 % mass.
+//!
+//! The plans are the paper's temporal SQP (`method: "temporal"`), as the figures are; the last
+//! variant plans the model with slope by the default spatial planner instead.
 use ecodrive::{control, estimate, model::Term, plan, presets, sim};
 use serde_json::{json, Value};
 
@@ -58,7 +61,13 @@ fn closed_loop(
     }
 }
 
-fn variant(name: &str, plant: &sim::TruthPlant, spec: estimate::FitSpec, masses: &[f64]) -> Value {
+fn variant(
+    name: &str,
+    plant: &sim::TruthPlant,
+    spec: estimate::FitSpec,
+    masses: &[f64],
+    method: plan::Method,
+) -> Value {
     let log = match sim::generate_log(
         plant,
         &sim::LogGenOptions {
@@ -93,6 +102,7 @@ fn variant(name: &str, plant: &sim::TruthPlant, spec: estimate::FitSpec, masses:
         limits,
         spacing: SPACING,
         reference: false,
+        method,
         ..Default::default()
     };
     let sweep = match plan::sweep_final_time(&route, &fit.model, &sw, &mut |_, _| {}) {
@@ -117,12 +127,13 @@ fn variant(name: &str, plant: &sim::TruthPlant, spec: estimate::FitSpec, masses:
                     "closedLoop": runs })
         })
         .collect();
-    json!({ "variant": name, "terms": fit.terms, "inputLag": fit.input_lag, "fitPercent": fit.fit_percent,
+    json!({ "variant": name, "method": method, "terms": fit.terms, "inputLag": fit.input_lag, "fitPercent": fit.fit_percent,
             "theta": theta_err, "minTime": sweep.min_time, "rows": rows })
 }
 
 /// Runs the study and returns its JSON.
 pub fn run() -> Value {
+    use plan::Method::{Spatial, Temporal};
     let truck = sim::TruthPlant::truck();
     let with_slope = estimate::FitSpec {
         input_lag: true.into(),
@@ -143,9 +154,10 @@ pub fn run() -> Value {
         "smoothingSeconds": SMOOTHING,
         "paper": { "claim": "with the slope in the model the feedback Δu is very small; without it the control is dominated by feedback" },
         "variants": [
-            variant("model with slope (optTra)", &truck, with_slope.clone(), &[1.0, 0.9, 1.1]),
-            variant("model without slope (optTra_noSlope)", &truck, no_slope, &[1.0]),
-            variant("motor lag 10 s, fitted with the lag", &slow, with_slope, &[1.0]),
+            variant("model with slope (optTra)", &truck, with_slope.clone(), &[1.0, 0.9, 1.1], Temporal),
+            variant("model without slope (optTra_noSlope)", &truck, no_slope, &[1.0], Temporal),
+            variant("motor lag 10 s, fitted with the lag", &slow, with_slope.clone(), &[1.0], Temporal),
+            variant("model with slope, default spatial planner", &truck, with_slope, &[1.0], Spatial),
         ],
     })
 }
