@@ -5,7 +5,7 @@ PORT ?= 8080
 BATCH_PLANS ?= 2000
 WASM := target/wasm32-unknown-unknown/wasm/ecodrive.wasm
 
-.PHONY: setup lint wasm pkg test test-native test-wasm test-js test-e2e demo bench bench-plan bench-batch bench-memory bench-long fuzz clean
+.PHONY: setup lint paper wasm pkg test test-native test-wasm test-js test-e2e demo bench bench-plan bench-batch bench-memory bench-long fuzz clean
 
 setup:
 	@bash scripts/setup.sh
@@ -16,6 +16,24 @@ lint: setup
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
 	cargo clippy --target wasm32-unknown-unknown --lib -- -D warnings
+
+# The paper's reproduction studies (examples/paper/: `paper -- list` names them), one at a time,
+# each into paper/results/<study>.json (kept as it was if the study fails), then the DRL figure
+# and the README's tables from that JSON. The DRL training (bench/drl/run_all.sh, hours) is not
+# run: its committed results are read. `make paper STUDIES="plan track"` reruns some studies only.
+STUDIES ?=
+paper: setup
+	cargo build --quiet --release --example paper
+	mkdir -p paper/results
+	@set -e; for s in $(if $(STUDIES),$(STUDIES),$$(cargo run --quiet --release --example paper -- list)); do \
+	  echo "paper: $$s" >&2; start=$$(date +%s); \
+	  cargo run --quiet --release --example paper -- $$s > paper/results/$$s.json.tmp \
+	    || { rm -f paper/results/$$s.json.tmp; echo "paper: study $$s failed" >&2; exit 1; }; \
+	  mv paper/results/$$s.json.tmp paper/results/$$s.json; \
+	  echo "paper: $$s done in $$(( $$(date +%s) - start )) s" >&2; \
+	done
+	python3 bench/drl/plot_results.py
+	python3 scripts/readme_paper.py
 
 # The core must stay wasm-clean.
 wasm: setup

@@ -4,7 +4,7 @@
 Left: energy [kWh] of the deterministic evaluation against training steps for every DRL run in
 bench/drl/results/*.json (TD3/SAC, only completed evaluations), and ecodrive's realised
 closed-loop energy against the number of log samples it was fitted from
-(results/ecodrive_case_b.json, written by `cargo run --release --example paper -- case-b`).
+(paper/results/case-b.json, written by `make paper`: `cargo run --release --example paper -- case-b`).
 Right: energy at the DRL policy's final time, DRL against ecodrive (the comparison table).
 
 Usage: python3 bench/drl/plot_results.py
@@ -16,6 +16,7 @@ import os
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RES = os.path.join(HERE, "results")
+OURS = os.path.join(HERE, "..", "..", "paper", "results", "case-b.json")
 W, H, M = 960, 380, 60  # the plots; the legend and labels go below, in LEGEND_H
 LEGEND_H = 110
 
@@ -25,10 +26,11 @@ def load():
     for p in sorted(glob.glob(os.path.join(RES, "*.json"))):
         with open(p) as f:
             d = json.load(f)
-        if os.path.basename(p) == "ecodrive_case_b.json":
-            ours = d
-        elif "learningCurve" in d:
+        if "learningCurve" in d:
             runs.append(d)
+    if os.path.exists(OURS):
+        with open(OURS) as f:
+            ours = json.load(f)
     return runs, ours
 
 

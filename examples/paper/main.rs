@@ -1,6 +1,7 @@
-//! Reproduction entry point:
-//! `cargo run --release --example paper -- <bus|fit|fit-family|plan|track|robust|case-b|real>`.
-//! Each subcommand prints one JSON object with the paper's figures beside ours.
+//! Reproduction entry point: `cargo run --release --example paper -- <study>` for each study of
+//! [`STUDIES`]. Each prints one JSON object with the paper's figures beside ours; `make paper`
+//! writes them to `paper/results/<study>.json` (`list` prints the studies, one a line) and
+//! `scripts/readme_paper.py` writes the README's tables from them.
 
 mod bus;
 mod case_b;
@@ -11,9 +12,28 @@ mod real;
 mod robust;
 mod track;
 
+/// Every study, in the order `make paper` runs them.
+const STUDIES: [&str; 9] = [
+    "fit",
+    "fit-family",
+    "real-truck",
+    "plan",
+    "track",
+    "robust",
+    "case-b",
+    "real",
+    "bus",
+];
+
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_default();
     let out = match which.as_str() {
+        "list" => {
+            for s in STUDIES {
+                println!("{s}");
+            }
+            return;
+        }
         "fit" => fit::run(),
         "fit-family" => match std::env::args().nth(2) {
             // An optional list of member indices, e.g. `fit-family 0,5,9`.
@@ -33,7 +53,10 @@ fn main() {
         "real" => real::run(),
         "real-truck" => real::run_truck(),
         _ => {
-            eprintln!("unknown or not yet implemented study `{which}`; expected one of bus, fit, fit-family, real-truck, plan, track, robust, case-b, real");
+            eprintln!(
+                "unknown study `{which}`; expected `list` or one of {}",
+                STUDIES.join(", ")
+            );
             std::process::exit(2);
         }
     };
