@@ -482,7 +482,8 @@ pub(crate) fn select(
         .filter(|t| !est.terms.contains(t))
         .map(|&t| DroppedTerm {
             term: t,
-            reason: "held-out selection: the chosen structure without it is as good on held-out                      data (within the selection's tolerance of the best candidate), physical and smaller"
+            reason: "held-out selection: the chosen structure without it is as good on held-out \
+                     data (within the selection's tolerance of the best candidate), physical and smaller"
                 .into(),
         })
         .collect();
@@ -619,7 +620,8 @@ fn eliminate(
             dropped.push(DroppedTerm {
                 term,
                 reason: format!(
-                    "AIC changes by {d_aic:.1} when removed (lower is better); 95 % interval                      [{lo:.4e}, {hi:.4e}]"
+                    "AIC changes by {d_aic:.1} when removed (lower is better); 95 % interval \
+                     [{lo:.4e}, {hi:.4e}]"
                 ),
             });
             cur = without;
