@@ -492,6 +492,9 @@ def real_prose(d):
     ps = d["physicsSpread"]
     a = {f["name"]: f["physics"]["roadLoadA"] for f in d["crossValidation"]["fits"]}
     grade = {g["log"]: g["gradeShare"] for g in d["gradeCheck"]}
+    flat = {r["train"]: r["flatPercent"] for r in d["urbanFlat"]["rows"]}
+    need(all(abs(f) < abs(real_cell(d, t, "urban001")["energyErrorPercent"]) for t, f in flat.items()),
+         "that the dyno models predict the urban trip better taken flat")
     need(a["urban001"] > max(a["udds"], a["hwfet"]), "a higher rolling resistance on the urban trip")
     road = [-real_cell(d, t, "express027")["energyErrorPercent"] for t in ("udds", "hwfet")]
     need(min(road) > 0, "that the dyno models underpredict the expressway")
@@ -501,8 +504,9 @@ def real_prose(d):
         f"and an ohmic loss κR² (κ {span([ps['ohmicLoss']['min'] / 1e3, ps['ohmicLoss']['max'] / 1e3], lambda x: f'{x:.1f}')} kW at\n"
         "1 m/s²); the speed fit % simulates the same power model, inverted for the acceleration.\n"
         "The urban trip is the outlier: its coarse elevation falls 33 m, which the grade term credits as\n"
-        "about 0.17 kWh of 0.83 kWh. Taken flat, the UDDS and HWFET models predict it within −0.6 % and\n"
-        "+4.4 %; a model trained on it raises its rolling resistance "
+        "about 0.17 kWh of 0.83 kWh. Taken flat, the UDDS and HWFET models predict it within "
+        f"{signed(flat['udds'], 1)} % and\n"
+        f"{signed(flat['hwfet'], 1)} %; a model trained on it raises its rolling resistance "
         f"(A {a['urban001']:.0f} N against {span([a['udds'], a['hwfet']], lambda x: f'{x:.0f}')} N on the\n"
         "dyno) to absorb the credit, and overestimates UDDS by "
         f"{real_cell(d, 'urban001', 'udds')['energyErrorPercent']:.0f} %. The grade check (`fitGrade: true`,\n"

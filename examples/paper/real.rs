@@ -172,6 +172,44 @@ fn grade_check(logs: &[NamedLog]) -> Value {
     json!(rows)
 }
 
+/// The urban trip's outlier cells explained: each dyno model's battery-energy error on the
+/// urban trip with its slope (the cross-validation cell) and taken flat, and the descent
+/// −∫ v α dt [m] the grade term sees.
+fn urban_flat(logs: &[NamedLog]) -> Value {
+    let Some(urban) = logs.iter().find(|l| l.name == "urban001") else {
+        return json!({"error": "no urban001 log"});
+    };
+    let mut flat = urban.log.clone();
+    flat.alpha = None;
+    let descent = urban.log.alpha.as_ref().map(|a| {
+        let l = &urban.log;
+        -(1..l.len())
+            .map(|k| 0.5 * (l.v[k] * a[k] + l.v[k - 1] * a[k - 1]) * (l.t[k] - l.t[k - 1]))
+            .sum::<f64>()
+    });
+    let rows: Vec<Value> = logs
+        .iter()
+        .filter(|l| l.name == "udds" || l.name == "hwfet")
+        .map(|l| {
+            let error = |f: &ecodrive::estimate::EvFit, log: &Log| {
+                ecodrive::estimate::log_energy(&f.model, log, f.derivative_window)
+                    .map(|e| e.error_percent)
+                    .map_err(|e| e.to_string())
+            };
+            match fit_ev(&l.log, &preset()) {
+                Ok(f) => match (error(&f, &urban.log), error(&f, &flat)) {
+                    (Ok(s), Ok(x)) => {
+                        json!({"train": l.name, "withSlopePercent": s, "flatPercent": x})
+                    }
+                    (Err(e), _) | (_, Err(e)) => json!({"train": l.name, "error": e}),
+                },
+                Err(e) => json!({"train": l.name, "error": e.to_string()}),
+            }
+        })
+        .collect();
+    json!({"descentM": descent, "rows": rows})
+}
+
 /// The preset as a user of this car would set it ([`presets::car_real_preset`]: the equivalent
 /// mass within ±20 % of 1.9 t and efficiencies of at least 0.7, the other bounds at their
 /// defaults).
@@ -216,6 +254,7 @@ pub fn run() -> Value {
         "derivativeWindows": cv.fits.iter().map(|f| f.derivative_window).collect::<Vec<_>>(),
         "seconds": secs,
         "gradeCheck": grade_check(&logs),
+        "urbanFlat": urban_flat(&logs),
         "truck": truck(),
     })
 }
