@@ -13,6 +13,8 @@ setup:
 lint: setup
 	python3 scripts/check_layers.py --self-test
 	python3 scripts/check_layers.py src
+	python3 scripts/readme_paper.py --self-test
+	python3 scripts/readme_paper.py --check
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
 	cargo clippy --target wasm32-unknown-unknown --lib -- -D warnings

@@ -14,13 +14,19 @@ the text between them). Every number is printed with the precision the README ha
 used for it. Standard library only.
 
     python3 scripts/readme_paper.py              # rewrite README.md from paper/results/
+    python3 scripts/readme_paper.py --check      # exit 1, naming the first differing line, when
+                                                 # the README and the JSON disagree (make lint)
+    python3 scripts/readme_paper.py --self-test  # the check against README copies with a
+                                                 # changed figure and broken markers
     --readme PATH, --results DIR                 # other files (default README.md, paper/results)
 """
 import json
 import math
 import os
 import re
+import subprocess
 import sys
+import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MARKER = re.compile(r"<!-- (/?)paper:([a-z0-9-]+):([a-z0-9-]+) -->")
@@ -631,6 +637,20 @@ def first_difference(old, new):
     return None
 
 
+def check(readme, results):
+    with open(readme, encoding="utf-8") as f:
+        text = f.read()
+    diff = first_difference(text, render(text, results))
+    if diff is None:
+        print(f"{show(readme)}: every paper block agrees with {show(results)}/")
+        return 0
+    no, old, new = diff
+    print(f"{show(readme)}:{no}: the README and {show(results)}/ disagree (run `make paper`, or "
+          f"`python3 scripts/readme_paper.py` to rewrite the README from the committed JSON)\n"
+          f"  README: {old}\n  JSON:   {new}")
+    return 1
+
+
 def write(readme, results):
     with open(readme, encoding="utf-8") as f:
         text = f.read()
@@ -645,12 +665,76 @@ def write(readme, results):
     return 0
 
 
+def self_test(readme, results):
+    """The check run as `make lint` runs it, on README copies in a temporary directory."""
+    with open(readme, encoding="utf-8") as f:
+        good = render(f.read(), results)
+    assert render(good, results) == good, "rendering is not idempotent"
+
+    def run(text, res=None):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "README.md")
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+            p = subprocess.run([sys.executable, os.path.abspath(__file__), "--check", "--readme", path,
+                                "--results", res or results], capture_output=True, text=True)
+            return p.returncode, p.stdout + p.stderr
+
+    rc, out = run(good)
+    assert rc == 0, f"the rendered README must pass the check:\n{out}"
+
+    # One figure changed: the plan table's first energy.
+    lines = good.split("\n")
+    start = lines.index("<!-- paper:plan:table -->")
+    row = start + 3
+    changed = re.sub(r"\| (\d+\.\d\d) \|", lambda m: f"| {float(m.group(1)) + 0.01:.2f} |", lines[row], count=1)
+    assert changed != lines[row], lines[row]
+    rc, out = run("\n".join(lines[:row] + [changed] + lines[row + 1:]))
+    assert rc == 1, f"a changed figure must fail the check (exit {rc}):\n{out}"
+    assert f":{row + 1}:" in out and changed in out and lines[row] in out, \
+        f"the check must name line {row + 1} with both versions:\n{out}"
+
+    # A changed figure in a prose block inside a line (the bus paragraph).
+    bus = good.index("<!-- paper:bus:prose -->")
+    kwh = re.search(r"costs (\d+\.\d) kWh", good[bus:])
+    text = good[:bus + kwh.start(1)] + "99.9" + good[bus + kwh.end(1):]
+    rc, out = run(text)
+    assert rc == 1 and "99.9" in out, f"a changed inline figure must fail the check:\n{out}"
+
+    # A figure changed in the JSON instead: the plan's first energy in a copy of the results.
+    with tempfile.TemporaryDirectory() as res:
+        for name in os.listdir(results):
+            with open(os.path.join(results, name), encoding="utf-8") as f:
+                d = json.load(f)
+            if name == "plan.json":
+                d["caseA"]["spatial"]["rows"][0]["energyKwh"] += 0.01
+            with open(os.path.join(res, name), "w", encoding="utf-8") as f:
+                json.dump(d, f)
+        rc, out = run(good, res)
+        assert rc == 1 and f":{row + 1}:" in out and changed in out, \
+            f"a changed JSON figure must fail the check on line {row + 1}:\n{out}"
+
+    # Broken markers are errors, not silent passes.
+    for what, text in [
+        ("an unclosed block", good.replace("<!-- /paper:robust:table -->", "", 1)),
+        ("an unknown block", good.replace("paper:robust:table -->", "paper:robust:tabel -->", 1)),
+        ("a missing block", re.sub(r"<!-- paper:real:table -->.*?<!-- /paper:real:table -->\n", "",
+                                   good, count=1, flags=re.S)),
+    ]:
+        rc, out = run(text)
+        assert rc == 2, f"{what} must be an error (exit {rc}):\n{out}"
+    print("readme_paper self-test: ok")
+    return 0
+
+
 def main(argv):
     readme, results, mode = os.path.join(ROOT, "README.md"), os.path.join(ROOT, "paper", "results"), "write"
     args = list(argv)
     while args:
         a = args.pop(0)
-        if a in ("--readme", "--results") and args:
+        if a in ("--check", "--self-test"):
+            mode = a[2:]
+        elif a in ("--readme", "--results") and args:
             if a == "--readme":
                 readme = args.pop(0)
             else:
@@ -659,7 +743,7 @@ def main(argv):
             print(__doc__, file=sys.stderr)
             return 2
     try:
-        return {"write": write}[mode](readme, results)
+        return {"write": write, "check": check, "self-test": self_test}[mode](readme, results)
     except PaperError as e:
         print(f"{show(readme)}: {e}", file=sys.stderr)
         return 2
