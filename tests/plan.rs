@@ -602,11 +602,100 @@ mod random_routes {
     }
 }
 
+/// The least Σ Δx_k/v_k of the paper's temporal discretisation on the nodes `x` of a flat
+/// route with segment limits `limit`, by a dynamic programme over segment speeds on a grid of
+/// `delta` m/s, written from the definitions (`plan::discretise`): segment k has the speed v_k,
+/// the acceleration v̇_k = (v_{k+1} − v_k) v_k / Δx_k (v_N = 0, at rest at the end) and the
+/// input u_k = π(v_k, v̇_k, 0); the start from rest has v̇ = v_0² / Δx_0 and u = π(v_0, v̇, 0);
+/// every |v̇| ≤ `accel_max` and every u within ±`input_max`. π of a force/torque model is affine
+/// in v̇ with a positive gain, so each bound on u is a bound on v̇, and the speeds segment k
+/// may pass to form an interval: J_k(v) = Δx_k/v + min over that interval of J_{k+1}, the
+/// minimum by a sparse table. The grid restricts the speeds, so this is an upper bound of the
+/// optimum that converges to it as `delta` → 0.
+fn temporal_min_time_dp(
+    model: &Model,
+    accel_max: f64,
+    input_max: f64,
+    x: &[f64],
+    limit: &[f64],
+    delta: f64,
+) -> f64 {
+    let n = limit.len();
+    let dx: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+    // v̇ bounds at speed v from |v̇| ≤ a and |π(v, v̇, 0)| ≤ u_max: π = π(v, 0) + v̇ · g.
+    let vdot_range = |v: f64| {
+        let (u0, g) = (
+            model.inverse(v, 0.0, 0.0),
+            model.inverse(v, 1.0, 0.0) - model.inverse(v, 0.0, 0.0),
+        );
+        assert!(
+            g > 0.0 && (model.inverse(v, 0.5, 0.0) - u0 - 0.5 * g).abs() <= 1e-9 * u0.abs().max(g)
+        );
+        ((-input_max - u0) / g).max(-accel_max)..=((input_max - u0) / g).min(accel_max)
+    };
+    let levels = |k: usize| (limit[k] / delta).floor() as usize; // speeds i·δ, i = 1 …
+    let inf = f64::INFINITY;
+    // J_{N−1}: to rest at the end.
+    let mut next: Vec<f64> = (0..=levels(n - 1))
+        .map(|i| {
+            let v = i as f64 * delta;
+            if i > 0 && vdot_range(v).contains(&(-v * v / dx[n - 1])) {
+                dx[n - 1] / v
+            } else {
+                inf
+            }
+        })
+        .collect();
+    for k in (0..n - 1).rev() {
+        // sparse table of range minima over J_{k+1}
+        let mut table = vec![next.clone()];
+        while 1 << table.len() <= next.len() {
+            let (h, prev) = (1 << (table.len() - 1), table.last().unwrap());
+            table.push(
+                (0..next.len() + 1 - 2 * h)
+                    .map(|i| prev[i].min(prev[i + h]))
+                    .collect(),
+            );
+        }
+        let range_min = |lo: usize, hi: usize| {
+            let j = (usize::BITS - 1 - (hi - lo + 1).leading_zeros()) as usize;
+            table[j][lo].min(table[j][hi + 1 - (1 << j)])
+        };
+        next = (0..=levels(k))
+            .map(|i| {
+                let v = i as f64 * delta;
+                if i == 0 {
+                    return inf;
+                }
+                let r = vdot_range(v);
+                // v_{k+1} = v + v̇ Δx_k / v, on the grid and within J_{k+1}'s levels
+                let lo = ((v + r.start() * dx[k] / v) / delta - 1e-9).ceil().max(1.0) as usize;
+                let hi = (((v + r.end() * dx[k] / v) / delta + 1e-9).floor() as usize)
+                    .min(next.len() - 1);
+                if r.start() > r.end() || lo > hi {
+                    inf
+                } else {
+                    dx[k] / v + range_min(lo, hi)
+                }
+            })
+            .collect();
+    }
+    (1..next.len())
+        .filter(|&i| {
+            let v = i as f64 * delta;
+            vdot_range(v).contains(&(v * v / dx[0]))
+        })
+        .map(|i| next[i])
+        .fold(inf, f64::min)
+}
+
 #[test]
 fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
-    // The numbers of the README (known limitations), printed with --nocapture: a 377 m route,
-    // 56/66/42 km/h, flat, the truck. Measured: T_min 41.96 / 40.89 / 39.03 / 37.04 s and the
-    // gap 1.2–1.9 / 2.3–3.0 / 4.4–5.2 / 8.3–10.5 % at 5 / 10 / 25 / 50 m (slowdowns 0–5 %).
+    // The README's figures (known limitations) on a 377 m route, 56/66/42 km/h, flat, the
+    // truck, printed with --nocapture. The temporal discretisation's T_min at each spacing is
+    // checked against a dynamic programme over its segment speeds (`temporal_min_time_dp`),
+    // the gap to the convex reference (exact kinetic energy) against its growth with the
+    // spacing and a bound linear in it.
     let length = 376.92875454291794;
     let lk = [56.327657998809855, 66.3068893445764, 42.29537811608999];
     let signs: Vec<(f64, f64)> = lk
@@ -615,24 +704,69 @@ fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
         .map(|(i, &l)| (i as f64 * length / 3.0, l))
         .collect();
     let route = presets::route_from_signs(length, &signs, |_| 0.0, 10.0);
+    // The limit in force at x (a sign's limit holds from its position on).
+    let in_force = |x: f64| {
+        let s = signs
+            .iter()
+            .rev()
+            .find(|s| s.0 <= x + 1e-9)
+            .unwrap_or(&signs[0]);
+        s.1 / 3.6
+    };
     // These are the temporal discretisation's figures (segment speeds at midpoints): method
     // temporal for the minimum time and the plans, reference on for the gap.
     let (model, limits) = (truck(), truck_limits());
-    let mut last_tmin = f64::INFINITY;
-    for (spacing, tmin_expected, gap_lo, gap_hi) in [
-        (5.0, 41.96, 0.012, 0.019),
-        (10.0, 40.89, 0.023, 0.030),
-        (25.0, 39.03, 0.044, 0.052),
-        (50.0, 37.04, 0.083, 0.105),
-    ] {
+    let (mut last_tmin, mut last_gap) = (f64::INFINITY, 0.0f64); // at the previous spacing
+    for spacing in [5.0, 10.0, 25.0, 50.0] {
         let mt = plan::minimum_time_by(&route, &model, &limits, spacing, Method::Temporal).unwrap();
+        let x = &mt.plan.x;
+        // The grid: a node every `spacing` metres, at each sign and at the end.
+        let mut nodes: Vec<f64> = (0..)
+            .map(|i| i as f64 * spacing)
+            .take_while(|&p| p < length - 1e-9)
+            .collect();
+        nodes.extend(signs.iter().map(|s| s.0).filter(|&p| p > 0.0));
+        nodes.push(length);
+        nodes.sort_by(f64::total_cmp);
+        nodes.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        assert_eq!(x.len(), nodes.len(), "{spacing} m");
         assert!(
-            (mt.time - tmin_expected).abs() < 0.05,
-            "{spacing} m: T_min {}",
+            x.iter().zip(&nodes).all(|(a, b)| (a - b).abs() < 1e-9),
+            "{spacing} m"
+        );
+        // Segment k obeys the least limit in force on [x_{k−1}, x_{k+1}] (a segment next to a
+        // sign keeps the lower limit on both sides, `plan::Grid`).
+        let limit: Vec<f64> = (0..x.len() - 1)
+            .map(|k| {
+                let (a, b) = (x[k.saturating_sub(1)], x[k + 1]);
+                signs
+                    .iter()
+                    .filter(|s| s.0 > a && s.0 <= b + 1e-9)
+                    .map(|s| s.1 / 3.6)
+                    .fold(in_force(a), f64::min)
+            })
+            .collect();
+        let dp = temporal_min_time_dp(&model, limits.accel_max, CASE_A_INPUT_MAX, x, &limit, 1e-3);
+        let fine =
+            temporal_min_time_dp(&model, limits.accel_max, CASE_A_INPUT_MAX, x, &limit, 5e-4);
+        println!("spacing {spacing} m: T_min {:.3} s, dynamic programme {dp:.3} s (δ 1e-3) / {fine:.3} s (δ 5e-4)", mt.time);
+        // The DP is an upper bound that converges from above, linearly in δ (measured: its
+        // excess halves with δ); the planner's T_min must be below it and within 3 ms of its
+        // extrapolation to δ → 0.
+        let limit_dp = 2.0 * fine - dp;
+        assert!(
+            fine <= dp + 1e-12 && dp - fine < 0.02,
+            "{spacing} m: DP {dp} → {fine}"
+        );
+        assert!(
+            mt.time <= fine + 1e-9 && (mt.time - limit_dp).abs() < 3e-3,
+            "{spacing} m: T_min {} against the dynamic programme's {fine} (δ → 0: {limit_dp})",
             mt.time
         );
+        // A coarser grid plans a quicker start: T_min falls with the spacing.
         assert!(mt.time < last_tmin);
         last_tmin = mt.time;
+        let mut gaps = vec![];
         for s in [0.0, 0.01, 0.05] {
             let opts = PlanOptions {
                 final_time: Some((1.0 + s) * mt.time),
@@ -648,11 +782,20 @@ fn on_a_short_route_the_grid_sets_the_minimum_time_and_the_reference_gap() {
                 "spacing {spacing} m, slowdown {s}: T_min {:.2} s, gap {:.4}",
                 mt.time, gap
             );
-            assert!(
-                gap > gap_lo - 0.003 && gap < gap_hi + 0.003,
-                "{spacing} m, {s}: gap {gap}"
-            );
+            gaps.push(gap);
         }
+        // The gap is the error of the first-order discretisation against the exact kinetic
+        // energy: positive, every gap at this spacing above every gap at the finer one, and
+        // growing at most linearly with the spacing (2 % + 0.2 % per metre).
+        let (lo, hi) = gaps
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &g| (l.min(g), h.max(g)));
+        assert!(
+            lo > last_gap,
+            "{spacing} m: gaps {gaps:?}, finer grid up to {last_gap}"
+        );
+        assert!(hi < 0.02 + 0.002 * spacing, "{spacing} m: gaps {gaps:?}");
+        last_gap = hi;
     }
 }
 

@@ -1,7 +1,11 @@
-//! Real logs (issue 9): the EV preset fitted on the four MOTIVES BEV logs, cross-validated; the
-//! truck log with its own structure; bad real-world input errors or carries a warning.
-//! The tolerances record what was measured (see the final report of the `real` branch) with a
-//! margin, so a regression in the fit, the energy model or the readers shows.
+//! Real logs: the EV preset fitted on the four MOTIVES BEV logs, cross-validated; the truck log
+//! with its own structure; bad real-world input errors or carries a warning.
+//!
+//! The cross-validation's cells, the urban trip taken flat and the grade check are compared
+//! with the committed results of the `real` study (`paper/results/real.json`), because the
+//! README's table and paragraph are written from that file: a change in the fit, the energy
+//! model or the readers that moves them fails here until `make paper` has rewritten the JSON
+//! and the README. Measured energies are recomputed from the logs' own columns.
 
 use ecodrive::data::{Log, LogOptions};
 use ecodrive::estimate::{
@@ -57,6 +61,54 @@ fn err(cv: &CrossValidation, tr: &str, te: &str) -> f64 {
     cv.cell(tr, te).unwrap().energy_error_percent.unwrap()
 }
 
+/// `paper/results/real.json`, the committed output of `cargo run --release --example paper --
+/// real` (see the module docs for why the tests read it).
+fn committed() -> serde_json::Value {
+    serde_json::from_str(&read("paper/results/real.json")).expect("paper/results/real.json")
+}
+
+/// `x` against the committed `expected` within `tol`, with what it is in the message.
+fn agrees(what: &str, x: f64, expected: &serde_json::Value, tol: f64) {
+    let e = expected
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what}: no number in real.json"));
+    assert!(
+        (x - e).abs() <= tol,
+        "{what}: {x} against {e} in paper/results/real.json (rerun `make paper` if the change is meant)"
+    );
+}
+
+/// The battery energy [kWh] of a MOTIVES CSV recomputed from its columns: the trapezoid of
+/// P = −Σ V·I over its voltage/current pairs (the current is negative when drawing), and the
+/// same of its logged `batt_power_W` column.
+fn logged_energy(file: &str) -> (f64, f64) {
+    let text = read(&format!("data/logs/{file}"));
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name);
+    let pairs: Vec<(usize, usize)> = [
+        ("batt_voltage_V", "batt_current_A"),
+        ("batt_voltage2_V", "batt_current2_A"),
+    ]
+    .iter()
+    .filter_map(|(v, i)| Some((col(v)?, col(i)?)))
+    .collect();
+    let (t, p) = (col("t_s").unwrap(), col("batt_power_W").unwrap());
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    let trapezoid = |f: &dyn Fn(&[f64]) -> f64| {
+        rows.windows(2)
+            .map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * (w[1][t] - w[0][t]))
+            .sum::<f64>()
+            / 3.6e6
+    };
+    (
+        trapezoid(&|r| -pairs.iter().map(|&(v, i)| r[v] * r[i]).sum::<f64>()),
+        trapezoid(&|r| r[p]),
+    )
+}
+
 #[test]
 fn cross_validation_table_over_the_four_car_logs() {
     let cv = table();
@@ -64,44 +116,48 @@ fn cross_validation_table_over_the_four_car_logs() {
     assert_eq!(cv.cells.len(), 16);
     assert!(cv.cells.iter().all(|c| c.error.is_none()), "{cv:?}");
     assert!(cv.fits.iter().all(|f| f.error.is_none()));
-    // Measured (2 Hz copies, `cargo run --release --example paper -- real`), energy error %:
-    //   train \ test   udds     hwfet    urban001  express027
-    //   udds          +0.33    +0.40    −20.53     −9.23
-    //   hwfet         +3.16    +0.04    −15.42     −8.96
-    //   urban001     +19.06    +7.25     −0.20     −7.99
-    //   express027    +7.77    +4.56    −10.89     −0.30
-    // Each cell is asserted within ±1.5 points of that (±1 on the diagonal and UDDS → HWFET), so
-    // a change in the fit, the loss model or the readers shows in either direction.
-    let near = |tr: &str, te: &str, measured: f64, tol: f64| {
-        let e = err(&cv, tr, te);
-        assert!(
-            (e - measured).abs() < tol,
-            "{tr} → {te}: {e:+.2} % (measured {measured:+.2} %)"
+    // Every cell as the committed study has it, to a tenth of the precision the README prints
+    // (fit % to 0.1, energy error to 0.01 or 0.1 points).
+    let json = committed();
+    let cells = json["crossValidation"]["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 16);
+    for c in cells {
+        let (tr, te) = (c["train"].as_str().unwrap(), c["test"].as_str().unwrap());
+        let cell = cv.cell(tr, te).unwrap();
+        agrees(
+            &format!("{tr} → {te} fit %"),
+            cell.fit_percent.unwrap(),
+            &c["fitPercent"],
+            0.01,
         );
-    };
-    for (tr, te, m) in [
-        ("udds", "udds", 0.33),
-        ("hwfet", "hwfet", 0.04),
-        ("urban001", "urban001", -0.20),
-        ("express027", "express027", -0.30),
-        ("udds", "hwfet", 0.40),
-    ] {
-        near(tr, te, m, 1.0);
+        agrees(
+            &format!("{tr} → {te} energy error %"),
+            err(&cv, tr, te),
+            &c["energyErrorPercent"],
+            0.001,
+        );
     }
-    for (tr, te, m) in [
-        ("udds", "urban001", -20.53),
-        ("udds", "express027", -9.23),
-        ("hwfet", "udds", 3.16),
-        ("hwfet", "urban001", -15.42),
-        ("hwfet", "express027", -8.96),
-        ("urban001", "udds", 19.06),
-        ("urban001", "hwfet", 7.25),
-        ("urban001", "express027", -7.99),
-        ("express027", "udds", 7.77),
-        ("express027", "hwfet", 4.56),
-        ("express027", "urban001", -10.89),
+    // The measured side of each cell is the test log's battery energy, recomputed here from
+    // its voltage and current columns; the logs' own power column agrees within 0.2 % (0.01 %
+    // on the dyno, 0.10 and 0.13 % on the road trips).
+    for (name, file) in [
+        ("udds", "bev_motives_dyno_udds_2hz.csv"),
+        ("hwfet", "bev_motives_dyno_hwfet_2hz.csv"),
+        ("urban001", "bev_motives_road_001_urban_2hz.csv"),
+        ("express027", "bev_motives_road_027_expressway_2hz.csv"),
     ] {
-        near(tr, te, m, 1.5);
+        let (vi, column) = logged_energy(file);
+        assert!(
+            (vi - column).abs() < 2e-3 * column.abs(),
+            "{file}: {vi} vs {column} kWh"
+        );
+        for tr in ["udds", "hwfet", "urban001", "express027"] {
+            let m = cv.cell(tr, name).unwrap().measured_kwh.unwrap();
+            assert!(
+                (m - vi).abs() < 1e-9 * vi.abs(),
+                "{tr} → {name}: measured {m} vs {vi} kWh"
+            );
+        }
     }
     // The must-show cells that hold: UDDS → HWFET within 3 %, UDDS → expressway within 10 %,
     // the expressway on every other log and the urban trip on the dyno HWFET and the expressway
@@ -123,8 +179,8 @@ fn cross_validation_table_over_the_four_car_logs() {
         .cells
         .iter()
         .all(|c| c.energy_error_percent.unwrap().abs() < 25.0));
-    // Speed fit % (simulated through the inverse of the loss model). Measured: diagonal 92.5,
-    // 93.4, 82.2, 81.4; UDDS ↔ HWFET 92.9 / 91.8; expressway → UDDS, HWFET 88.0, 86.7.
+    // Speed fit % (simulated through the inverse of the loss model): floors for the diagonal,
+    // the dyno pair and the expressway model on the dyno logs.
     for n in ["udds", "hwfet", "urban001", "express027"] {
         assert!(cv.cell(n, n).unwrap().fit_percent.unwrap() > 80.0, "{n}");
     }
@@ -144,8 +200,10 @@ fn cross_validation_table_over_the_four_car_logs() {
 
 #[test]
 fn the_urban_outliers_come_from_its_elevation() {
-    // The dyno models on the urban trip with and without its slope (33 m net descent).
-    // Measured: UDDS −20.53 % with slope, −0.55 % flat; HWFET −15.42 %, +4.43 %.
+    // The dyno models on the urban trip with and without its slope: taken flat they predict it
+    // far better (the README's paragraph, from the committed `urbanFlat`). The descent the
+    // grade term sees, ∫ v α dt, is the log's own elevation change (first to last sample of
+    // its integer-metre `elevation_m` column) within the smoothing's metre.
     use ecodrive::estimate::log_energy;
     let urban = car_log("bev_motives_road_001_urban_2hz.csv", false);
     let drop: f64 = {
@@ -157,13 +215,34 @@ fn the_urban_outliers_come_from_its_elevation() {
             })
             .sum()
     };
-    assert!((drop + 32.1).abs() < 0.5, "∫ v α dt = {drop} m");
+    let text = read("data/logs/bev_motives_road_001_urban_2hz.csv");
+    let col = text
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|h| h == "elevation_m")
+        .unwrap();
+    let elevation = |line: &str| line.split(',').nth(col).unwrap().parse::<f64>().unwrap();
+    let rise = elevation(text.lines().last().unwrap()) - elevation(text.lines().nth(1).unwrap());
+    assert!(
+        rise < -30.0 && (drop - rise).abs() < 1.5,
+        "∫ v α dt = {drop} m, elevation {rise} m"
+    );
+    let json = committed();
+    agrees("urban descent", -drop, &json["urbanFlat"]["descentM"], 1e-9);
     let mut flat = urban.clone();
     flat.alpha = None;
-    for (file, with_slope, without) in [
-        ("bev_motives_dyno_udds_2hz.csv", -20.53, -0.55),
-        ("bev_motives_dyno_hwfet_2hz.csv", -15.42, 4.43),
+    for (name, file) in [
+        ("udds", "bev_motives_dyno_udds_2hz.csv"),
+        ("hwfet", "bev_motives_dyno_hwfet_2hz.csv"),
     ] {
+        let row = json["urbanFlat"]["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["train"] == name)
+            .unwrap();
         let f = fit_ev(&car_log(file, true), &ecodrive::presets::car_real_preset()).unwrap();
         let e = |l: &Log| {
             log_energy(&f.model, l, f.derivative_window)
@@ -172,16 +251,31 @@ fn the_urban_outliers_come_from_its_elevation() {
                 .unwrap()
         };
         let (es, ef) = (e(&urban), e(&flat));
-        assert!((es - with_slope).abs() < 1.5, "{file}: {es}");
-        assert!((ef - without).abs() < 1.5, "{file}: {ef}");
+        agrees(
+            &format!("{name} on the urban trip"),
+            es,
+            &row["withSlopePercent"],
+            0.001,
+        );
+        agrees(
+            &format!("{name} on the urban trip, flat"),
+            ef,
+            &row["flatPercent"],
+            0.001,
+        );
+        assert!(
+            es < -10.0 && ef.abs() < 0.5 * es.abs(),
+            "{name}: {es} with slope, {ef} flat"
+        );
     }
 }
 
 #[test]
 fn the_grade_check_tells_an_elevation_the_motion_shows_from_one_it_does_not() {
-    // fitGrade: θ_α fitted in [−g, 0]. Measured: urban 001 1.0 (at the bound: its speed data
-    // support the whole 33 m descent), expressway 027 0.774; the urban slope played backwards
-    // in time (same values, no longer where the car climbs or descends) 0, the lower bound.
+    // fitGrade: θ_α fitted in [−g, 0]: urban 001 at the bound 1 (its speed data support the
+    // whole descent), expressway 027 as the committed `gradeCheck` has it; the urban slope
+    // played backwards in time (same values, no longer where the car climbs or descends)
+    // near 0, the lower bound.
     let opts = EvPresetOptions {
         fit_grade: true,
         ..presets::car_real_preset()
@@ -191,7 +285,15 @@ fn the_grade_check_tells_an_elevation_the_motion_shows_from_one_it_does_not() {
     let express = car_log("bev_motives_road_027_expressway_2hz.csv", false);
     let (su, se) = (share(&urban), share(&express));
     assert!(su > 0.95 && su <= 1.0 + 1e-9, "urban {su}");
-    assert!((se - 0.774).abs() < 0.08, "expressway {se}");
+    let committed_share = committed()["gradeCheck"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["log"] == "express027")
+        .unwrap()["gradeShare"]
+        .clone();
+    agrees("expressway grade share", se, &committed_share, 1e-6);
+    assert!(se > 0.2 && se < 0.95, "expressway {se}: neither bound");
     let mut scrambled = urban.clone();
     if let Some(a) = scrambled.alpha.as_mut() {
         a.reverse();
@@ -266,7 +368,8 @@ fn validation_reports_residual_tests_with_their_bands() {
     assert!(!r.residual_autocorrelation.passes);
     assert!(r.residual_autocorrelation.values[0] > 0.5);
     assert!(r.energy.traction_kwh > 0.0 && r.energy.regen_kwh < 0.0);
-    assert!((r.energy.measured_kwh.unwrap() - 1.947).abs() < 0.01);
+    let (measured, _) = logged_energy("bev_motives_dyno_hwfet_2hz.csv");
+    assert!((r.energy.measured_kwh.unwrap() - measured).abs() < 1e-9 * measured);
     // A torque model cannot be validated on a power log (the real truck log is read as shaft
     // power now, so the torque model comes from a generated truck log).
     let truck = ecodrive::sim::generate_log(

@@ -63,8 +63,46 @@ fn tau_zero_both_designs_give_the_same_rise_time() {
         r.rise_time_model_based.unwrap(),
     );
     assert!((mf - mb).abs() < 1e-3 * mb, "{mf} vs {mb}");
-    // Measured: 0.3960 s, with M_T = 1.2999 the active constraint (see the report).
-    assert!((mb - 0.396).abs() < 0.01, "{mb}");
+    // At τ = 0 the model is exact and the fastest design within the margins is the one on
+    // the M_T bound: M_T ≤ 1.3 is active (the bisection's last step is within 1e-3 of it),
+    // M_S ≤ 1.7 is not, and the rise time is what that design gives (README, **robust**;
+    // `bench/robust/definitions.py` recomputes it independently, 0.396 s).
+    let o = StudyOptions::default();
+    let (ms, mt) = (r.ms_model_based.unwrap(), r.mt_model_based.unwrap());
+    assert!(mt <= o.mt_max + 1e-9 && mt > o.mt_max - 1e-3, "M_T {mt}");
+    assert!(ms < o.ms_max - 0.1, "M_S {ms}");
+    assert!(mb > 0.3 && mb < 0.5, "{mb}");
+}
+
+#[test]
+fn the_default_study_gives_the_committed_rise_times() {
+    // The README's table is written from the committed study (`paper/results/robust.json`,
+    // `make paper`): every rise time of the default study must still be the committed one.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/paper/results/robust.json");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    assert_eq!(
+        json["rows"].as_array().unwrap().len(),
+        default_study().rows.len()
+    );
+    for (row, c) in default_study()
+        .rows
+        .iter()
+        .zip(json["rows"].as_array().unwrap())
+    {
+        assert_eq!(Some(row.tau), c["tau"].as_f64());
+        for (ours, key) in [
+            (row.rise_time_model_free, "riseTimeModelFree"),
+            (row.rise_time_model_based, "riseTimeModelBased"),
+        ] {
+            let (x, e) = (ours.unwrap(), c[key].as_f64().unwrap());
+            assert!(
+                (x - e).abs() <= 1e-6 * e,
+                "τ {}: {key} {x} against {e} in robust.json (rerun `make paper` if meant)",
+                row.tau
+            );
+        }
+    }
 }
 
 #[test]

@@ -3,7 +3,20 @@
 // the carReal route; then back to the truck example. No page error, no foreign request.
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
 import { start } from "./harness.mjs";
+
+// The committed `real` study (paper/results/real.json, `make paper`), which the README's table
+// is written from, is the reference for the page's figures: the page fits the same preset on
+// the same logs (www/examples/ holds copies of data/logs/) but reads the example log its own
+// way, so its fit differs a little (measured: speed fit 88.3 % against the study's 88.07 %,
+// A 182.9 N against 184.7 N with the grade check) and each figure is held within `tol` of
+// the study's.
+const committed = JSON.parse(readFileSync(new URL("../../paper/results/real.json", import.meta.url), "utf8"));
+const cell = committed.crossValidation.cells.find((c) => c.train === "express027" && c.test === "udds");
+const expressGrade = committed.gradeCheck.find((g) => g.log === "express027");
+const near = (shown, value, tol, what) =>
+  assert.ok(Math.abs(shown - value) <= tol, `${what}: page ${shown}, study ${value}`);
 
 let h;
 before(async () => { h = await start(); });
@@ -35,13 +48,11 @@ test("the real BEV example shows plausible physics, validation and a plan on car
     const eta = num(await text(id));
     assert.ok(eta >= 0.7 && eta <= 1, `${id} ${eta}`);
   }
-  // express027 → UDDS in `cargo run --release --example paper -- real`: 88.0 % / +7.77 %.
-  const fit = num(await text("ev-val-fit"));
-  assert.ok(Math.abs(fit - 88.0) <= 2, `validation fit ${fit} %`);
-  const err = num(await text("ev-val-error"));
-  assert.ok(Math.abs(err - 7.77) <= 2, `energy error ${err} %`);
-  const measured = num(await text("ev-val-measured"));
-  assert.ok(Math.abs(measured - 1.364) < 0.01, `measured ${measured} kWh`);
+  // The study's express027 → UDDS cell.
+  near(num(await text("ev-val-fit")), cell.fitPercent, 2, "validation fit %");
+  near(num(await text("ev-val-error")), cell.energyErrorPercent, 2, "energy error %");
+  // The validation log is the same file read the same way: its measured energy as printed.
+  near(num(await text("ev-val-measured")), cell.measuredKwh, 0.0005 + 1e-9, "measured kWh");
   assert.ok(num(await h.page.getAttribute("#chart-validation", "data-points")) > 2000, "validation chart has data");
   // Planned on the carReal route (2 km, 50/80/50 km/h): limits and a plan in the car's range.
   assert.equal(await h.page.inputValue('input[data-i="1"][data-k="kmh"]'), "80");
@@ -60,11 +71,9 @@ test("the elevation check fits the grade term and reports the share the motion s
   await h.page.check("#fit-grade");
   await h.page.waitForSelector("#ev-grade-share", { timeout: 120_000 });
   await idle();
-  // express027 in `cargo run --release --example paper -- real` (gradeCheck): 0.774, A 184.7 N.
-  const share = num(await text("ev-grade-share"));
-  assert.ok(Math.abs(share - 0.774) < 0.05, `grade share ${share}`);
-  const a = num(await text("ev-road-a"));
-  assert.ok(Math.abs(a - 184.7) < 10, `A ${a} N`);
+  // express027 in the study's gradeCheck.
+  near(num(await text("ev-grade-share")), expressGrade.gradeShare, 0.05, "grade share");
+  near(num(await text("ev-road-a")), expressGrade.roadLoadA, 10, "A [N]");
   await h.page.uncheck("#fit-grade");
   await h.page.waitForFunction(() => !document.getElementById("ev-grade-share"), null, { timeout: 120_000 });
   await idle();

@@ -1,9 +1,15 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
 import eco from "./helpers.mjs";
 
 test("version matches Cargo.toml", () => {
-  assert.match(eco.version(), /^\d+\.\d+\.\d+$/);
+  const toml = readFileSync(new URL("../../Cargo.toml", import.meta.url), "utf8");
+  // The version line of the [package] table (not of a dependency).
+  const table = toml.split(/^\[/m).find((t) => t.startsWith("package]"));
+  const m = table?.match(/^version\s*=\s*"([^"]+)"/m);
+  assert.ok(m, "Cargo.toml has a [package] version");
+  assert.equal(eco.version(), m[1]);
 });
 
 test("cases() gives the paper's two cases, the real car and the bus route with typed routes", () => {

@@ -12,10 +12,24 @@ const udds = eco.parseLog(example("bev_motives_dyno_udds_2hz.csv"), eco.realLogO
 // Trained on one log, once: fitEv takes a few seconds in wasm.
 const fit = eco.fitEv(road, carReal.evPreset);
 
-// `cargo run --release --example paper -- real`, train express027 → test udds: speed fit
-// 88.0 %, energy error +7.77 % (README, **real**; tests/real.rs asserts it natively).
-const PAPER_FIT = 88.0;
-const PAPER_ENERGY_ERROR = 7.77;
+// The committed `real` study (paper/results/real.json, `make paper`), which the README's
+// table is written from and tests/real.rs holds the native library to: the package on the
+// same logs (www/examples/ holds byte-identical copies of data/logs/) must give its figures.
+const committed = JSON.parse(readFileSync(new URL("../../paper/results/real.json", import.meta.url), "utf8"));
+const cell = committed.crossValidation.cells.find((c) => c.train === "express027" && c.test === "udds");
+const expressGrade = committed.gradeCheck.find((g) => g.log === "express027");
+// Battery energy of a MOTIVES CSV from its columns: the trapezoid of P = −Σ V·I [kWh].
+const loggedKwh = (text) => {
+  const [head, ...rows] = text.trim().split("\n").map((l) => l.split(","));
+  const col = (n) => head.indexOf(n);
+  const pairs = [["batt_voltage_V", "batt_current_A"], ["batt_voltage2_V", "batt_current2_A"]]
+    .map(([v, i]) => [col(v), col(i)]).filter(([v, i]) => v >= 0 && i >= 0);
+  const t = col("t_s");
+  const p = (r) => -pairs.reduce((s, [v, i]) => s + Number(r[v]) * Number(r[i]), 0);
+  let e = 0;
+  for (let k = 1; k < rows.length; k++) e += 0.5 * (p(rows[k]) + p(rows[k - 1])) * (rows[k][t] - rows[k - 1][t]);
+  return e / 3.6e6;
+};
 
 test("realLogOptions and the carReal case carry the real-log reader and preset options", () => {
   assert.deepEqual(eco.realLogOptions("road"), carReal.logOptions.road);
@@ -50,10 +64,11 @@ test("fitEv on the expressway log gives plausible physics", () => {
 
 test("fitEv's grade check (fitGrade) reports the share of the elevation's grade the motion supports", () => {
   assert.equal(fit.physics.gradeShare, null, "θ_α fixed by default");
-  // express027 in `cargo run --release --example paper -- real` (gradeCheck): 0.774.
+  // express027 in the committed study's gradeCheck.
   const checked = eco.fitEv(road, { ...carReal.evPreset, fitGrade: true });
   const s = checked.physics.gradeShare;
-  assert.ok(Math.abs(s - 0.774) < 0.05, `grade share ${s}`);
+  assert.ok(Math.abs(s - expressGrade.gradeShare) < 1e-6, `grade share ${s} against ${expressGrade.gradeShare}`);
+  assert.ok(Math.abs(checked.physics.roadLoadA - expressGrade.roadLoadA) < 1e-6 * expressGrade.roadLoadA, `A ${checked.physics.roadLoadA}`);
   const alpha = checked.model.theta[checked.model.terms.indexOf("alpha")];
   assert.ok(Math.abs(alpha - -9.81 * s) < 1e-9, `θ_α ${alpha}`);
   assert.equal(eco.fitEv(udds, { ...carReal.evPreset, fitGrade: true }).physics.gradeShare, null, "flat dyno log");
@@ -62,9 +77,10 @@ test("fitEv's grade check (fitGrade) reports the share of the elevation's grade 
 
 test("validateModel on the UDDS dyno log matches the paper study's cell", () => {
   const v = eco.validateModel(fit.model, udds, { derivativeWindow: fit.derivativeWindow });
-  assert.ok(Math.abs(v.energy.errorPercent - PAPER_ENERGY_ERROR) <= 2, `energy error ${v.energy.errorPercent} %`);
-  assert.ok(Math.abs(v.fitPercent - PAPER_FIT) <= 2, `fit ${v.fitPercent} %`);
-  assert.ok(Math.abs(v.energy.measuredKwh - 1.364) < 0.01, `measured ${v.energy.measuredKwh} kWh`);
+  assert.ok(Math.abs(v.energy.errorPercent - cell.energyErrorPercent) < 1e-6, `energy error ${v.energy.errorPercent} % against ${cell.energyErrorPercent}`);
+  assert.ok(Math.abs(v.fitPercent - cell.fitPercent) < 1e-6, `fit ${v.fitPercent} % against ${cell.fitPercent}`);
+  const logged = loggedKwh(example("bev_motives_dyno_udds_2hz.csv"));
+  assert.ok(Math.abs(v.energy.measuredKwh - logged) < 1e-9 * logged, `measured ${v.energy.measuredKwh} kWh, the log's columns ${logged}`);
   assert.ok(v.simulated instanceof Float64Array && v.simulated.length === udds.t.length);
   assert.ok(v.energy.power instanceof Float64Array);
   const a = v.residualAutocorrelation, c = v.inputCrossCorrelation;
