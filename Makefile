@@ -13,6 +13,7 @@ setup:
 lint: setup
 	python3 scripts/check_layers.py --self-test
 	python3 scripts/check_layers.py src
+	python3 scripts/check_layers.py --layout README.md
 	python3 scripts/readme_paper.py --self-test
 	python3 scripts/readme_paper.py --check
 	cargo fmt --check

@@ -10,6 +10,11 @@ presets).
 
     python3 scripts/check_layers.py [SRC_DIR]     # default: src; exit 1 on an upward import
     python3 scripts/check_layers.py --self-test   # the fixtures in scripts/layers_fixture/
+    python3 scripts/check_layers.py --layout README.md   # the README's Layout table against the tree
+
+The layout check: every path the Layout table names exists (a row `src/x/` names paths inside
+`src/x/` as `sub/` or `file.rs`, other rows name paths from the repository root), and every
+folder under `src/` is named (as a row or inside its parent's row).
 """
 import os
 import re
@@ -64,6 +69,40 @@ def violations(src):
     return found
 
 
+def layout_problems(readme_text, root):
+    """What the README's Layout table names that does not exist, and the src/ folders it misses."""
+    m = re.search(r"^## Layout\n(.*?)(?=^## |\Z)", readme_text, re.S | re.M)
+    if not m:
+        return ["the README has no ## Layout section"]
+    problems, named = [], set()
+    for row in m.group(1).splitlines():
+        cells = [c.strip() for c in row.strip().strip("|").split("|")]
+        if len(cells) < 2 or not cells[0].startswith("`"):
+            continue
+        heads = re.findall(r"`([^`]+)`", cells[0])
+        for head in heads:
+            named.add(head.rstrip("/"))
+            if not os.path.exists(os.path.join(root, head)):
+                problems.append(f"Layout row `{head}`: no such path")
+        base = heads[0] if len(heads) == 1 and heads[0].startswith("src/") else None
+        for token in re.findall(r"`([^`]+)`", "|".join(cells[1:])):
+            if not re.fullmatch(r"[\w.-]+(/[\w.-]+)*/|[\w.-]+(/[\w.-]+)*\.(rs|py|mjs|json)", token) \
+                    or token.startswith(("pkg/", "target/")):  # build output, not in the tree
+                continue
+            where = base if base and not token.startswith(("src/", "tests/", "scripts/")) else None
+            path = os.path.join(where, token) if where else token
+            if where or "/" in token.rstrip("/"):
+                named.add(path.rstrip("/"))
+                if not os.path.exists(os.path.join(root, path)):
+                    problems.append(f"Layout row `{heads[0]}` names `{token}`: no {path}")
+    for dirpath, dirs, _ in os.walk(os.path.join(root, "src")):
+        for d in sorted(dirs):
+            rel = os.path.relpath(os.path.join(dirpath, d), root).replace(os.sep, "/")
+            if rel not in named:
+                problems.append(f"{rel}/ is not in the README's Layout table")
+    return problems
+
+
 def self_test():
     here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "layers_fixture")
     bad = violations(os.path.join(here, "up", "src"))
@@ -72,12 +111,30 @@ def self_test():
     assert any("`model` uses `crate::plan`" in b for b in bad), bad
     assert any("`data` uses `crate::presets`" in b for b in bad), bad
     assert good == [], f"the downward fixture must pass, got {good}"
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    with open(os.path.join(root, "README.md"), encoding="utf-8") as f:
+        readme = f.read()
+    assert layout_problems(readme, root) == [], layout_problems(readme, root)
+    missing = layout_problems(readme.replace("`traffic/`", "traffic"), root)
+    assert any("src/plan/traffic/ is not in" in p for p in missing), missing
+    ghost = layout_problems(readme.replace("`spatial/`", "`spatial/`, `ghost.rs`", 1), root)
+    assert any("no src/plan/ghost.rs" in p for p in ghost), ghost
     print("check_layers self-test: ok")
 
 
 def main():
     if sys.argv[1:] == ["--self-test"]:
         self_test()
+        return 0
+    if len(sys.argv) == 3 and sys.argv[1] == "--layout":
+        root = os.path.dirname(os.path.abspath(sys.argv[2]))
+        with open(sys.argv[2], encoding="utf-8") as f:
+            problems = layout_problems(f.read(), root)
+        for p in problems:
+            print(f"{sys.argv[2]}: {p}", file=sys.stderr)
+        if problems:
+            return 1
+        print("layout table ok")
         return 0
     src = sys.argv[1] if len(sys.argv) > 1 else "src"
     found = violations(src)

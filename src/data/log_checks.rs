@@ -1,5 +1,5 @@
-//! Checks that a log can identify a model at all, and warnings about real-data defects
-//! (issue 9): coarse updates, unit mix-ups, gaps.
+//! Checks that a log can identify a model at all, and warnings about real-data defects:
+//! coarse updates, unit mix-ups, gaps.
 //!
 //! Errors (`NotIdentifiable`): the vehicle never moves (max v < 0.5 m/s), or the input column
 //! is all zeros (the input gain θ_u multiplies a zero regressor and is undetermined).

@@ -1,4 +1,4 @@
-//! Cross-validation over a set of logs (issue 9): fit the EV preset on each log, validate on
+//! Cross-validation over a set of logs (the real BEV logs of `data/logs/`): fit the EV preset on each log, validate on
 //! every log (the diagonal is the training fit itself, simulated from measured initial speeds).
 //!
 //! For each pair (train i, test j) the table holds the simulated-speed fit % and the battery

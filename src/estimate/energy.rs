@@ -1,5 +1,5 @@
-//! Battery energy of a speed trace from a fitted model (issue 9, paper eq. efficiency and
-//! section 6.1): the same power model for a measured trip and for a plan.
+//! Battery energy of a speed trace from a fitted model (paper eq. efficiency and section 6.1,
+//! with the EV preset's drive-train losses): the same power model for a measured trip and for a plan.
 //!
 //! For each sample the inverse model π (paper eq. uBalance) gives the input that produces the
 //! trace's acceleration, and the model's efficiency turns it into battery power:

@@ -1,4 +1,4 @@
-//! Power-domain refinement of the EV preset (issue 9): fit the battery power itself.
+//! Power-domain refinement of the EV preset: fit the battery power itself.
 //!
 //! The energy a model predicts is ∫ P̂ dt with P̂ = [`super::energy::battery_power_for_motion`],
 //! so the parameters that predict energy best minimise the battery-power equation error. At

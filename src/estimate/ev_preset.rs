@@ -1,4 +1,4 @@
-//! The electric-vehicle structure preset (issue 9): split drive/regen battery power, auxiliary
+//! The electric-vehicle structure preset (battery-power logs): split drive/regen battery power, auxiliary
 //! power and road load, with physical bounds, and the physical quantities it implies.
 //!
 //! Physics. With battery power u [W] (discharge positive), wheel power P_w, equivalent mass

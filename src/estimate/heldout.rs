@@ -1,4 +1,5 @@
-//! Held-out evaluation of a fitted structure on blocked folds in time (issue 20).
+//! Held-out evaluation of a fitted structure on blocked folds in time (the default structure
+//! selection's criterion, [`super::select`]).
 //!
 //! The used samples are split into K contiguous blocks B_1 … B_K of (nearly) equal count, in
 //! time order, so that a block's neighbours, whose errors are correlated with its own, are not

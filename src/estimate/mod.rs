@@ -14,7 +14,7 @@
 //! * [`efficiency`] — θ7, θ8 by linear regression of measured power (paper section 6.1).
 //! * [`report`] — standard errors, 95 % intervals, correlation, fit %, RMSE, AIC.
 //! * [`ev_preset`] — the electric-vehicle structure (split drive/regen power, auxiliaries,
-//!   road load) with physical bounds and implied quantities (issue 9).
+//!   road load) with physical bounds and implied quantities.
 //! * [`energy`] — battery energy of a trace or a plan from the fitted power model.
 //! * [`validate`] — fit on one log, validate on another: fit %, energy error, residual tests.
 //! * [`crossval`] — the cross-validation table over a set of logs.

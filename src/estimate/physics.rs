@@ -1,4 +1,5 @@
-//! Physics checks of a fitted model and the quantities it implies (issue 20).
+//! Physics checks of a fitted model and the quantities it implies (equivalent mass, road
+//! load, grade share).
 //!
 //! For a road vehicle of equivalent mass m_eq (mass plus rotating inertia) and mass m,
 //!

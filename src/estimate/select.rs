@@ -1,5 +1,6 @@
 //! Automatic structure selection: candidate structures (terms, and the input lag) compared on
-//! held-out data (issue 20), or by the in-sample AIC.
+//! held-out data (the default: blocked folds in time, [`super::heldout`]), or by the
+//! in-sample AIC.
 //!
 //! 1. **Excitation.** The input must vary over the used samples (else θ_u cannot be told from
 //!    the constant term) and so must the speed; otherwise [`Error::NotIdentifiable`]. Each other

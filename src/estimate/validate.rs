@@ -1,4 +1,4 @@
-//! Validation of a fitted model on a log it was not fitted on (issue 9; Ljung 1999 ch. 16).
+//! Validation of a fitted model on a log it was not fitted on (Ljung 1999 ch. 16).
 //!
 //! * **Simulated-speed fit %**: the model is simulated from the test log's measured input and
 //!   slope (RK4, ZOH input, [`super::simulate`]), each run from the *measured* speed at its

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 /// One regressor of v̇ = Σ θ_i φ_i(u, v, α).
 ///
 /// Serialised as the strings `"u"`, `"u/v"`, `"1"`, `"v"`, `"v2"`, `"alpha"`, `"alpha2"`, and for
-/// the electric-vehicle preset (issue 9, beyond the paper's eq. NLdiff) `"u+/v"`, `"u-/v"`,
+/// the electric-vehicle preset (beyond the paper's eq. NLdiff: split drive/regen power) `"u+/v"`, `"u-/v"`,
 /// `"1/v"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Term {

@@ -209,7 +209,7 @@ pub struct CaseInfo {
     pub id: String,
     /// Human-readable title.
     pub title: String,
-    /// Paper section the case comes from.
+    /// Paper section the case comes from, or the source of a case beyond the paper.
     pub section: String,
     /// The truth plant that generates logs and closes the loop.
     pub plant: crate::sim::TruthPlant,
@@ -358,8 +358,8 @@ pub fn all() -> Vec<CaseInfo> {
         },
         CaseInfo {
             id: "carReal".into(),
-            title: "Real BEV (MOTIVES logs), flat 2 km route, 50/80 km/h (issue 9)".into(),
-            section: "issue 9".into(),
+            title: "Real BEV (MOTIVES logs), flat 2 km route, 50/80 km/h".into(),
+            section: "MOTIVES-LAB (MIT) real logs".into(),
             plant: crate::sim::TruthPlant::Car(case_real_car()),
             route: case_real_route(),
             accel_max: CASE_B_ACCEL_MAX,

@@ -43,7 +43,8 @@ pub fn zoh(ac: &DMatrix<f64>, bc: &DMatrix<f64>, h: f64) -> (DMatrix<f64>, DMatr
 /// h = 0.1), so s ≤ 6 squarings, which keep the result within a few ulps of nalgebra's Padé
 /// expm (a unit test checks 1e-13). It is written here rather than taken from nalgebra
 /// (`Matrix::exp`, Padé degree 3–13 with its norm estimates) because that code is ~15 KB of the
-/// wasm binary (`make bench` size target of the npm package, issue 6) for a 4×4 matrix.
+/// wasm binary (the npm package's gzipped size limit, `tests/js/pack.test.mjs`) for a 4×4
+/// matrix.
 /// Failure mode: a non-finite entry gives a non-finite result (callers check their inputs).
 pub fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
     let n = m.nrows();
