@@ -1,5 +1,6 @@
 //! Automatic structure selection: candidate structures (terms, and the input lag) compared on
-//! held-out data (issue 20), or by the in-sample AIC.
+//! held-out data (the default: blocked folds in time, [`super::heldout`]), or by the
+//! in-sample AIC.
 //!
 //! 1. **Excitation.** The input must vary over the used samples (else θ_u cannot be told from
 //!    the constant term) and so must the speed; otherwise [`Error::NotIdentifiable`]. Each other
@@ -482,7 +483,8 @@ pub(crate) fn select(
         .filter(|t| !est.terms.contains(t))
         .map(|&t| DroppedTerm {
             term: t,
-            reason: "held-out selection: the chosen structure without it is as good on held-out                      data (within the selection's tolerance of the best candidate), physical and smaller"
+            reason: "held-out selection: the chosen structure without it is as good on held-out \
+                     data (within the selection's tolerance of the best candidate), physical and smaller"
                 .into(),
         })
         .collect();
@@ -619,7 +621,8 @@ fn eliminate(
             dropped.push(DroppedTerm {
                 term,
                 reason: format!(
-                    "AIC changes by {d_aic:.1} when removed (lower is better); 95 % interval                      [{lo:.4e}, {hi:.4e}]"
+                    "AIC changes by {d_aic:.1} when removed (lower is better); 95 % interval \
+                     [{lo:.4e}, {hi:.4e}]"
                 ),
             });
             cur = without;
