@@ -122,16 +122,13 @@ pub(crate) fn greatest(
     fixed: &[Option<f64>],
 ) -> Result<Vec<f64>> {
     let n = grid.segments();
-    let m = rows.per_segment;
     let mut e: Vec<f64> = (0..=n).map(|j| fixed[j].unwrap_or(cap[j])).collect();
-    let fail = |k: usize| Error::InvalidRoute {
-        index: k,
-        message: format!(
-            "no speed profile meets the limits near x = {:.1} m (segment {k}): the \
-             acceleration, input or power limits cannot hold the vehicle on this grade or \
-             reach the boundary speed; relax the limits",
-            grid.x[k]
-        ),
+    let p = Passes {
+        grid,
+        ph,
+        rows,
+        cap,
+        fixed,
     };
     // Affine rows settle in two passes; power rows can creep for a thousand or more (a power
     // floor also bounds a braking segment's end from below, which the passes do not see), so
@@ -141,68 +138,90 @@ pub(crate) fn greatest(
     let max_passes = (2e6 / n.max(1) as f64).clamp(200.0, 2000.0) as usize;
     let mut settled = false;
     for _ in 0..max_passes {
-        let mut moved = false;
-        for k in 0..n {
-            let r = &rows.seg[k * m..(k + 1) * m];
-            let b = bound(
-                r,
-                ph,
-                grid.dx[k],
-                grid.slope[k],
-                e[k],
-                cap[k + 1],
-                Side::Upper,
-            )
-            .ok_or_else(|| fail(k))?;
-            if fixed[k + 1].is_some() {
-                if b < e[k + 1] * (1.0 - 1e-9) - 1e-12 {
-                    return Err(fail(k));
-                }
-            } else if b < e[k + 1] {
-                moved |= e[k + 1] - b > 1e-13 * cap[k + 1];
-                e[k + 1] = b;
-            }
-        }
-        for k in (0..n).rev() {
-            let r = &rows.seg[k * m..(k + 1) * m];
-            let b = bound(
-                r,
-                ph,
-                grid.dx[k],
-                grid.slope[k],
-                e[k + 1],
-                cap[k],
-                Side::Lower,
-            )
-            .ok_or_else(|| fail(k))?;
-            if fixed[k].is_some() {
-                if b < e[k] * (1.0 - 1e-9) - 1e-12 {
-                    return Err(fail(k));
-                }
-            } else if b < e[k] {
-                moved |= e[k] - b > 1e-13 * cap[k];
-                e[k] = b;
-            }
-        }
-        if !moved {
+        let forward = p.pass(&mut e, Side::Upper)?;
+        let backward = p.pass(&mut e, Side::Lower)?;
+        if !(forward || backward) {
             settled = true;
             break;
         }
     }
-    for k in 0..n {
-        if e[k] <= 0.0 && e[k + 1] <= 0.0 {
-            return Err(fail(k));
-        }
+    if let Some(k) = (0..n).find(|&k| e[k] <= 0.0 && e[k + 1] <= 0.0) {
+        return Err(p.fail(k));
     }
     if !settled {
-        // The last pass still moved: a row of the other side may be broken (found by the fuzz
-        // target `plan`: |a| 3.6e-4 above the limit after 200 passes). Never return that as
-        // the greatest feasible profile.
-        for k in 0..n {
-            let r = &rows.seg[k * m..(k + 1) * m];
-            let (dx, al) = (grid.dx[k], grid.slope[k]);
+        p.check_unsettled(&e, max_passes)?;
+    }
+    Ok(e)
+}
+
+/// What the passes of [`greatest`] read.
+struct Passes<'a> {
+    grid: &'a Grid,
+    ph: &'a Physics,
+    rows: &'a Rows,
+    cap: &'a [f64],
+    fixed: &'a [Option<f64>],
+}
+
+impl Passes<'_> {
+    /// No profile meets the limits at segment `k`.
+    fn fail(&self, k: usize) -> Error {
+        Error::InvalidRoute {
+            index: k,
+            message: format!(
+                "no speed profile meets the limits near x = {:.1} m (segment {k}): the \
+                 acceleration, input or power limits cannot hold the vehicle on this grade or \
+                 reach the boundary speed; relax the limits",
+                self.grid.x[k]
+            ),
+        }
+    }
+
+    /// One pass: forward (`Side::Upper`, E_{k+1} lowered to what segment k allows from E_k)
+    /// or backward (`Side::Lower`, E_k lowered to what can brake to E_{k+1}); `true` when a
+    /// node moved by more than 10⁻¹³ of its cap. A fixed node that would have to move is an
+    /// error.
+    fn pass(&self, e: &mut [f64], side: Side) -> Result<bool> {
+        let (n, m) = (self.grid.segments(), self.rows.per_segment);
+        let mut moved = false;
+        let mut visit = |k: usize| -> Result<()> {
+            let (from, to) = if side == Side::Upper {
+                (k, k + 1)
+            } else {
+                (k + 1, k)
+            };
+            let r = &self.rows.seg[k * m..(k + 1) * m];
+            let (dx, alpha) = (self.grid.dx[k], self.grid.slope[k]);
+            let b = bound(r, self.ph, dx, alpha, e[from], self.cap[to], side)
+                .ok_or_else(|| self.fail(k))?;
+            if self.fixed[to].is_some() {
+                if b < e[to] * (1.0 - 1e-9) - 1e-12 {
+                    return Err(self.fail(k));
+                }
+            } else if b < e[to] {
+                moved |= e[to] - b > 1e-13 * self.cap[to];
+                e[to] = b;
+            }
+            Ok(())
+        };
+        if side == Side::Upper {
+            (0..n).try_for_each(&mut visit)?;
+        } else {
+            (0..n).rev().try_for_each(&mut visit)?;
+        }
+        Ok(moved)
+    }
+
+    /// The last pass still moved: a row of the other side may be broken (found by the fuzz
+    /// target `plan`: |a| 3.6e-4 above the limit after 200 passes). Never return that as the
+    /// greatest feasible profile.
+    fn check_unsettled(&self, e: &[f64], max_passes: usize) -> Result<()> {
+        let m = self.rows.per_segment;
+        for k in 0..self.grid.segments() {
+            let r = &self.rows.seg[k * m..(k + 1) * m];
+            let (dx, al) = (self.grid.dx[k], self.grid.slope[k]);
             if r.iter().any(|row| {
-                row.side != Side::Energy && row_value(row, ph, dx, al, e[k], e[k + 1]) > 1e-9
+                row.side != Side::Energy && row_value(row, self.ph, dx, al, e[k], e[k + 1]) > 1e-9
             }) {
                 return Err(Error::InvalidRoute {
                     index: k,
@@ -211,11 +230,11 @@ pub(crate) fn greatest(
                          x = {:.1} m (segment {k}): the power limits interact with the \
                          acceleration limit there; relax powerMin/powerMax or change the grid \
                          spacing",
-                        grid.x[k]
+                        self.grid.x[k]
                     ),
                 });
             }
         }
+        Ok(())
     }
-    Ok(e)
 }

@@ -195,72 +195,17 @@ pub(crate) fn plan_state(
 ) -> Result<(Plan, Option<IpmState>)> {
     let started = Instant::now();
     let tmin = setup.min_time();
-    let (wins, least) = match windows(req.route, grid, setup) {
+    let (wins, least, tf) = match feasible_final_time(req, grid, setup, started) {
         Ok(w) => w,
-        Err(reason) => {
-            let tf = req.final_time.unwrap_or(tmin);
-            let p = Plan::infeasible(tf, tmin, Some(reason), Method::Spatial, started);
-            return Ok((p, None));
-        }
+        Err(p) => return Ok((*p, None)),
     };
-    let tf = req.final_time.unwrap_or(least);
-    if tf < least * (1.0 - 1e-9) {
-        let reason = if least > tmin * (1.0 + 1e-12) {
-            format!("the time windows need at least {least:.3} s; the final time is {tf} s")
-        } else {
-            format!("the final time {tf} s is below the minimum time {tmin:.3} s")
-        };
-        let mut p = Plan::infeasible(tf, least, Some(reason), Method::Spatial, started);
-        p.min_time = Some(least);
-        return Ok((p, None));
-    }
     let rows = Rows::new(grid, &setup.ph, req.limits, tf, &wins);
     if wins.is_empty() && tf <= tmin * (1.0 + 1e-9) {
         let (e, st) = (&setup.emax, PlanStatus::Optimal);
         let p = assemble(grid, &setup.ph, &rows, e, tf, tmin, st, 0, started);
         return Ok((p, None));
     }
-    let warm = req
-        .warm
-        .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
-    let start: Vec<f64> = match warm {
-        Some(w) => w.iter().map(|v| 0.5 * v * v).collect(),
-        None => {
-            // windows: a start that passes each inside it ([`start`]), else the uniform one
-            let within = (!wins.is_empty())
-                .then(|| start::window_start(grid, setup, &rows, &wins, tf))
-                .flatten();
-            within.unwrap_or_else(|| {
-                let c2 = tmin / tf;
-                setup.emax.iter().map(|e| e * c2).collect()
-            })
-        }
-    };
-    let mut ipm = Ipm::new(
-        grid,
-        &setup.ph,
-        &rows,
-        &setup.cap,
-        &setup.fixed,
-        req.settings,
-    );
-    if !req.state.is_some_and(|st| ipm.start_from(st)) {
-        ipm.start(&start, warm.is_some());
-    }
-    let mut r = ipm.run();
-    // lower time bounds (non-convex): the run above drops their negative curvature and may
-    // end near, not at, the optimum; the convex-concave rounds from its point finish it
-    if rows.has_lower_time_bounds()
-        && r.status != IpmStatus::Optimal
-        && r.e.iter().all(|v| v.is_finite())
-    {
-        let polished = convex_concave(grid, setup, &rows, req.settings, r.e.clone());
-        if polished.status == IpmStatus::Optimal {
-            let it = r.iterations + polished.iterations;
-            r = polished;
-            r.iterations = it;
-        }
-    }
+    let r = solve_rows(grid, setup, req, &rows, &wins, tf);
     let status = match r.status {
         IpmStatus::Optimal => PlanStatus::Optimal,
         IpmStatus::IterationLimit => PlanStatus::IterationLimit,
@@ -274,21 +219,123 @@ pub(crate) fn plan_state(
     }
     let (e, it) = (&r.e, r.iterations);
     let mut plan = assemble(grid, &setup.ph, &rows, e, tf, least, status, it, started);
-    plan.reason = match status {
+    plan.reason = stop_reason(status, &req.settings, plan.constraint_violation);
+    let state = (status == PlanStatus::Optimal).then_some(r.state);
+    Ok((plan, state))
+}
+
+/// The grid's windows, the least final time they allow and the final time asked for (the least
+/// one when none is given), or the `infeasible` plan saying why there is none.
+fn feasible_final_time(
+    req: &Request,
+    grid: &Grid,
+    setup: &Setup,
+    started: Instant,
+) -> std::result::Result<(Vec<NodeWindow>, f64, f64), Box<Plan>> {
+    let tmin = setup.min_time();
+    let (wins, least) = match windows(req.route, grid, setup) {
+        Ok(w) => w,
+        Err(reason) => {
+            let tf = req.final_time.unwrap_or(tmin);
+            let p = Plan::infeasible(tf, tmin, Some(reason), Method::Spatial, started);
+            return Err(Box::new(p));
+        }
+    };
+    let tf = req.final_time.unwrap_or(least);
+    if tf < least * (1.0 - 1e-9) {
+        let reason = if least > tmin * (1.0 + 1e-12) {
+            format!("the time windows need at least {least:.3} s; the final time is {tf} s")
+        } else {
+            format!("the final time {tf} s is below the minimum time {tmin:.3} s")
+        };
+        let mut p = Plan::infeasible(tf, least, Some(reason), Method::Spatial, started);
+        p.min_time = Some(least);
+        return Err(Box::new(p));
+    }
+    Ok((wins, least, tf))
+}
+
+/// The start of the interior-point method when no state is given: the warm node speeds of
+/// the request, else one that passes each window inside it ([`start`]), else the greatest
+/// profile scaled to the final time; and whether it is a warm start.
+fn start_point(
+    grid: &Grid,
+    setup: &Setup,
+    req: &Request,
+    rows: &Rows,
+    wins: &[NodeWindow],
+    tf: f64,
+) -> (Vec<f64>, bool) {
+    let warm = req
+        .warm
+        .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
+    if let Some(w) = warm {
+        return (w.iter().map(|v| 0.5 * v * v).collect(), true);
+    }
+    let within = (!wins.is_empty())
+        .then(|| start::window_start(grid, setup, rows, wins, tf))
+        .flatten();
+    let start = within.unwrap_or_else(|| {
+        let c2 = setup.min_time() / tf;
+        setup.emax.iter().map(|e| e * c2).collect()
+    });
+    (start, false)
+}
+
+/// The interior-point method on `rows`, from the request's state or [`start_point`], and the
+/// convex–concave rounds after it when lower time bounds kept it from `optimal`.
+fn solve_rows(
+    grid: &Grid,
+    setup: &Setup,
+    req: &Request,
+    rows: &Rows,
+    wins: &[NodeWindow],
+    tf: f64,
+) -> ipm::IpmResult {
+    let mut ipm = Ipm::new(
+        grid,
+        &setup.ph,
+        rows,
+        &setup.cap,
+        &setup.fixed,
+        req.settings,
+    );
+    if !req.state.is_some_and(|st| ipm.start_from(st)) {
+        let (start, warm) = start_point(grid, setup, req, rows, wins, tf);
+        ipm.start(&start, warm);
+    }
+    let mut r = ipm.run();
+    // lower time bounds (non-convex): the run above drops their negative curvature and may
+    // end near, not at, the optimum; the convex-concave rounds from its point finish it
+    if rows.has_lower_time_bounds()
+        && r.status != IpmStatus::Optimal
+        && r.e.iter().all(|v| v.is_finite())
+    {
+        let polished = convex_concave(grid, setup, rows, req.settings, r.e.clone());
+        if polished.status == IpmStatus::Optimal {
+            let it = r.iterations + polished.iterations;
+            r = polished;
+            r.iterations = it;
+        }
+    }
+    r
+}
+
+/// The plan's reason for a status short of `optimal`, in words.
+fn stop_reason(status: PlanStatus, settings: &IpmSettings, violation: f64) -> Option<String> {
+    match status {
         PlanStatus::IterationLimit => Some(format!(
             "the interior-point method stopped at its iteration limit ({}) before its \
-             tolerance; the plan is its last iterate (largest violation {:.1e})",
-            req.settings.max_iterations, plan.constraint_violation
+             tolerance; the plan is its last iterate (largest violation {violation:.1e})",
+            settings.max_iterations
         )),
         PlanStatus::NumericalError => Some(format!(
             "the interior-point method stalled above its reduced tolerance ({:.0e}); the plan \
-             is its best iterate (largest violation {:.1e})",
-            req.settings.tolerance_reduced, plan.constraint_violation
+             is its best iterate (largest violation {violation:.1e})",
+            settings.tolerance_reduced
         )),
         _ => None,
-    };
-    let state = (status == PlanStatus::Optimal).then_some(r.state);
-    Ok((plan, state))
+    }
 }
 
 /// Outer iterations of the convex–concave procedure at most.

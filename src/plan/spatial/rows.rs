@@ -174,93 +174,88 @@ impl Rows {
         windows: &[NodeWindow],
     ) -> Rows {
         let n = grid.segments();
-        let a = limits.accel_max;
         let vmax = grid.limit.iter().copied().fold(0.0, f64::max);
-        let energy_scale = ph.drive * a * grid.mean_spacing();
+        let energy_scale = ph.drive * limits.accel_max * grid.mean_spacing();
         let mut seg = Vec::new();
         let mut per_segment = 0;
         for k in 0..n {
-            let dx = grid.dx[k];
-            let mut rows = vec![Row {
-                p: ph.drive / energy_scale,
-                cs: -1.0,
-                ..Row::default()
-            }];
-            if ph.regen != ph.drive {
-                rows.push(Row {
-                    p: ph.regen / energy_scale,
-                    cs: -1.0,
-                    ..Row::default()
-                });
-            }
-            let ia = 1.0 / (a * dx);
-            rows.push(Row {
-                l0: -ia,
-                l1: ia,
-                r: -1.0,
-                side: Side::Upper,
-                ..Row::default()
-            });
-            rows.push(Row {
-                l0: ia,
-                l1: -ia,
-                r: -1.0,
-                side: Side::Lower,
-                ..Row::default()
-            });
-            let tbar = dx / vmax;
-            rows.extend(limit_rows(
-                ph,
-                dx,
-                tbar,
-                limits.input_min,
-                limits.input_max,
-                false,
-            ));
-            rows.extend(limit_rows(
-                ph,
-                dx,
-                tbar,
-                limits.power_min,
-                limits.power_max,
-                true,
-            ));
+            let rows = segment_rows(ph, limits, grid.dx[k], vmax, energy_scale);
             per_segment = rows.len();
             seg.extend(rows);
-        }
-        let ts = final_time;
-        let mut global = vec![Global {
-            end: n,
-            sign: 1.0,
-            r: -1.0,
-            tangent: None,
-        }];
-        for w in windows {
-            if let Some(l) = w.latest {
-                global.push(Global {
-                    end: w.node,
-                    sign: 1.0,
-                    r: -l / ts,
-                    tangent: None,
-                });
-            }
-            if let Some(e) = w.earliest {
-                global.push(Global {
-                    end: w.node,
-                    sign: -1.0,
-                    r: e / ts,
-                    tangent: None,
-                });
-            }
         }
         Rows {
             per_segment,
             pieces: if ph.regen != ph.drive { 2 } else { 1 },
             seg,
-            time_scale: ts,
-            global,
+            time_scale: final_time,
+            global: global_rows(n, final_time, windows),
         }
     }
+}
+
+/// The rows of one segment of length `dx`: the energy pieces (one when drive and regeneration
+/// coincide), the two acceleration rows, then the input and power limit rows (module docs).
+fn segment_rows(ph: &Physics, limits: &Limits, dx: f64, vmax: f64, energy_scale: f64) -> Vec<Row> {
+    let mut rows = vec![Row {
+        p: ph.drive / energy_scale,
+        cs: -1.0,
+        ..Row::default()
+    }];
+    if ph.regen != ph.drive {
+        rows.push(Row {
+            p: ph.regen / energy_scale,
+            cs: -1.0,
+            ..Row::default()
+        });
+    }
+    let ia = 1.0 / (limits.accel_max * dx);
+    for (sign, side) in [(1.0, Side::Upper), (-1.0, Side::Lower)] {
+        rows.push(Row {
+            l0: -sign * ia,
+            l1: sign * ia,
+            r: -1.0,
+            side,
+            ..Row::default()
+        });
+    }
+    let tbar = dx / vmax;
+    let (input, power) = (
+        (limits.input_min, limits.input_max),
+        (limits.power_min, limits.power_max),
+    );
+    rows.extend(limit_rows(ph, dx, tbar, input.0, input.1, false));
+    rows.extend(limit_rows(ph, dx, tbar, power.0, power.1, true));
+    rows
+}
+
+/// The global rows: the final time (Σ τ − T_f)/T_f ≤ 0, then each window's latest and
+/// earliest passing time, scaled by T_f.
+fn global_rows(n: usize, ts: f64, windows: &[NodeWindow]) -> Vec<Global> {
+    let mut global = vec![Global {
+        end: n,
+        sign: 1.0,
+        r: -1.0,
+        tangent: None,
+    }];
+    for w in windows {
+        if let Some(l) = w.latest {
+            global.push(Global {
+                end: w.node,
+                sign: 1.0,
+                r: -l / ts,
+                tangent: None,
+            });
+        }
+        if let Some(e) = w.earliest {
+            global.push(Global {
+                end: w.node,
+                sign: -1.0,
+                r: e / ts,
+                tangent: None,
+            });
+        }
+    }
+    global
 }
 
 impl Rows {

@@ -32,6 +32,9 @@ pub const MAX_PASSES: usize = 200;
 /// A window is met when it is passed inside [lo, hi] by this share of hi − lo.
 pub const LEG_TOLERANCE: f64 = 0.05;
 
+/// A window on the grid for the start: (node, earliest, latest), open ends infinite.
+type At = (usize, f64, f64);
+
 /// The start of the module doc, or `None`.
 pub(crate) fn window_start(
     grid: &Grid,
@@ -41,42 +44,9 @@ pub(crate) fn window_start(
     tf: f64,
 ) -> Option<Vec<f64>> {
     let t = &setup.tmin_nodes;
-    let n = grid.segments();
-    // windows in node order, merged at a node; the end is a last "window" [.., tf]
-    let mut at: Vec<(usize, f64, f64)> = Vec::with_capacity(wins.len() + 1);
-    for w in wins {
-        let (e, l) = (
-            w.earliest.unwrap_or(f64::NEG_INFINITY),
-            w.latest.unwrap_or(f64::INFINITY),
-        );
-        match at.last_mut() {
-            Some(last) if last.0 == w.node => {
-                last.1 = last.1.max(e);
-                last.2 = last.2.min(l);
-            }
-            _ => at.push((w.node, e, l)),
-        }
-    }
-    if at.last().is_some_and(|w| w.0 == n) {
-        let last = at.last_mut()?;
-        last.2 = last.2.min(tf);
-    } else {
-        at.push((n, f64::NEG_INFINITY, tf));
-    }
+    let at = merged_windows(wins, grid.segments(), tf)?;
+    let (lo, hi) = reachable_ranges(&at, t)?;
     let m = at.len();
-    let (mut lo, mut hi) = (vec![0.0; m], vec![0.0; m]);
-    let (mut prev_node, mut prev_lo) = (0, 0.0);
-    for i in 0..m {
-        lo[i] = at[i].1.max(prev_lo + t[at[i].0] - t[prev_node]);
-        (prev_node, prev_lo) = (at[i].0, lo[i]);
-    }
-    hi[m - 1] = at[m - 1].2;
-    for i in (0..m - 1).rev() {
-        hi[i] = at[i].2.min(hi[i + 1] - (t[at[i + 1].0] - t[at[i].0]));
-    }
-    if (0..m).any(|i| lo[i].is_nan() || lo[i] > hi[i] || !hi[i].is_finite()) {
-        return None;
-    }
     let target: Vec<f64> = (0..m).map(|i| 0.5 * (lo[i] + hi[i])).collect();
     // legs: from node a (target ta) to node b (target tb)
     let legs: Vec<(usize, usize, f64)> = (0..m)
@@ -101,14 +71,7 @@ pub(crate) fn window_start(
         .collect();
     let mut caps = setup.cap.clone();
     for _ in 0..MAX_PASSES {
-        caps.copy_from_slice(&setup.cap);
-        for (i, &(a, b, _)) in legs.iter().enumerate() {
-            let f = c[i] * c[i];
-            for (j, cap) in caps.iter_mut().enumerate().take(b + 1).skip(a) {
-                let own = setup.cap[j] * f;
-                *cap = if j == a && i > 0 { cap.min(own) } else { own };
-            }
-        }
+        leg_caps(&mut caps, &setup.cap, &legs, &c);
         let e = greatest(grid, &setup.ph, rows, &caps, &setup.fixed).ok()?;
         let times = node_times(grid, &e);
         // inside every window by a share of its slack: done
@@ -129,4 +92,63 @@ pub(crate) fn window_start(
         }
     }
     None
+}
+
+/// The windows in node order, merged at a node, with the end (node `n`) as a last window
+/// [−∞, T_f].
+fn merged_windows(wins: &[NodeWindow], n: usize, tf: f64) -> Option<Vec<At>> {
+    let mut at: Vec<At> = Vec::with_capacity(wins.len() + 1);
+    for w in wins {
+        let (e, l) = (
+            w.earliest.unwrap_or(f64::NEG_INFINITY),
+            w.latest.unwrap_or(f64::INFINITY),
+        );
+        match at.last_mut() {
+            Some(last) if last.0 == w.node => {
+                last.1 = last.1.max(e);
+                last.2 = last.2.min(l);
+            }
+            _ => at.push((w.node, e, l)),
+        }
+    }
+    if at.last().is_some_and(|w| w.0 == n) {
+        let last = at.last_mut()?;
+        last.2 = last.2.min(tf);
+    } else {
+        at.push((n, f64::NEG_INFINITY, tf));
+    }
+    Some(at)
+}
+
+/// Step 1 of the module doc: lo_i forward, hi_i backward over the fastest travel times `t`
+/// between the windows; `None` when a range is empty or unbounded.
+fn reachable_ranges(at: &[At], t: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let m = at.len();
+    let (mut lo, mut hi) = (vec![0.0; m], vec![0.0; m]);
+    let (mut prev_node, mut prev_lo) = (0, 0.0);
+    for i in 0..m {
+        lo[i] = at[i].1.max(prev_lo + t[at[i].0] - t[prev_node]);
+        (prev_node, prev_lo) = (at[i].0, lo[i]);
+    }
+    hi[m - 1] = at[m - 1].2;
+    for i in (0..m - 1).rev() {
+        hi[i] = at[i].2.min(hi[i + 1] - (t[at[i + 1].0] - t[at[i].0]));
+    }
+    if (0..m).any(|i| lo[i].is_nan() || lo[i] > hi[i] || !hi[i].is_finite()) {
+        return None;
+    }
+    Some((lo, hi))
+}
+
+/// The node caps of step 2: c_i² E_lim on leg i (a leg's first node keeps the lower of its two
+/// legs' caps).
+fn leg_caps(caps: &mut [f64], cap: &[f64], legs: &[(usize, usize, f64)], c: &[f64]) {
+    caps.copy_from_slice(cap);
+    for (i, &(a, b, _)) in legs.iter().enumerate() {
+        let f = c[i] * c[i];
+        for (j, slot) in caps.iter_mut().enumerate().take(b + 1).skip(a) {
+            let own = cap[j] * f;
+            *slot = if j == a && i > 0 { slot.min(own) } else { own };
+        }
+    }
 }

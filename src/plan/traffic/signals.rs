@@ -107,159 +107,198 @@ pub(crate) fn search(
     least: &Least,
     tf: f64,
 ) -> Result<(Plan, SignalSearch, Option<Motion>)> {
-    let started = Instant::now();
-    let n = motion.signals().len();
-    let budget = opts.max_signal_plans.max(1);
-    let (mut plans, mut pruned) = (0, 0);
-    let mut best: Option<(Plan, Option<Motion>)> = None;
-    let mut lower_bound = 0.0;
-    let mut last_branched: Option<usize> = None;
-    let mut complete = true;
-    let mut stack = Vec::new();
-    let keep = |p: Plan, best: &mut Option<(Plan, Option<Motion>)>| {
-        if best.as_ref().is_none_or(|q| p.energy < q.0.energy) {
-            *best = Some((p, None));
-        }
+    let mut s = Search {
+        motion,
+        grid,
+        setup,
+        opts,
+        tf,
+        started: Instant::now(),
+        budget: opts.max_signal_plans.max(1),
+        plans: 0,
+        pruned: 0,
+        best: None,
+        lower_bound: 0.0,
+        last_branched: None,
+        complete: true,
+        stack: Vec::new(),
     };
+    let n = motion.signals().len();
     if tf <= least.time * (1.0 + 1e-6) {
         // at the least final time only the earliest-arrival greens can be met
         let greens: Vec<_> = (0..n)
             .map(|i| Some(motion.green_window(i, least.greens[i])))
             .collect();
-        stack.push(Branch {
+        s.stack.push(Branch {
             greens,
             bound: f64::NEG_INFINITY,
         });
-    } else {
-        // the root (no signal windows: the lower bound), the greens of the dynamic program
-        // ([`choose`]) as the first candidate, then the branches of the root
-        let none = vec![None; n];
-        let root = solve(motion, grid, setup, opts, &none, tf)?;
-        if root.status == PlanStatus::Infeasible {
-            let search = SignalSearch {
-                plans,
-                pruned: 1,
-                complete: true,
-                lower_bound,
-            };
-            return Ok((root, search, None));
+    } else if let Some(done) = s.root()? {
+        return Ok((done, s.report(), None));
+    }
+    s.explore()?;
+    Ok(s.finish(least))
+}
+
+/// The state of one search.
+struct Search<'a> {
+    motion: &'a Motion,
+    grid: &'a Grid,
+    setup: &'a Setup,
+    opts: &'a PlanOptions,
+    tf: f64,
+    started: Instant,
+    budget: usize,
+    plans: usize,
+    pruned: usize,
+    best: Option<(Plan, Option<Motion>)>,
+    lower_bound: f64,
+    last_branched: Option<usize>,
+    complete: bool,
+    stack: Vec<Branch>,
+}
+
+impl Search<'_> {
+    fn report(&self) -> SignalSearch {
+        SignalSearch {
+            plans: self.plans,
+            pruned: self.pruned,
+            complete: self.complete,
+            lower_bound: self.lower_bound,
         }
-        plans += 1;
+    }
+
+    /// The root (no signal windows: the lower bound), the greens of the dynamic program
+    /// ([`choose`]) as the first candidate, then the branches of the root; `Some` when the
+    /// root is the answer (infeasible, or every signal already on green).
+    fn root(&mut self) -> Result<Option<Plan>> {
+        let (motion, grid) = (self.motion, self.grid);
+        let none = vec![None; motion.signals().len()];
+        let root = solve(motion, grid, self.setup, self.opts, &none, self.tf)?;
+        if root.status == PlanStatus::Infeasible {
+            self.pruned = 1;
+            return Ok(Some(root));
+        }
+        self.plans += 1;
         let optimal = root.status == PlanStatus::Optimal;
         if optimal {
-            lower_bound = root.energy;
+            self.lower_bound = root.energy;
         }
         let times = crossing_times(motion, grid, &root);
         if optimal && all_green(motion, &times) {
-            let search = SignalSearch {
-                plans,
-                pruned,
-                complete: true,
-                lower_bound,
-            };
-            return Ok((root, search, None));
+            return Ok(Some(root));
         }
-        if let Some(c) = choose::choose(motion, grid, setup, &times, tf) {
-            let route = Route {
-                stops: motion
-                    .source
-                    .stops
-                    .iter()
-                    .zip(&c.stop_holds)
-                    .map(|(s, h)| Stop {
-                        dwell: s.dwell + h,
-                        ..*s
-                    })
-                    .collect(),
-                ..motion.source.clone()
-            };
-            let held = Motion::held(&route, c.start_hold);
-            let greens: Vec<_> = (0..n)
-                .map(|i| Some(held.green_window(i, c.greens[i])))
-                .collect();
-            let tf_held = tf - (held.total_dwell - motion.total_dwell);
-            let p = solve(&held, grid, setup, opts, &greens, tf_held)?;
-            if p.status != PlanStatus::Infeasible {
-                plans += 1;
-                let t = crossing_times(&held, grid, &p);
-                if p.status == PlanStatus::Optimal && all_green(&held, &t) {
-                    best = Some((p, Some(held)));
-                }
-            }
-        }
+        self.program_candidate(&times)?;
         let bound = if optimal {
             root.energy
         } else {
             f64::NEG_INFINITY
         };
-        last_branched = push_children(motion, &mut stack, &none, &times, bound);
+        self.last_branched = push_children(motion, &mut self.stack, &none, &times, bound);
+        Ok(None)
     }
-    while let Some(b) = stack.pop() {
-        if let Some((best, _)) = &best {
-            if b.bound >= best.energy - 1e-9 * best.energy.abs() {
-                pruned += 1;
+
+    /// The candidate of the dynamic program over the root's crossings `times`, with its holds
+    /// at the stops and the start.
+    fn program_candidate(&mut self, times: &[f64]) -> Result<()> {
+        let (motion, grid) = (self.motion, self.grid);
+        let Some(c) = choose::choose(motion, grid, self.setup, times, self.tf) else {
+            return Ok(());
+        };
+        let route = Route {
+            stops: (motion.source.stops.iter().zip(&c.stop_holds))
+                .map(|(s, h)| Stop {
+                    dwell: s.dwell + h,
+                    ..*s
+                })
+                .collect(),
+            ..motion.source.clone()
+        };
+        let held = Motion::held(&route, c.start_hold);
+        let greens: Vec<_> = (0..c.greens.len())
+            .map(|i| Some(held.green_window(i, c.greens[i])))
+            .collect();
+        let tf_held = self.tf - (held.total_dwell - motion.total_dwell);
+        let p = solve(&held, grid, self.setup, self.opts, &greens, tf_held)?;
+        if p.status != PlanStatus::Infeasible {
+            self.plans += 1;
+            let t = crossing_times(&held, grid, &p);
+            if p.status == PlanStatus::Optimal && all_green(&held, &t) {
+                self.best = Some((p, Some(held)));
+            }
+        }
+        Ok(())
+    }
+
+    /// Depth-first over the stack until it is empty or the budget is spent.
+    fn explore(&mut self) -> Result<()> {
+        let motion = self.motion;
+        while let Some(b) = self.stack.pop() {
+            if let Some((best, _)) = &self.best {
+                if b.bound >= best.energy - 1e-9 * best.energy.abs() {
+                    self.pruned += 1;
+                    continue;
+                }
+            }
+            if self.plans >= self.budget {
+                self.complete = false;
+                break;
+            }
+            let p = solve(motion, self.grid, self.setup, self.opts, &b.greens, self.tf)?;
+            if p.status == PlanStatus::Infeasible {
+                self.pruned += 1;
                 continue;
             }
-        }
-        if plans >= budget {
-            complete = false;
-            break;
-        }
-        let p = solve(motion, grid, setup, opts, &b.greens, tf)?;
-        if p.status == PlanStatus::Infeasible {
-            pruned += 1;
-            continue;
-        }
-        plans += 1;
-        let optimal = p.status == PlanStatus::Optimal;
-        let times = crossing_times(motion, grid, &p);
-        if all_green(motion, &times) {
-            if optimal {
-                keep(p, &mut best);
+            self.plans += 1;
+            let optimal = p.status == PlanStatus::Optimal;
+            let times = crossing_times(motion, self.grid, &p);
+            if all_green(motion, &times) {
+                if optimal && self.best.as_ref().is_none_or(|q| p.energy < q.0.energy) {
+                    self.best = Some((p, None));
+                }
+                continue;
             }
-            continue;
+            let bound = if optimal { p.energy } else { b.bound };
+            match push_children(motion, &mut self.stack, &b.greens, &times, bound) {
+                Some(i) => self.last_branched = Some(i),
+                None => self.pruned += 1,
+            }
         }
-        let bound = if optimal { p.energy } else { b.bound };
-        match push_children(motion, &mut stack, &b.greens, &times, bound) {
-            Some(i) => last_branched = Some(i),
-            None => pruned += 1,
-        }
+        Ok(())
     }
-    let search = SignalSearch {
-        plans,
-        pruned,
-        complete,
-        lower_bound,
-    };
-    let (plan, used) = match best {
-        Some(pm) => pm,
-        None => {
-            let which = last_branched.map_or_else(String::new, |i| {
-                format!(
-                    " (signal {i} at x = {} m was the last crossed on red)",
-                    motion.signals()[i].x
-                )
-            });
-            let reason = if complete {
-                format!(
-                    "no plan at this final time crosses every signal on green{which}: every \
-                     choice of greens is too early or too late; try another final time"
-                )
-            } else {
-                format!(
-                    "no plan crossing every signal on green was found within maxSignalPlans = \
-                     {budget} plans{which}; raise maxSignalPlans or change the final time"
-                )
-            };
-            let p = Plan::infeasible(
-                tf + motion.total_dwell,
-                least.time + motion.total_dwell,
-                Some(reason),
-                opts.method,
-                started,
-            );
-            (p, None)
+
+    /// The best candidate, or the `infeasible` plan naming why there is none.
+    fn finish(self, least: &Least) -> (Plan, SignalSearch, Option<Motion>) {
+        let search = self.report();
+        if let Some((plan, used)) = self.best {
+            return (plan, search, used);
         }
-    };
-    Ok((plan, search, used))
+        let motion = self.motion;
+        let which = self.last_branched.map_or_else(String::new, |i| {
+            format!(
+                " (signal {i} at x = {} m was the last crossed on red)",
+                motion.signals()[i].x
+            )
+        });
+        let reason = if self.complete {
+            format!(
+                "no plan at this final time crosses every signal on green{which}: every \
+                 choice of greens is too early or too late; try another final time"
+            )
+        } else {
+            format!(
+                "no plan crossing every signal on green was found within maxSignalPlans = \
+                 {} plans{which}; raise maxSignalPlans or change the final time",
+                self.budget
+            )
+        };
+        let p = Plan::infeasible(
+            self.tf + motion.total_dwell,
+            least.time + motion.total_dwell,
+            Some(reason),
+            self.opts.method,
+            self.started,
+        );
+        (p, search, None)
+    }
 }
