@@ -7,6 +7,9 @@ import init, * as eco from "/pkg/ecodrive.js";
 
 const ready = init();
 
+// Operations that take a progress callback, with the number of arguments before it.
+const PROGRESS = { sweepFinalTime: 3, fitModel: 2, fitEv: 2 };
+
 // A WebAssembly module whose one function traps (`unreachable`): a real wasm RuntimeError.
 const TRAP = new Uint8Array([0, 97, 115, 109, 1, 0, 0, 0, 1, 4, 1, 96, 0, 0, 3, 2, 1, 0, 7, 5, 1, 1, 102, 0, 0, 10, 5, 1, 3, 0, 0, 11]);
 
@@ -28,8 +31,11 @@ self.onmessage = async (ev) => {
     await ready;
     if (typeof eco[op] !== "function") throw Object.assign(new Error(`unknown operation ${op}`), { code: "INTERNAL" });
     let result;
-    if (op === "sweepFinalTime") {
-      result = eco.sweepFinalTime(...args, (done, total) => self.postMessage({ id, progress: { done, total } }));
+    if (PROGRESS[op] !== undefined) {
+      // The progress callback is the last argument after the operation's own (padded).
+      const own = args.slice(0, PROGRESS[op]);
+      while (own.length < PROGRESS[op]) own.push(undefined);
+      result = eco[op](...own, (done, total) => self.postMessage({ id, progress: { done, total } }));
     } else {
       result = eco[op](...args);
     }

@@ -81,6 +81,7 @@
 
 use super::ev_power_fit::{refine_power, PowerFit, PowerFitSetup};
 use super::fit::fit;
+use super::progress::Progress;
 use super::report::FitReport;
 use super::spec::{Bound, FitSpec, FixedParam};
 use crate::data::Log;
@@ -515,8 +516,26 @@ pub struct EvFit {
 /// samples, constant input or speed, singular Jacobian). The log's warnings are in
 /// `report.warnings`.
 pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
+    fit_ev_with_progress(log, opts, None)
+}
+
+/// [`fit_ev`], telling `progress(done, total)` as it advances ([`super::progress`]): one step
+/// for the speed fit, one per derivative window of the power fit, the last when the result is
+/// ready. The result is the same as [`fit_ev`]'s.
+pub fn fit_ev_with_progress(
+    log: &Log,
+    opts: &EvPresetOptions,
+    progress: Option<&mut dyn FnMut(usize, usize)>,
+) -> Result<EvFit> {
+    let mut progress = Progress::new(progress);
     super::validate_log(log)?;
     let mut spec = ev_fit_spec(log, opts)?;
+    let refine = opts.objective == EvObjective::Power && log.power.is_some();
+    let windows = match opts.derivative_window {
+        Some(w) => vec![w],
+        None => candidate_windows(&log.t),
+    };
+    progress.plan(2 + if refine { windows.len() } else { 0 });
     let aux = standstill_aux_power(log, opts);
     let aux_fixed = aux.is_some();
     let (report, mut model, source) = match aux {
@@ -548,17 +567,14 @@ pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
             )
         }
     };
+    progress.step();
     let mut window = opts.derivative_window.unwrap_or(spec.derivative_window);
     let mut search = Vec::new();
-    let power_fit = if opts.objective == EvObjective::Power && log.power.is_some() {
+    let power_fit = if refine {
         let (p, _) = model.split_coefficients();
         let p_aux = -model.coefficient(Term::InvV).unwrap_or(0.0) / p;
         let p_aux = p_aux.clamp(0.0, opts.aux_power_max);
         let aux_max = if aux_fixed { p_aux } else { opts.aux_power_max };
-        let windows = match opts.derivative_window {
-            Some(w) => vec![w],
-            None => candidate_windows(&log.t),
-        };
         let mut best: Option<(Model, PowerFit)> = None;
         for w in windows {
             let setup = PowerFitSetup {
@@ -572,6 +588,7 @@ pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
             };
             let (refined, _, summary) = refine_power(&model, log, &setup)?;
             search.push([w, summary.rmse]);
+            progress.step();
             if best.as_ref().is_none_or(|(_, b)| summary.rmse < b.rmse) {
                 best = Some((refined, summary));
             }
@@ -596,6 +613,7 @@ pub fn fit_ev(log: &Log, opts: &EvPresetOptions) -> Result<EvFit> {
             .coefficient(Term::Alpha)
             .map(|a| a / opts.grade_coefficient);
     }
+    progress.finish();
     Ok(EvFit {
         report,
         model,

@@ -4,6 +4,7 @@ use super::efficiency::fit_efficiency;
 use super::pem::Estimate;
 use super::physics;
 use super::prepare::{candidate_terms, validate_log, Data};
+use super::progress::Progress;
 use super::report::{fit_percent, t_quantile_975, FitReport, InverseCoefficient, ParamEstimate};
 use super::select::check_excitation;
 use super::select::{select, selection_sub_log, Selected};
@@ -88,6 +89,18 @@ fn check_spec(spec: &FitSpec) -> Result<()> {
 /// parameters + 2), [`Error::NotIdentifiable`] (constant input or speed, collinear user terms,
 /// singular Jacobian). An iteration limit or a stalled LM is *not* an error: see `status`.
 pub fn fit(log: &Log, spec: &FitSpec) -> Result<FitReport> {
+    fit_with_progress(log, spec, None)
+}
+
+/// [`fit`], telling `progress(done, total)` as the fit advances (see [`super::progress`]:
+/// `done` never decreases and ends at `total` when the report is ready). The result is the
+/// same as [`fit`]'s: the callback only observes.
+pub fn fit_with_progress(
+    log: &Log,
+    spec: &FitSpec,
+    progress: Option<&mut dyn FnMut(usize, usize)>,
+) -> Result<FitReport> {
+    let mut progress = Progress::new(progress);
     validate_log(log)?;
     check_spec(spec)?;
     let fit_eff = spec.fit_efficiency.unwrap_or(log.power.is_some());
@@ -138,11 +151,12 @@ pub fn fit(log: &Log, spec: &FitSpec) -> Result<FitReport> {
         candidates,
         dropped: d,
         rule,
-    } = select(&data, sub.as_ref(), terms, auto, spec)?;
+    } = select(&data, sub.as_ref(), terms, auto, spec, &mut progress)?;
     dropped.extend(d);
     let mut r = build_report(log, spec, &data, est, dropped, fit_eff)?;
     r.candidates = candidates;
     r.selection_rule = rule;
+    progress.finish();
     Ok(r)
 }
 

@@ -30,6 +30,7 @@ use super::lm::scaled_step;
 use super::lsq::lag_filter;
 use super::pem::{Estimate, LAG_MAX, LAG_MIN};
 use super::prepare::Data;
+use super::progress::Progress;
 use super::report::fit_percent;
 use super::simulate::{simulate, simulate_folds, Layout};
 use super::spec::FitSpec;
@@ -200,12 +201,21 @@ fn simulate_block(data: &Data, lay: &Layout, p: &[f64], range: (usize, usize), s
     }
 }
 
-/// The held-out errors of `est` on `folds` (module docs).
-pub(crate) fn held_out(data: &Data, est: &Estimate, spec: &FitSpec, folds: &Folds) -> HeldOut {
+/// The held-out errors of `est` on `folds` (module docs); one `progress` step per fold.
+pub(crate) fn held_out(
+    data: &Data,
+    est: &Estimate,
+    spec: &FitSpec,
+    folds: &Folds,
+    mut progress: Option<&mut Progress>,
+) -> HeldOut {
     let (lay, p) = layout(est);
     let mut sq = vec![0.0; data.len()];
     for (&range, pj) in folds.ranges.iter().zip(refits(data, &lay, spec, &p, folds)) {
         simulate_block(data, &lay, &pj, range, &mut sq);
+        if let Some(pr) = progress.as_deref_mut() {
+            pr.step();
+        }
     }
     let sse: f64 = sq.iter().sum();
     let vhat: Vec<f64> = (0..data.len()).map(|k| data.v[k] - sq[k].sqrt()).collect();

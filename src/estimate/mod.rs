@@ -12,6 +12,7 @@
 //! * [`physics`] — each coefficient against its physical sign or range, implied equivalent
 //!   mass and road load, identifiability warnings.
 //! * [`efficiency`] — θ7, θ8 by linear regression of measured power (paper section 6.1).
+//! * [`progress`] — `(done, total)` steps of a fit for a progress bar.
 //! * [`report`] — standard errors, 95 % intervals, correlation, fit %, RMSE, AIC.
 //! * [`ev_preset`] — the electric-vehicle structure (split drive/regen power, auxiliaries,
 //!   road load) with physical bounds and implied quantities (issue 9).
@@ -35,6 +36,7 @@ mod lsq;
 pub mod pem;
 pub mod physics;
 mod prepare;
+pub mod progress;
 pub mod report;
 pub mod select;
 mod simulate;
@@ -45,8 +47,10 @@ pub use crossval::{cross_validate, CrossValidation, CrossValidationCell, NamedLo
 pub use efficiency::{fit_efficiency, EfficiencyFit};
 pub use energy::{log_energy, plan_energy, trace_energy, EnergyPrediction};
 pub use ev_power_fit::PowerFit;
-pub use ev_preset::{ev_fit_spec, fit_ev, EvFit, EvObjective, EvPhysics, EvPresetOptions};
-pub use fit::fit;
+pub use ev_preset::{
+    ev_fit_spec, fit_ev, fit_ev_with_progress, EvFit, EvObjective, EvPhysics, EvPresetOptions,
+};
+pub use fit::{fit, fit_with_progress};
 pub use lm::FitStatus;
 pub use physics::{ImpliedPhysics, PhysicsCheck};
 pub use prepare::validate_log;

@@ -54,6 +54,7 @@ use super::lsq::Regression;
 use super::pem::{estimate, Estimate};
 use super::physics;
 use super::prepare::Data;
+use super::progress::Progress;
 use super::report::{fit_percent, t_quantile_975, Candidate, DroppedTerm};
 use super::spec::{FitSpec, InputLag, Method, Selection};
 use crate::model::Term;
@@ -204,8 +205,18 @@ struct Fitted {
     significant: bool,
 }
 
-fn fitted(data: &Data, est: Estimate, spec: &FitSpec, folds: Option<&Folds>) -> Fitted {
-    let held = folds.map(|f| held_out(data, &est, spec, f));
+/// `est` with its held-out errors on `folds` (one `progress` step for the fit, one per fold).
+fn fitted(
+    data: &Data,
+    est: Estimate,
+    spec: &FitSpec,
+    folds: Option<&Folds>,
+    mut progress: Option<&mut Progress>,
+) -> Fitted {
+    if let Some(p) = progress.as_deref_mut() {
+        p.step();
+    }
+    let held = folds.map(|f| held_out(data, &est, spec, f, progress));
     let checks = physics::check(&est.terms, &est.theta);
     let violations: Vec<String> = checks
         .iter()
@@ -310,16 +321,21 @@ fn lag_choices(spec: &FitSpec) -> Vec<bool> {
 
 /// Steps 2 and 3 (module docs): the candidates and the chosen one. `auto`: terms may be
 /// removed; otherwise only the lag choices are compared.
+///
+/// Progress ([`Progress`]): held-out, each lag choice's path has room for one candidate per
+/// removable term plus one, each candidate one step for its fit and one per fold, and one
+/// step refits the chosen structure; otherwise one step per lag choice.
 pub(crate) fn select(
     data: &Data,
     sub: Option<&Data>,
     terms: Vec<Term>,
     auto: bool,
     spec: &FitSpec,
+    progress: &mut Progress,
 ) -> Result<Selected> {
     let lags = lag_choices(spec);
     if !held_out_selection(auto, spec) {
-        return select_aic(data, terms, auto, spec, &lags);
+        return select_aic(data, terms, auto, spec, &lags, progress);
     }
     // The candidates are fitted on a sub-log of at most SELECTION_SAMPLES used samples (one
     // piece per fold) with at most SELECTION_ITERATIONS LM iterations each; the chosen one is
@@ -333,16 +349,23 @@ pub(crate) fn select(
     let final_spec = spec;
     let spec = &capped;
     let Some(folds) = Folds::new(data, spec.folds) else {
-        let mut s = select_aic(full, terms, auto, final_spec, &lags)?;
+        let mut s = select_aic(full, terms, auto, final_spec, &lags, progress)?;
         s.rule = format!(
             "in-sample AIC: too few used samples ({}) for {} held-out folds",
             data.n_used, spec.folds
         );
         return Ok(s);
     };
+    let removable = terms
+        .iter()
+        .filter(|t| !t.is_input() && !spec.fixed.iter().any(|f| f.term == **t))
+        .count();
+    let per_path = (if auto { removable + 1 } else { 1 }) * (1 + folds.ranges.len());
+    progress.plan(lags.len() * per_path + 1);
     let mut all: Vec<Fitted> = Vec::new();
     let mut first_err = None;
-    for &lag in &lags {
+    for (path, &lag) in lags.iter().enumerate() {
+        progress.advance_to(path * per_path);
         // Each path starts from the equation-error fit; the lag path also from the no-lag fit
         // of the same terms (T from the lag path's first fit, else the lag grid), keeping the
         // start that ends lower.
@@ -363,7 +386,7 @@ pub(crate) fn select(
             (c, None) => c,
         };
         let mut cur = match first {
-            Ok(e) => fitted(data, e, spec, Some(&folds)),
+            Ok(e) => fitted(data, e, spec, Some(&folds), Some(progress)),
             Err(e) => {
                 first_err.get_or_insert(e);
                 continue;
@@ -385,7 +408,7 @@ pub(crate) fn select(
                 .filter(|&t| t != est.terms[i])
                 .collect();
             let next = match estimate(data, &rest, spec, lag, Some(&est)) {
-                Ok(e) => fitted(data, e, spec, Some(&folds)),
+                Ok(e) => fitted(data, e, spec, Some(&folds), Some(progress)),
                 Err(_) => break,
             };
             if clearly_worse(data, &all, &next) {
@@ -400,6 +423,7 @@ pub(crate) fn select(
             message: "no candidate structure could be fitted".into(),
         }));
     }
+    progress.advance_to(lags.len() * per_path);
     let ib = (0..all.len())
         .min_by(|&a, &b| {
             let h = |i: usize| all[i].held.as_ref().map_or(f64::INFINITY, |h| h.sse);
@@ -533,16 +557,20 @@ fn select_aic(
     auto: bool,
     spec: &FitSpec,
     lags: &[bool],
+    progress: &mut Progress,
 ) -> Result<Selected> {
     let mut best: Option<(Estimate, Vec<DroppedTerm>)> = None;
     let mut cands: Vec<Fitted> = Vec::new();
     let mut first_err = None;
-    for &lag in lags {
+    let base = progress.done();
+    progress.plan(base + lags.len() + 1);
+    for (i, &lag) in lags.iter().enumerate() {
+        progress.advance_to(base + i);
         let r = if auto {
             eliminate(data, terms.clone(), spec, lag, &mut cands)
         } else {
             estimate(data, &terms, spec, lag, None).map(|e| {
-                cands.push(fitted(data, e.clone(), spec, None));
+                cands.push(fitted(data, e.clone(), spec, None, None));
                 (e, vec![])
             })
         };
@@ -587,7 +615,7 @@ fn eliminate(
     cands: &mut Vec<Fitted>,
 ) -> Result<(Estimate, Vec<DroppedTerm>)> {
     let mut cur = estimate(data, &terms, spec, lag, None)?;
-    cands.push(fitted(data, cur.clone(), spec, None));
+    cands.push(fitted(data, cur.clone(), spec, None, None));
     let mut dropped = Vec::new();
     loop {
         let cand = (0..cur.terms.len())
@@ -605,7 +633,7 @@ fn eliminate(
         let rest: Vec<Term> = cur.terms.iter().copied().filter(|&t| t != term).collect();
         if lo <= 0.0 && 0.0 <= hi {
             cur = estimate(data, &rest, spec, lag, None)?;
-            cands.push(fitted(data, cur.clone(), spec, None));
+            cands.push(fitted(data, cur.clone(), spec, None, None));
             dropped.push(DroppedTerm {
                 term,
                 reason: format!("95 % interval [{lo:.4e}, {hi:.4e}] contains 0"),
@@ -613,7 +641,7 @@ fn eliminate(
             continue;
         }
         let without = estimate(data, &rest, spec, lag, None)?;
-        cands.push(fitted(data, without.clone(), spec, None));
+        cands.push(fitted(data, without.clone(), spec, None, None));
         let d_aic = without.aic() - cur.aic();
         if d_aic < 0.0 {
             dropped.push(DroppedTerm {

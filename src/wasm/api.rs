@@ -70,28 +70,53 @@ pub fn generate_log(
     to_js(&crate::sim::generate_log(&plant, &opts).map_err(js_error)?)
 }
 
+/// A JS `(done, total) => void` as a Rust progress callback (`None` when absent or not a
+/// function; what the JS function returns or throws is ignored: progress only observes).
+fn progress_callback(f: Option<js_sys::Function>) -> Option<impl FnMut(usize, usize)> {
+    let f = JsValue::from(f?).dyn_into::<js_sys::Function>().ok()?;
+    Some(move |done: usize, total: usize| {
+        let _ = f.call2(
+            &JsValue::NULL,
+            &(done as f64).into(),
+            &(total as f64).into(),
+        );
+    })
+}
+
 /// Fits θ (and optionally the input lag and the efficiency) by the prediction-error method.
+/// `onProgress(done, total)` is called as the fit advances (steps: candidate fits and their
+/// held-out folds, then the refit of the chosen structure; `done` ends at `total`).
 #[wasm_bindgen(js_name = fitModel, unchecked_return_type = "FitReport")]
 pub fn fit_model(
     #[wasm_bindgen(unchecked_param_type = "Log")] log: JsValue,
     #[wasm_bindgen(unchecked_param_type = "FitSpec | undefined")] spec: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "(done: number, total: number) => void")]
+    on_progress: Option<js_sys::Function>,
 ) -> Result<JsValue, JsValue> {
     let log: crate::data::Log = strict(log, "log")?;
     let spec: crate::estimate::FitSpec = from_js(spec, "spec", true)?;
-    to_js(&crate::estimate::fit(&log, &spec).map_err(js_error)?)
+    let mut cb = progress_callback(on_progress);
+    let cb = cb.as_mut().map(|f| f as &mut dyn FnMut(usize, usize));
+    to_js(&crate::estimate::fit_with_progress(&log, &spec, cb).map_err(js_error)?)
 }
 
 /// Fits the electric-vehicle preset (issue 9) to a battery-power log: split drive/regen power,
 /// auxiliary power and road load within physical bounds, refined on the measured power; see
 /// `EvPresetOptions`. Returns the model to predict with, the PEM report and the implied physics.
+/// `onProgress(done, total)` is called as the fit advances (the speed fit, then each
+/// derivative window of the power fit; `done` ends at `total`).
 #[wasm_bindgen(js_name = fitEv, unchecked_return_type = "EvFit")]
 pub fn fit_ev(
     #[wasm_bindgen(unchecked_param_type = "Log")] log: JsValue,
     #[wasm_bindgen(unchecked_param_type = "EvPresetOptions | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "(done: number, total: number) => void")]
+    on_progress: Option<js_sys::Function>,
 ) -> Result<JsValue, JsValue> {
     let log: crate::data::Log = strict(log, "log")?;
     let opts: crate::estimate::EvPresetOptions = from_js(options, "options", true)?;
-    to_js(&crate::estimate::fit_ev(&log, &opts).map_err(js_error)?)
+    let mut cb = progress_callback(on_progress);
+    let cb = cb.as_mut().map(|f| f as &mut dyn FnMut(usize, usize));
+    to_js(&crate::estimate::fit_ev_with_progress(&log, &opts, cb).map_err(js_error)?)
 }
 
 /// Validates a model on a log: simulated-speed fit %, battery-energy prediction, residual

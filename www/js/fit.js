@@ -60,9 +60,25 @@ function cut(log, a, b) {
 let fitting = false;
 function progress(on) {
   fitting = on;
-  $("fit-progress").hidden = !on;
+  const bar = $("fit-progress");
+  bar.hidden = !on;
+  bar.value = 0; bar.max = 1;
+  bar.dataset.done = "0"; bar.dataset.total = "";
+  $("fit-progress-text").textContent = "";
   $("fit-cancel").hidden = !on;
   $("fit-run").disabled = on;
+}
+
+/** The fit's (done, total) steps on the determinate bar: candidates and their held-out folds,
+ * then the refit of the chosen structure (fitModel); the speed fit and each power window (fitEv). */
+function onFitProgress(what) {
+  return (done, total) => {
+    const bar = $("fit-progress");
+    bar.max = total; bar.value = done;
+    bar.dataset.done = String(done); bar.dataset.total = String(total);
+    bar.setAttribute("aria-valuetext", `${what}: step ${done} of ${total}`);
+    $("fit-progress-text").textContent = `${what}: step ${done} of ${total}${done === total - 1 && what.startsWith("selecting") ? " (refitting the chosen structure on all samples)" : ""}`;
+  };
 }
 
 export function cancelFit() { if (fitting) fitEngine.cancel(); }
@@ -83,10 +99,10 @@ export async function doFit() {
   try {
     if (electric) {
       if (live.log.input.kind !== "power") throw new Error("The EV preset needs battery power as the input: map the battery power column (or voltage × current) and choose “input is power”.");
-      ev = await runOn(fitEngine, "fitEv", [train, presetOptions()]);
+      ev = await runOn(fitEngine, "fitEv", [train, presetOptions()], onFitProgress("EV preset"));
       fit = { ...ev.report, model: ev.model };
     } else {
-      fit = await runOn(fitEngine, "fitModel", [train, fitSpec()]);
+      fit = await runOn(fitEngine, "fitModel", [train, fitSpec()], onFitProgress("selecting the structure"));
     }
     if (test) val = await runOn(fitEngine, "validateModel", [fit.model, test, ev ? { derivativeWindow: ev.derivativeWindow } : {}]);
   } catch (e) {
