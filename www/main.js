@@ -220,7 +220,7 @@ function wire() {
 function restoreControls() {
   if (saved.slowdowns) $("slowdowns").value = saved.slowdowns;
   if (saved.structure === "manual") document.querySelector("input[name=structure][value=manual]").checked = true;
-  $("fit-lag").checked = saved.inputLag ?? true;
+  $("fit-lag").value = String(saved.inputLag ?? "auto");
   $("fit-grade").checked = saved.fitGrade ?? false;
   if (saved.spacing) $("spacing").value = saved.spacing;
   if (saved.ev) { $("ev-mass-min").value = saved.ev.massMin; $("ev-mass-max").value = saved.ev.massMax; $("ev-eta-min").value = saved.ev.eta; }

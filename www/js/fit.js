@@ -29,7 +29,8 @@ export function renderTermChoices() {
 
 function fitSpec() {
   const manual = document.querySelector("input[name=structure]:checked").value === "manual";
-  const spec = { inputLag: $("fit-lag").checked };
+  const lag = $("fit-lag").value;
+  const spec = { inputLag: lag === "auto" ? "auto" : lag === "true" };
   if (manual) spec.terms = [...document.querySelectorAll("input.term:checked")].map((c) => c.value);
   saved.terms = spec.terms ?? saved.terms;
   saved.structure = manual ? "manual" : "auto";
@@ -119,9 +120,77 @@ export async function doFit() {
   saved.model = fit.model;
   store.save();
   renderFit();
+  renderPhysics();
+  renderCandidates();
   renderEv();
   renderValidation();
   return true;
+}
+
+/** The physics checks in words (each failed rule named, with its likely cause) and, for a
+ * road-vehicle fit, the quantities θ implies: equivalent mass, road load, grade share. */
+function renderPhysics() {
+  const f = live.fit;
+  const checks = f.physics ?? [];
+  const warnings = f.warnings ?? [];
+  $("physics-results").hidden = !checks.length;
+  const ul = $("physics-warnings");
+  ul.innerHTML = "";
+  for (const c of checks.filter((c) => !c.ok)) {
+    const w = warnings.find((x) => x.startsWith(`physics: θ[${c.term}]`));
+    const cause = w && w.includes("likely cause: ") ? w.slice(w.indexOf("likely cause: ") + 14) : null;
+    const li = document.createElement("li");
+    li.dataset.term = c.term;
+    li.textContent = `The coefficient of “${c.term}” is ${fmt(c.value, 4)}, but physically it should be ${c.expected}: ` +
+      `plans built on this model are not trustworthy.${cause ? ` Likely cause: ${cause}.` : ""}`.replace(/\.\.$/, ".");
+    ul.append(li);
+  }
+  for (const w of warnings.filter((x) => x.startsWith("unidentifiable:"))) {
+    const li = document.createElement("li");
+    li.dataset.kind = "correlation";
+    li.textContent = `Not separately identifiable: ${w.slice("unidentifiable: ".length)}.`;
+    ul.append(li);
+  }
+  ul.dataset.count = String(ul.childElementCount);
+  const im = f.implied;
+  const dl = $("implied-numbers");
+  dl.innerHTML = "";
+  if (!im || live.evFit) { $("implied-summary").textContent = checks.every((c) => c.ok) ? "Every coefficient has its physical sign and range." : ""; return; }
+  const power = f.model?.input?.kind === "power";
+  const mass = power ? "equivalent mass over drive-train efficiency m_eq/η" : "equivalent mass m_eq (mass plus rotating inertia)";
+  const share = im.gradeShare;
+  $("implied-summary").textContent = `${checks.every((c) => c.ok) ? "Every coefficient has its physical sign and range. " : ""}` +
+    `The coefficients imply an ${mass} of ${fixed(im.equivalentMass, 0)} kg (${im.massNote}), a road load ` +
+    `F = ${fixed(im.roadLoadA, 0)} N + ${fmt(im.roadLoadB, 3)} N/(m/s)·v + ${fmt(im.roadLoadC, 3)} N/(m/s)²·v² ` +
+    `(rolling coefficient ${fixed(im.rollingCoefficient, 4)})` +
+    (share === null || share === undefined ? ", and no grade term (the log has no slope, or the selection left it out)."
+      : `, and a grade share θ_α/(−g) = ${fixed(share, 2)}: the motion shows ${fixed(100 * share, 0)} % of the grade force of the equivalent mass ` +
+        `(physically m/m_eq, about 0.75–1; far below that, the log's slope is not what the vehicle drove).`) +
+    (im.lossPower !== null && im.lossPower !== undefined ? ` Constant loss power ${fixed(im.lossPower, 0)} W.` : "");
+  dl.append(
+    kpi("equivalent mass", `${fixed(im.equivalentMass, 0)} kg`, "implied-mass", "equivalentMass", im.equivalentMass),
+    kpi("road load A", `${fixed(im.roadLoadA, 0)} N`, "implied-a", "roadLoadA", im.roadLoadA),
+    kpi("road load B", `${fmt(im.roadLoadB, 3)} N/(m/s)`, "implied-b", "roadLoadB", im.roadLoadB),
+    kpi("road load C", `${fmt(im.roadLoadC, 3)} N/(m/s)²`, "implied-c", "roadLoadC", im.roadLoadC),
+    kpi("grade share θ_α/(−g)", share === null || share === undefined ? "no grade term" : fixed(share, 2), "implied-grade", "gradeShare", share),
+  );
+}
+
+/** The structures the selection tried (the System Identification table), the chosen one marked. */
+function renderCandidates() {
+  const f = live.fit;
+  const cands = f.candidates ?? [];
+  $("candidates-results").hidden = cands.length < 2;
+  const el = $("candidate-table");
+  if (cands.length < 2) { el.innerHTML = ""; return; }
+  const rows = cands.map((c) => [c.selected ? "✔ chosen" : "", c.terms.join(", "), c.inputLag === null ? "none" : fixed(c.inputLag, 3),
+    String(c.freeParameters), fixed(c.fitPercent, 2), fixed(c.aic, 0), c.heldOutFitPercent === null ? "–" : fixed(c.heldOutFitPercent, 2),
+    c.heldOutExcess === null ? "–" : fixed(c.heldOutExcess, 1), c.physical ? "ok" : `violates: ${c.violations.join(", ")}`]);
+  const body = table(el, ["", "terms", "input lag T [s]", "free parameters", "fit % (in-sample)", "AIC", "held-out fit %", "held-out excess [std. errors]", "physics"], rows);
+  [...body.rows].forEach((r, i) => { r.dataset.selected = cands[i].selected ? "1" : "0"; r.dataset.terms = cands[i].terms.join(","); if (cands[i].selected) r.className = "chosen"; });
+  el.dataset.rows = String(cands.length);
+  $("candidates-summary").textContent = `${cands.length} candidate structures; rule: ${f.selectionRule}. ` +
+    "Held-out fit % is the speed fit on data each candidate was not fitted on; the excess is how much worse than the best it is, in standard errors of the comparison.";
 }
 
 function renderFit() {
@@ -205,6 +274,8 @@ function renderValidation() {
 /** Forgets the previous vehicle's fit on screen. */
 export function clearFit() {
   $("theta-table").innerHTML = ""; $("fit-summary").textContent = ""; $("fit-numbers").innerHTML = "";
+  $("physics-results").hidden = true; $("candidates-results").hidden = true;
+  $("physics-warnings").innerHTML = ""; $("candidate-table").innerHTML = ""; $("implied-numbers").innerHTML = "";
   $("ev-results").hidden = true; $("val-results").hidden = true;
   clearChart($("chart-fit")); clearChart($("chart-validation"));
 }

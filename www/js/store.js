@@ -34,7 +34,7 @@ const FIELDS = {
   disturbance: (x) => obj(x) && num(x.massFactor) && num(x.extraMotorLag),
   ev: (x) => obj(x) && num(x.massMin) && num(x.massMax) && num(x.eta),
   trip: (x) => obj(x) && num(x.movingTime) && num(x.duration),
-  tripRoute: (x) => typeof x === "boolean", inputLag: (x) => typeof x === "boolean", fitGrade: (x) => typeof x === "boolean",
+  tripRoute: (x) => typeof x === "boolean", inputLag: (x) => typeof x === "boolean" || x === "auto", fitGrade: (x) => typeof x === "boolean",
   model: obj,
   signals: (x) => arrayOf(x, (g) => obj(g) && num(g.x) && num(g.cycle) && num(g.greenStart) && num(g.greenDuration)),
   stopDetails: (x) => arrayOf(x, (d) => obj(d) && num(d.x) && num(d.dwell)),
