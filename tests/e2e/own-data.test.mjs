@@ -66,6 +66,13 @@ test("the real BEV road log 001: mapped, read, EV preset, validated on UDDS, pla
   assert.ok(Math.abs(await kpi("validationFit") - val.fitPercent) < 1e-6);
   assert.ok(Math.abs(await kpi("validationEnergyError") - val.energy.errorPercent / 100) < 1e-9);
   assert.ok(Math.abs(await kpi("validationMeasuredEnergy") / 3.6e6 - 1.364) < 0.01, "UDDS measured energy");
+  // The road model over-predicts the dyno cycle (the road's elevation and load are in its road
+  // load; the dyno log is flat): the page says what that means, in words.
+  assert.ok(val.energy.errorPercent > 5, `UDDS energy error ${val.energy.errorPercent} %`);
+  const note = await text("val-energy-note");
+  assert.ok(note.includes(`${val.energy.errorPercent.toFixed(1)} % more battery energy`), note);
+  assert.match(note, /not from a failed fit/);
+  assert.match(note, /elevation and the validation log is flat/);
   const mass = Number((await text("ev-mass")).replace(/[^0-9.]/g, ""));
   assert.ok(mass > 1500 && mass < 2300, `m_eq ${mass} kg`);
   // Planned on its own trip: T_f = the recorded time in motion; recorded energy and saving.

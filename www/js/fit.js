@@ -264,11 +264,34 @@ function renderValidation() {
     kpi("speed RMSE", `${fixed(v.rmse, 2)} m/s`, "ev-val-rmse"),
     kpi("residuals white", a.passes ? "yes" : "no", "ev-val-white"),
   );
+  $("val-energy-note").textContent = energyNote(v);
   const t = live.validationLog.t;
   lineChart($("chart-validation"), `Validation on ${on}: measured and simulated speed`, "time t [s]",
     [Array.from(t), Array.from(live.validationLog.v), Array.from(v.simulated)],
     [{ label: "measured v [m/s]", stroke: "#6b7785" }, { label: "simulated v̂ [m/s]", stroke: "#b5477d", dash: [6, 3] }],
     { yLabel: "speed [m/s]" });
+}
+
+/** What an energy error beyond ±5 % on the validation log means, in words ("" within 5 %). */
+function energyNote(v) {
+  const err = v.energy.errorPercent;
+  if (err === null || Math.abs(err) <= 5) return "";
+  const dir = err > 0 ? "more" : "less";
+  const train = live.fit?.fitPercent;
+  const speedOk = Number.isFinite(train) && v.fitPercent >= train - 15;
+  const slopeTrain = !!live.trainLog?.alpha, slopeTest = !!live.validationLog?.alpha;
+  const a = live.evFit?.physics?.roadLoadA;
+  const fits = `${fixed(v.fitPercent, 1)} % speed fit against ${fixed(train, 1)} % on the training log`;
+  let why = speedOk
+    ? `The speed is predicted about as well as on the training log (${fits}), so the model's dynamics hold and the energy error comes from the conditions the two logs were recorded under, not from a failed fit: `
+    : `The speed is predicted much worse than on the training log (${fits}): the model does not describe this log's vehicle or drive; check the mapping and units before trusting it. `;
+  if (speedOk) {
+    why += slopeTrain && !slopeTest
+      ? `the training log has an elevation and the validation log is flat. The fitted road load${a ? ` (A = ${fixed(a, 0)} N)` : ""} absorbs whatever the training log's elevation gets wrong and whatever differs on the road (tyres, wind, surface), which a flat or dyno log does not have. `
+      : "the road load (tyres, wind, surface, payload) or the elevation differ between the two logs, and the fitted road load carries the training log's. ";
+    why += "Plans for trips like the training log are still predicted as well as its own fit shows; for trips like the validation log, fit on a log of that kind.";
+  }
+  return `The model predicts ${fixed(Math.abs(err), 1)} % ${dir} battery energy than was measured on the validation log. ${why}`;
 }
 
 /** Forgets the previous vehicle's fit on screen. */
