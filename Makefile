@@ -64,9 +64,11 @@ bench: pkg
 bench-memory: pkg
 	node benches/memory.mjs --calls 10000
 
-# Long inputs through the package: a 24 h log at 20 Hz parsed and fitted, the 805 km route at 10 m planned.
+# Long inputs through the package: a 24 h log at 20 Hz parsed and fitted, the 805 km route at 10 m planned;
+# then the same log uploaded to the page in Chromium (read and fit in its workers, the main thread watched).
 bench-long: pkg
 	node --max-old-space-size=4096 benches/long.mjs
+	node --max-old-space-size=4096 benches/page_long.mjs
 
 # The planner alone (issue 17's targets), native then wasm on the same inputs.
 bench-plan: pkg

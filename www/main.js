@@ -4,7 +4,7 @@ import { store, dropFile } from "./js/store.js";
 import { $, run, showError, download, plain } from "./js/util.js";
 import { buildColumnControls, inspect, keepFile, storedFile, readCurrent, readTest, setControls, setKind, kind, applyKind } from "./js/log.js";
 import { doFit, cancelFit, renderTermChoices, clearFit, useGivenModel } from "./js/fit.js";
-import { useTrip, setRouteFrom, syncRouteControls, routeSummary, renderSegments, addSegment, importRoute } from "./js/route.js";
+import { useTrip, setRouteFrom, syncRouteControls, routeSummary, renderSegments, addSegment, pageSegments, importRoute } from "./js/route.js";
 import { engine, loopEngine, fitEngine } from "./js/util.js";
 import { doPlan, replan, syncTf, clearPlan, runLoop, cancelLoop, LOOP_DELAY } from "./js/plan.js";
 import { doSweep } from "./js/sweep.js";
@@ -110,9 +110,10 @@ async function loadBusExample(tf = null) {
  * own trip, simulated on the fitted vehicle. */
 async function takeLog(file) {
   const text = await file.text();
-  try { await run("inspectLog", [text]); } catch (e) { showError("log-error", e); return false; }
+  let inspected;
+  try { inspected = await run("inspectLog", [text]); } catch (e) { showError("log-error", e); return false; }
   await keepFile("log", file.name, text);
-  const ins = await inspect(text, file.name);
+  const ins = await inspect(text, file.name, inspected);
   setValidation(ins.kind === "electric" ? "holdout" : "none");
   live.pendingUpload = true;
   // A file that cannot be read keeps the previous vehicle and its results (fix the mapping and
@@ -184,6 +185,8 @@ function wire() {
   $("fit-grade").addEventListener("change", () => { saved.fitGrade = $("fit-grade").checked; store.save(); pipeline(); });
   for (const r of document.querySelectorAll("input[name=kind]")) r.addEventListener("change", () => { applyKind(kind()); saved.kind = kind(); store.save(); });
   $("add-segment").addEventListener("click", addSegment);
+  $("segments-prev").addEventListener("click", () => pageSegments(-1));
+  $("segments-next").addEventListener("click", () => pageSegments(1));
   $("use-trip").addEventListener("click", async () => { if (await useTrip()) await doPlan(); });
   $("apply-route").addEventListener("click", doPlan);
   $("plan-run").addEventListener("click", doPlan);
@@ -261,6 +264,10 @@ function showNotices() {
 // would, and read the plan and route being shown.
 window.__ecoDebug = {
   crashWorker: (how = "close", which = "plan") => ({ plan: engine, loop: loopEngine, fit: fitEngine }[which]).crash(how),
+  // The wasm memory [bytes] of each worker that has started (a wasm memory only grows: its
+  // size is the instance's peak), answered when the worker is free.
+  wasmMemory: async () => Object.fromEntries(await Promise.all(Object.entries({ plan: engine, loop: loopEngine, fit: fitEngine, sweep: sweepEngine })
+    .filter(([, e]) => e.worker).map(async ([k, e]) => [k, await e.call("__memory", [])]))),
   state: () => JSON.parse(plain({ plan: live.plan, route: live.route && { x: live.route.x, stops: live.route.stops ?? [], signals: live.route.signals ?? [] } })),
 };
 

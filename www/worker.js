@@ -1,8 +1,9 @@
 // All heavy work runs here, off the page's main thread. Messages: {id, op, args} in;
 // {id, ok, result} | {id, ok: false, error: {message, code}} | {id, progress: {done, total}} out.
-// Two housekeeping operations: "__hold" takes a Web Lock for the worker's lifetime (the page
-// learns of the worker's end, whatever its cause, when the lock is released), and "__crash"
-// ends the worker on purpose (the page's debug hook, used by the e2e tests).
+// Housekeeping operations: "__hold" takes a Web Lock for the worker's lifetime (the page
+// learns of the worker's end, whatever its cause, when the lock is released), "__crash"
+// ends the worker on purpose and "__memory" answers the size of its wasm memory [bytes] (the
+// page's debug hooks, used by the e2e tests and benches/page_long.mjs).
 import init, * as eco from "/pkg/ecodrive.js";
 
 const ready = init();
@@ -28,6 +29,7 @@ self.onmessage = async (ev) => {
   }
   try {
     if (op === "__crash") { crash(args[0]); return; }
+    if (op === "__memory") { self.postMessage({ id, ok: true, result: (await ready).memory.buffer.byteLength }); return; }
     await ready;
     if (typeof eco[op] !== "function") throw Object.assign(new Error(`unknown operation ${op}`), { code: "INTERNAL" });
     let result;

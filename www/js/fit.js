@@ -214,7 +214,7 @@ function renderFit() {
   dl.append(kpi("speed fit (training)", `${fixed(f.fitPercent, 1)} %`, "kpi-fit", "fitPercent", f.fitPercent));
   const t = live.trainLog.t;
   lineChart($("chart-fit"), "Speed: measured and simulated by the fitted model", "time t [s]",
-    [Array.from(t), Array.from(live.trainLog.v), Array.from(f.simulated)],
+    [t, live.trainLog.v, f.simulated],
     [{ label: "measured v [m/s]", stroke: "#6b7785" }, { label: "simulated v̂ [m/s]", stroke: "#0b6e4f", dash: [6, 3] }],
     { yLabel: "speed [m/s]" });
 }
@@ -267,7 +267,7 @@ function renderValidation() {
   $("val-energy-note").textContent = energyNote(v);
   const t = live.validationLog.t;
   lineChart($("chart-validation"), `Validation on ${on}: measured and simulated speed`, "time t [s]",
-    [Array.from(t), Array.from(live.validationLog.v), Array.from(v.simulated)],
+    [t, live.validationLog.v, v.simulated],
     [{ label: "measured v [m/s]", stroke: "#6b7785" }, { label: "simulated v̂ [m/s]", stroke: "#b5477d", dash: [6, 3] }],
     { yLabel: "speed [m/s]" });
 }

@@ -116,8 +116,8 @@ function preview(ins) {
  * Inspects `text` and sets the mapping: the saved mapping when the file has the same headers
  * (a reload, or "Read log" after an edit), else the package's suggestion and its vehicle kind.
  */
-export async function inspect(text, name) {
-  const ins = await run("inspectLog", [text]);
+export async function inspect(text, name, inspected = null) {
+  const ins = inspected ?? (await run("inspectLog", [text]));
   live.inspection = ins;
   const same = saved.mapping && Array.isArray(saved.headers) && saved.headers.join("\u0000") === ins.headers.join("\u0000");
   const o = same ? saved.mapping : ins.suggested;

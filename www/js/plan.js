@@ -224,7 +224,7 @@ export async function runLoop() {
     drawSpeed(plan, trace);
     drawDt(plan, trace);
     lineChart($("chart-control"), "Control signals", "time t [s]",
-      [Array.from(trace.t), Array.from(trace.u), Array.from(trace.uRef), Array.from(trace.du)],
+      [trace.t, trace.u, trace.uRef, trace.du],
       [{ label: "u applied", stroke: "#1f5fa8" }, { label: "u^r feedforward", stroke: "#27ae60", dash: [6, 3] }, { label: "Δu feedback", stroke: "#c0392b", dash: [2, 2] }],
       { yLabel: `input u [${unitOf(live.fit.model.input)}]` });
     const ms = performance.now() - t0;
@@ -269,8 +269,12 @@ function drawSpeed(p, tr) {
  * built-in case's recorded run (null: none). */
 function recordedRun() {
   if (saved.tripRoute && live.trip && live.log) {
-    const t0 = live.log.t[0];
-    return { t: Array.from(live.log.t, (t) => t - t0), x: Array.from(live.trip.observedX) };
+    // A day-long log: every k-th sample (the diagram draws at most 4 000 points of it).
+    const lt = live.log.t, ox = live.trip.observedX, k = Math.max(1, Math.floor(lt.length / 8000));
+    const t = [], x = [];
+    for (let i = 0; i < lt.length; i += k) { t.push(lt[i] - lt[0]); x.push(ox[i]); }
+    if ((lt.length - 1) % k) { t.push(lt[lt.length - 1] - lt[0]); x.push(ox[ox.length - 1]); }
+    return { t, x };
   }
   const rec = live.case?.recorded;
   if (rec && saved.caseId === live.case.id && !saved.tripRoute) return { t: Array.from(rec.t), x: Array.from(rec.x) };

@@ -65,6 +65,7 @@ export function setRouteFrom(route, name, extra = {}) {
   saved.tripRoute = false;
   live.trip = null;
   saved.slopeSource = "file";
+  segmentStart = 0;
   syncRouteControls();
 }
 
@@ -94,6 +95,7 @@ export async function useTrip() {
   for (const x of u) { if (x < umin) umin = x; if (x > umax) umax = x; }
   saved.limits = { ...(saved.limits ?? {}), inputMin: Number(umin.toPrecision(4)), inputMax: Number(umax.toPrecision(4)), accelMax: saved.limits?.accelMax ?? 1.5 };
   saved.tf = trip.movingTime;
+  segmentStart = 0;
   syncRouteControls();
   store.save();
   return true;
@@ -152,10 +154,31 @@ export function routeSummary() {
 
 function changed() { store.save(); routeSummary(); }
 
+// Rows of the segment table shown at once: a trip of a whole day has thousands of segments, and
+// as many rows of number inputs take seconds to lay out on the page's main thread.
+export const SEGMENT_PAGE = 100;
+let segmentStart = 0;
+
+/** Shows the page of the segment table that holds segment `i` (0-based). */
+export function showSegment(i) { segmentStart = Math.floor(Math.max(0, i) / SEGMENT_PAGE) * SEGMENT_PAGE; renderSegments(); }
+
+function renderSegmentPager(n) {
+  const nav = $("segments-pager");
+  nav.hidden = n <= SEGMENT_PAGE;
+  const last = Math.min(n, segmentStart + SEGMENT_PAGE);
+  $("segments-range").textContent = `segments ${segmentStart + 1}–${last} of ${n}`;
+  $("segments-prev").disabled = segmentStart === 0;
+  $("segments-next").disabled = last >= n;
+}
+
 export function renderSegments() {
   const tb = $("limits-table").tBodies[0];
   tb.innerHTML = "";
-  (saved.segments ?? []).forEach((s, i) => {
+  const all = saved.segments ?? [];
+  if (segmentStart >= all.length) segmentStart = Math.max(0, Math.floor((all.length - 1) / SEGMENT_PAGE) * SEGMENT_PAGE);
+  renderSegmentPager(all.length);
+  all.forEach((s, i) => {
+    if (i < segmentStart || i >= segmentStart + SEGMENT_PAGE) return;
     const r = tb.insertRow();
     for (const k of ["from", "to", "kmh"]) {
       const inp = document.createElement("input");
@@ -198,8 +221,10 @@ export function renderSegments() {
 export function addSegment() {
   const last = saved.segments[saved.segments.length - 1];
   saved.segments.push({ from: last ? last.to : 0, to: (last ? last.to : 0) + 1000, kmh: 50 });
-  renderSegments(); changed();
+  showSegment(saved.segments.length - 1); changed();
 }
+
+export function pageSegments(step) { showSegment(segmentStart + step * SEGMENT_PAGE); }
 
 function parseStops(text) {
   const out = [];
