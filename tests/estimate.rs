@@ -642,40 +642,78 @@ fn a_long_log_is_selected_on_a_sub_log_and_fitted_on_all_samples() {
 /// A log whose speed and input are uncorrelated noise (what the page's e2e check builds): the
 /// default fit either refuses it with a typed error or names a coefficient that violates its
 /// physical rule.
-#[test]
-fn uncorrelated_speed_and_input_give_a_physics_warning() {
-    let n = 2000;
-    let t: Vec<f64> = (0..n).map(|k| k as f64 * 0.1).collect();
-    // Deterministic pseudo-noise (two incommensurate sines each).
-    let v: Vec<f64> = (0..n)
-        .map(|k| 10.0 + 0.5 * (k as f64 * 1.731).sin() + 0.3 * (k as f64 * 0.377).sin())
-        .collect();
-    let u: Vec<f64> = (0..n)
-        .map(|k| 2000.0 + 800.0 * (k as f64 * 2.113).sin() + 500.0 * (k as f64 * 0.271).cos())
-        .collect();
-    let log = Log {
-        t,
+/// A force log of `n` samples at 10 Hz whose input is a seeded Gaussian AR(1) process (time
+/// constant 20 s) and whose speed is `speed(k, y_k, x_k)` of the input's normalised state y_k
+/// and a second, independent one x_k.
+fn noise_log(seed: u64, speed: impl Fn(f64, f64, f64) -> f64) -> Log {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    let mut rng = rand_chacha::ChaCha12Rng::seed_from_u64(seed);
+    let (n, dt) = (3000, 0.1);
+    let a: f64 = (-dt / 20.0f64).exp();
+    let b = (1.0 - a * a).sqrt();
+    let (mut x, mut y, mut v_prev) = (0.0, 0.0, 15.0);
+    let (mut v, mut u) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for _ in 0..n {
+        let gx: f64 = StandardNormal.sample(&mut rng);
+        let gy: f64 = StandardNormal.sample(&mut rng);
+        x = a * x + b * gx;
+        y = a * y + b * gy;
+        v_prev = speed(v_prev, y, x);
+        v.push(v_prev);
+        u.push(2000.0 + 1500.0 * y);
+    }
+    Log {
+        t: (0..n).map(|k| k as f64 * dt).collect(),
         v,
         u,
         alpha: None,
         power: None,
         input: ecodrive::model::InputKind::Force,
         warnings: vec![],
-    };
-    match fit(&log, &FitSpec::default()) {
-        Ok(r) => {
-            assert!(
-                r.physics.iter().any(|c| !c.ok),
-                "{:?} {:?}",
-                r.terms,
-                r.theta
-            );
-            assert!(
-                r.warnings.iter().any(|w| w.starts_with("physics: θ[")),
-                "{:?}",
-                r.warnings
-            );
-        }
-        Err(e) => assert!(!e.code().is_empty()),
     }
+}
+
+/// Every coefficient whose physical rule the fit breaks has a warning naming it.
+fn assert_each_violation_warned(r: &FitReport) {
+    for c in r.physics.iter().filter(|c| !c.ok) {
+        let named = format!("physics: θ[{}]", c.term);
+        assert!(
+            r.warnings.iter().any(|w| w.starts_with(&named)),
+            "no warning names {}: {:?}",
+            c.term,
+            r.warnings
+        );
+    }
+}
+
+#[test]
+fn an_input_that_decelerates_is_named_in_a_physics_warning() {
+    // v̇ = −10⁻⁴ (u − 2000): the logged force slows the vehicle, against the rule that the
+    // input accelerates.
+    let log = noise_log(4, |v, y, _| v - 0.1 * 1e-4 * 1500.0 * y);
+    let r = fit(&log, &FitSpec::default()).expect("fitted, with warnings");
+    let u = r
+        .physics
+        .iter()
+        .find(|c| c.term == Term::U)
+        .expect("u is fitted");
+    assert!(!u.ok && u.value < 0.0, "{:?} {:?}", r.terms, r.theta);
+    assert_each_violation_warned(&r);
+}
+
+#[test]
+fn uncorrelated_speed_and_input_are_fitted_with_each_violation_warned() {
+    // Speed and force as two independent AR(1) processes: the fit may keep u alone (a small
+    // positive gain is physical) or break a rule; whatever it breaks, it says so, on every seed.
+    let mut broken = 0;
+    for seed in 0..6 {
+        let log = noise_log(seed, |_, _, x| 15.0 + 3.0 * x);
+        let r = fit(&log, &FitSpec::default()).expect("noise is fitted");
+        assert_each_violation_warned(&r);
+        broken += usize::from(r.physics.iter().any(|c| !c.ok));
+    }
+    // measured: seeds 0, 2 and 5 break a rule (the input decelerates, or the road load
+    // accelerates); the test needs some to, or it would check nothing
+    assert!(broken >= 2, "only {broken} of 6 noise logs break a rule");
 }
