@@ -231,6 +231,31 @@ impl Error {
         self.kind().as_str()
     }
 
+    /// [`Error::OutOfRange`] for a speed below zero: `value` [m/s] at 1-based `row` of column
+    /// `v`, with `hint`.
+    pub(crate) fn negative_speed(row: usize, value: f64, hint: &str) -> Self {
+        Error::OutOfRange {
+            row,
+            column: "v".into(),
+            value,
+            min: 0.0,
+            max: f64::INFINITY,
+            unit: "m/s".into(),
+            hint: hint.into(),
+        }
+    }
+
+    /// [`Error::NonIncreasingTime`] at index `k` > 0 of the time column `t`: t_k ≤ t_{k−1}
+    /// (the row is 1-based).
+    pub(crate) fn time_not_increasing(k: usize, t: &[f64]) -> Self {
+        Error::NonIncreasingTime {
+            row: k + 1,
+            column: "t".into(),
+            value: t[k],
+            previous: t[k - 1],
+        }
+    }
+
     /// Shorthand for [`Error::InvalidOption`].
     pub fn option(field: impl Into<String>, message: impl Into<String>) -> Self {
         Error::InvalidOption {

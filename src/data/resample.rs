@@ -162,12 +162,7 @@ impl Log {
                 });
             }
             if k > 0 && self.t[k] <= self.t[k - 1] {
-                return Err(Error::NonIncreasingTime {
-                    row: k + 1,
-                    column: "t".into(),
-                    value: self.t[k],
-                    previous: self.t[k - 1],
-                });
+                return Err(Error::time_not_increasing(k, &self.t));
             }
         }
         Ok(())

@@ -108,6 +108,21 @@ impl From<RouteWire> for Route {
 }
 
 impl Route {
+    /// A route driven from rest to rest with no stops, signals or time windows: limits and
+    /// slopes per point of `x` (not validated; see [`Route::validate`]).
+    pub fn from_rest(x: Vec<f64>, speed_limit: Vec<f64>, slope: Vec<f64>) -> Route {
+        Route {
+            x,
+            speed_limit,
+            slope,
+            start_speed: 0.0,
+            end_speed: 0.0,
+            stops: Vec::new(),
+            signals: Vec::new(),
+            time_windows: Vec::new(),
+        }
+    }
+
     /// Route length [m].
     pub fn length(&self) -> f64 {
         self.x.last().copied().unwrap_or(0.0)
@@ -163,16 +178,11 @@ mod tests {
 
     #[test]
     fn limit_applies_from_its_sign_and_slope_interpolates() {
-        let r = Route {
-            x: vec![0.0, 100.0, 200.0],
-            speed_limit: vec![10.0, 5.0, 5.0],
-            slope: vec![0.0, 0.02, 0.0],
-            start_speed: 0.0,
-            end_speed: 0.0,
-            stops: Vec::new(),
-            signals: Vec::new(),
-            time_windows: Vec::new(),
-        };
+        let r = Route::from_rest(
+            vec![0.0, 100.0, 200.0],
+            vec![10.0, 5.0, 5.0],
+            vec![0.0, 0.02, 0.0],
+        );
         assert_eq!(r.limit_at(99.9), 10.0);
         assert_eq!(r.limit_at(100.0), 5.0);
         assert_eq!(r.min_limit_on(50.0, 100.0), 5.0);

@@ -77,16 +77,9 @@ impl Route {
             None | Some([]) => 0.0,
             Some(s) => interpolate(s, x),
         };
-        let route = Route {
-            speed_limit: xs.iter().map(|&x| limit(x)).collect(),
-            slope: xs.iter().map(|&x| slope_at(x)).collect(),
-            x: xs,
-            start_speed: 0.0,
-            end_speed: 0.0,
-            stops: Vec::new(),
-            signals: Vec::new(),
-            time_windows: Vec::new(),
-        };
+        let speed_limit = xs.iter().map(|&x| limit(x)).collect();
+        let slope = xs.iter().map(|&x| slope_at(x)).collect();
+        let route = Route::from_rest(xs, speed_limit, slope);
         route.validate()?;
         Ok(route)
     }

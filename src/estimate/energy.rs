@@ -175,12 +175,7 @@ fn check_trace(t: &[f64], v: &[f64], alpha: Option<&[f64]>) -> Result<()> {
     }
     for k in 1..n {
         if t[k] <= t[k - 1] {
-            return Err(Error::NonIncreasingTime {
-                row: k + 1,
-                column: "t".into(),
-                value: t[k],
-                previous: t[k - 1],
-            });
+            return Err(Error::time_not_increasing(k, t));
         }
     }
     Ok(())
@@ -338,14 +333,7 @@ mod tests {
 
     fn ev() -> Model {
         let mut m = Model::new(
-            vec![
-                Term::UPosOverV,
-                Term::UNegOverV,
-                Term::InvV,
-                Term::One,
-                Term::V2,
-                Term::Alpha,
-            ],
+            [&Term::EV[..], &[Term::One, Term::V2, Term::Alpha]].concat(),
             vec![
                 0.9 / 1900.0,
                 1.0 / (0.8 * 1900.0),

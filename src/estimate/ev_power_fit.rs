@@ -276,15 +276,12 @@ mod tests {
     use crate::estimate::energy::battery_power_for_motion;
     use crate::model::{Efficiency, InputKind};
 
+    /// The equivalent mass of the test vehicle [kg].
+    const M: f64 = 1900.0;
+
     fn ev(thp: f64, thn: f64, aux: f64, th1: f64, thv2: f64) -> Model {
         let mut m = Model::new(
-            vec![
-                Term::UPosOverV,
-                Term::UNegOverV,
-                Term::InvV,
-                Term::One,
-                Term::V2,
-            ],
+            [&Term::EV[..], &[Term::One, Term::V2]].concat(),
             vec![thp, thn, -thp * aux, th1, thv2],
             InputKind::Power,
         )
@@ -329,21 +326,9 @@ mod tests {
 
     #[test]
     fn recovers_the_power_model_from_a_perturbed_start() {
-        let truth = ev(
-            0.9 / 1900.0,
-            1.0 / (0.8 * 1900.0),
-            450.0,
-            -0.1,
-            -0.3 / 1900.0,
-        );
+        let truth = ev(0.9 / M, 1.0 / (0.8 * M), 450.0, -0.1, -0.3 / M);
         let log = drive(&truth);
-        let start = ev(
-            1.1 / 1900.0,
-            1.2 / (0.8 * 1900.0),
-            450.0,
-            -0.05,
-            -0.5 / 1900.0,
-        );
+        let start = ev(1.1 / M, 1.2 / (0.8 * M), 450.0, -0.05, -0.5 / M);
         let bounds = [Bound {
             term: Term::V2,
             min: -1.0,
@@ -389,26 +374,14 @@ mod tests {
 
     #[test]
     fn recovers_regen_blend_out_and_ohmic_loss() {
-        let mut truth = ev(
-            0.95 / 1900.0,
-            1.0 / (0.9 * 1900.0),
-            420.0,
-            -0.1,
-            -0.3 / 1900.0,
-        );
+        let mut truth = ev(0.95 / M, 1.0 / (0.9 * M), 420.0, -0.1, -0.3 / M);
         truth.losses = Some(PowerLosses {
             regen_fade_speed: 6.0,
             ohmic: 1000.0,
         });
         let log = drive(&truth);
         // Start: the plain split model with the truth's road load and a wrong efficiency.
-        let start = ev(
-            0.88 / 1900.0,
-            1.0 / (0.85 * 1900.0),
-            420.0,
-            -0.1,
-            -0.3 / 1900.0,
-        );
+        let start = ev(0.88 / M, 1.0 / (0.85 * M), 420.0, -0.1, -0.3 / M);
         let (m, _, s) =
             refine_power(&start, &log, &setup(&[], 420.0, 420.0, 10.0, 5000.0)).unwrap();
         let l = m.losses.unwrap();

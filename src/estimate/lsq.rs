@@ -97,23 +97,10 @@ impl Regression {
                 }
                 v_smooth[k] = sol[0];
                 windows.push((k, lo, hi));
-                let mut ksum = 0.0;
-                let mut acc = vec![0.0; terms.len()];
-                for j in lo..hi {
-                    let tau = data.t[j] - tk;
-                    let kw = (w * w - tau * tau).max(0.0) + 1e-12 * w * w;
-                    ksum += kw;
-                    let vj = if power {
-                        data.v[j].max(data.vmin)
-                    } else {
-                        data.v[j]
-                    };
-                    for (i, t) in terms.iter().enumerate() {
-                        acc[i] += kw * t.eval(uu[j], vj, data.alpha[j]);
-                    }
-                }
-                for i in 0..terms.len() {
-                    phi[i].push(acc[i] / ksum);
+                let mut means = vec![0.0; terms.len()];
+                window_means(data, (k, lo, hi), w, power, uu, terms, &mut means);
+                for (col, m) in phi.iter_mut().zip(means) {
+                    col.push(m);
                 }
                 y.push(sol[1]);
             }
@@ -139,25 +126,12 @@ impl Regression {
         let power = terms.iter().any(|t| t.needs_min_speed());
         let mut phi = self.phi.clone();
         let cols: Vec<usize> = (0..terms.len()).filter(|&i| terms[i].is_input()).collect();
-        for (row, &(k, lo, hi)) in self.windows.iter().enumerate() {
-            let tk = data.t[k];
-            let mut ksum = 0.0;
-            let mut acc = [0.0; 2];
-            for j in lo..hi {
-                let tau = data.t[j] - tk;
-                let kw = (w * w - tau * tau).max(0.0) + 1e-12 * w * w;
-                ksum += kw;
-                let vj = if power {
-                    data.v[j].max(data.vmin)
-                } else {
-                    data.v[j]
-                };
-                for (a, &i) in acc.iter_mut().zip(&cols) {
-                    *a += kw * terms[i].eval(input[j], vj, data.alpha[j]);
-                }
-            }
-            for (a, &i) in acc.iter().zip(&cols) {
-                phi[i][row] = a / ksum;
+        let inputs: Vec<Term> = cols.iter().map(|&i| terms[i]).collect();
+        let mut means = vec![0.0; cols.len()];
+        for (row, &window) in self.windows.iter().enumerate() {
+            window_means(data, window, w, power, input, &inputs, &mut means);
+            for (m, &i) in means.iter().zip(&cols) {
+                phi[i][row] = *m;
             }
         }
         Regression {
@@ -271,4 +245,38 @@ pub(crate) fn lag_filter(data: &Data, lag: f64) -> Vec<f64> {
         um[k] = data.u[k - 1] + (um[k - 1] - data.u[k - 1]) * e;
     }
     um
+}
+
+/// The kernel-weighted means over the samples lo..hi of the window at sample k of each term
+/// of `terms`, written to `out`: Σ K_j φ(u_j, v_j, α_j) / Σ K_j with the Epanechnikov weight
+/// K_j = max(w² − (t_j − t_k)², 0) + 10⁻¹² w² (never all zero) and v_j floored at v_min when
+/// `power` (u/v-type terms).
+fn window_means(
+    data: &Data,
+    (k, lo, hi): (usize, usize, usize),
+    w: f64,
+    power: bool,
+    input: &[f64],
+    terms: &[Term],
+    out: &mut [f64],
+) {
+    let tk = data.t[k];
+    let mut ksum = 0.0;
+    out.fill(0.0);
+    for j in lo..hi {
+        let tau = data.t[j] - tk;
+        let kw = (w * w - tau * tau).max(0.0) + 1e-12 * w * w;
+        ksum += kw;
+        let vj = if power {
+            data.v[j].max(data.vmin)
+        } else {
+            data.v[j]
+        };
+        for (a, t) in out.iter_mut().zip(terms) {
+            *a += kw * t.eval(input[j], vj, data.alpha[j]);
+        }
+    }
+    for a in out.iter_mut() {
+        *a /= ksum;
+    }
 }

@@ -77,24 +77,15 @@ pub fn validate_log(log: &Log) -> Result<()> {
     }
     for k in 1..n {
         if log.t[k] <= log.t[k - 1] {
-            return Err(Error::NonIncreasingTime {
-                row: k + 1,
-                column: "t".into(),
-                value: log.t[k],
-                previous: log.t[k - 1],
-            });
+            return Err(Error::time_not_increasing(k, &log.t));
         }
     }
     if let Some(k) = log.v.iter().position(|&v| v < 0.0) {
-        return Err(Error::OutOfRange {
-            row: k + 1,
-            column: "v".into(),
-            value: log.v[k],
-            min: 0.0,
-            max: f64::INFINITY,
-            unit: "m/s".into(),
-            hint: "speed must be non-negative".into(),
-        });
+        return Err(Error::negative_speed(
+            k + 1,
+            log.v[k],
+            "speed must be non-negative",
+        ));
     }
     if let InputKind::Torque { radius } = log.input {
         if !(radius.is_finite() && radius > 0.0) {

@@ -389,13 +389,7 @@ mod tests {
     fn split_power_model_inverts_on_both_sides() {
         // η_d = 0.9, η_r = 0.8, m_eq = 1900 kg, P_aux = 600 W.
         let m = Model::new(
-            vec![
-                Term::UPosOverV,
-                Term::UNegOverV,
-                Term::InvV,
-                Term::One,
-                Term::V2,
-            ],
+            [&Term::EV[..], &[Term::One, Term::V2]].concat(),
             vec![
                 0.9 / 1900.0,
                 1.0 / (0.8 * 1900.0),

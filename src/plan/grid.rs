@@ -249,16 +249,11 @@ mod tests {
     use super::*;
 
     fn route() -> Route {
-        Route {
-            x: vec![0.0, 25.0, 50.0],
-            speed_limit: vec![10.0, 5.0, 5.0],
-            slope: vec![0.0, 0.02, 0.0],
-            start_speed: 0.0,
-            end_speed: 0.0,
-            stops: Vec::new(),
-            signals: Vec::new(),
-            time_windows: Vec::new(),
-        }
+        Route::from_rest(
+            vec![0.0, 25.0, 50.0],
+            vec![10.0, 5.0, 5.0],
+            vec![0.0, 0.02, 0.0],
+        )
     }
 
     #[test]
@@ -310,16 +305,7 @@ mod tests {
             Grid::new(&r, 60.0),
             Err(Error::InvalidRoute { .. })
         ));
-        let empty = Route {
-            x: vec![],
-            speed_limit: vec![],
-            slope: vec![],
-            start_speed: 0.0,
-            end_speed: 0.0,
-            stops: Vec::new(),
-            signals: Vec::new(),
-            time_windows: Vec::new(),
-        };
+        let empty = Route::from_rest(vec![], vec![], vec![]);
         assert!(matches!(Grid::new(&empty, 10.0), Err(Error::Empty { .. })));
     }
 }

@@ -151,14 +151,10 @@ pub(crate) fn assemble(
     started: Instant,
 ) -> Result<Plan> {
     let ev = evaluate(route, model, limits, Some(final_time), &grid.x, &t)?;
+    let base = Plan::base(status, Method::Temporal, final_time, min_time);
     Ok(Plan {
-        status,
-        method: Method::Temporal,
-        final_time,
-        min_time: Some(min_time),
         x: grid.x.clone(),
         t,
-        node_speed: None,
         v: ev.v,
         vdot: ev.vdot,
         u: ev.u,
@@ -167,14 +163,7 @@ pub(crate) fn assemble(
         peak_power: ev.peak_power,
         iterations,
         constraint_violation: ev.max_violation,
-        solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
-        reference: None,
-        loss_energy: None,
-        reason: None,
-        dwell: Vec::new(),
-        signals: Vec::new(),
-        signal_search: None,
-        payload: None,
+        ..base.timed(started)
     })
 }
 
@@ -192,6 +181,44 @@ pub(crate) fn times_of(grid: &Grid, v: &[f64]) -> Vec<f64> {
 
 impl Plan {
     /// An `infeasible` plan (empty arrays) with its minimum time and reason.
+    /// A plan with its outcome and times and nothing else: no trajectory, zero energy, no
+    /// annotations (the trajectory's fields are filled by whoever solved it).
+    pub(crate) fn base(status: PlanStatus, method: Method, final_time: f64, min_time: f64) -> Plan {
+        Plan {
+            status,
+            method,
+            final_time,
+            min_time: Some(min_time),
+            x: vec![],
+            t: vec![],
+            node_speed: None,
+            v: vec![],
+            vdot: vec![],
+            u: vec![],
+            power: vec![],
+            energy: 0.0,
+            peak_power: 0.0,
+            iterations: 0,
+            constraint_violation: 0.0,
+            solve_time_ms: 0.0,
+            reference: None,
+            loss_energy: None,
+            reason: None,
+            dwell: Vec::new(),
+            signals: Vec::new(),
+            signal_search: None,
+            payload: None,
+        }
+    }
+
+    /// The plan with its solve time: the time since `started` [ms].
+    pub(crate) fn timed(self, started: Instant) -> Plan {
+        Plan {
+            solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
+            ..self
+        }
+    }
+
     pub(crate) fn infeasible(
         final_time: f64,
         min_time: f64,
@@ -208,32 +235,18 @@ impl Plan {
 }
 
 fn infeasible(final_time: f64, min_time: f64, iterations: usize, started: Instant) -> Plan {
-    Plan {
-        status: PlanStatus::Infeasible,
-        method: Method::Temporal,
+    let base = Plan::base(
+        PlanStatus::Infeasible,
+        Method::Temporal,
         final_time,
-        min_time: Some(min_time),
-        x: vec![],
-        t: vec![],
-        node_speed: None,
-        v: vec![],
-        vdot: vec![],
-        u: vec![],
-        power: vec![],
-        energy: 0.0,
-        peak_power: 0.0,
+        min_time,
+    );
+    Plan {
         iterations,
-        constraint_violation: 0.0,
-        solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
-        reference: None,
-        loss_energy: None,
         reason: Some(format!(
             "the final time {final_time} s is below the minimum time {min_time:.3} s"
         )),
-        dwell: Vec::new(),
-        signals: Vec::new(),
-        signal_search: None,
-        payload: None,
+        ..base.timed(started)
     }
 }
 

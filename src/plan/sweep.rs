@@ -130,6 +130,25 @@ pub fn sweep_final_time(
     })
 }
 
+/// What every row of a sweep shares: the route, its grid, the model and the options without
+/// a final time.
+struct Problem<'a> {
+    route: &'a Route,
+    grid: &'a Grid,
+    model: &'a Model,
+    base: &'a PlanOptions,
+}
+
+impl Problem<'_> {
+    /// The base options at final time `tf`.
+    fn at(&self, tf: f64) -> PlanOptions {
+        PlanOptions {
+            final_time: Some(tf),
+            ..self.base.clone()
+        }
+    }
+}
+
 /// Solves the rows of a sweep by one method, each warm-started from the previous one: the
 /// spatial method from its node speeds, or from the previous row's whole interior-point state
 /// (E, ŝ, every slack and multiplier, [`spatial::IpmState`]) when it ended optimal (one
@@ -138,26 +157,16 @@ pub fn sweep_final_time(
 enum RowSolver<'a> {
     /// A route with signals or dwell: each row is a full traffic plan (the search of greens
     /// starts afresh at each final time).
-    Traffic {
-        route: &'a Route,
-        model: &'a Model,
-        base: &'a PlanOptions,
-    },
+    Traffic(Problem<'a>),
     Spatial {
-        route: &'a Route,
-        grid: &'a Grid,
-        model: &'a Model,
-        base: &'a PlanOptions,
+        p: Problem<'a>,
         setup: spatial::Setup,
         warm: Option<Vec<f64>>,
         state: Option<Box<spatial::IpmState>>,
     },
     #[cfg(not(target_arch = "wasm32"))]
     Temporal {
-        route: &'a Route,
-        grid: &'a Grid,
-        model: &'a Model,
-        base: &'a PlanOptions,
+        p: Problem<'a>,
         mt: SqpResult,
         ref_min: Option<f64>,
         warm: Option<Vec<f64>>,
@@ -171,115 +180,95 @@ impl<'a> RowSolver<'a> {
         model: &'a Model,
         base: &'a PlanOptions,
     ) -> Result<(RowSolver<'a>, f64)> {
+        let p = Problem {
+            route,
+            grid,
+            model,
+            base,
+        };
         #[cfg(target_arch = "wasm32")]
         if base.method == Method::Temporal {
             return Err(super::planner::temporal_unavailable());
         }
         #[cfg(not(target_arch = "wasm32"))]
         if base.method == Method::Temporal {
-            let mt = min_time::solve(
-                grid,
-                model,
-                &base.limits,
-                base.tolerance,
-                base.max_iterations,
-            )?;
+            let (lim, tol, max_it) = (&base.limits, base.tolerance, base.max_iterations);
+            let mt = min_time::solve(grid, model, lim, tol, max_it)?;
             let tmin = grid.dx.iter().zip(&mt.v).map(|(d, v)| d / v).sum();
             // the reference's own minimum time, solved once for every row
             let ref_min = (base.objective == Objective::Energy || base.reference)
-                .then(|| reference::solve(grid, model, &base.limits, None))
+                .then(|| reference::solve(grid, model, lim, None))
                 .flatten()
                 .map(|r| r.time);
-            let s = RowSolver::Temporal {
-                route,
-                grid,
-                model,
-                base,
-                mt,
-                ref_min,
-                warm: None,
-            };
-            return Ok((s, tmin));
+            let warm = None;
+            return Ok((
+                RowSolver::Temporal {
+                    p,
+                    mt,
+                    ref_min,
+                    warm,
+                },
+                tmin,
+            ));
         }
         if route.has_traffic() {
-            let tmin =
-                super::minimum_time_by(route, model, &base.limits, base.spacing, base.method)?.time;
-            return Ok((RowSolver::Traffic { route, model, base }, tmin));
+            let (lim, dx, method) = (&base.limits, base.spacing, base.method);
+            let tmin = super::minimum_time_by(route, model, lim, dx, method)?.time;
+            return Ok((RowSolver::Traffic(p), tmin));
         }
         let setup = spatial::Setup::new(grid, model, &base.limits)?;
         let tmin = setup.min_time();
-        let s = RowSolver::Spatial {
-            route,
-            grid,
-            model,
-            base,
-            setup,
-            warm: None,
-            state: None,
-        };
-        Ok((s, tmin))
+        let (warm, state) = (None, None);
+        Ok((
+            RowSolver::Spatial {
+                p,
+                setup,
+                warm,
+                state,
+            },
+            tmin,
+        ))
     }
 
     fn solve(&mut self, final_time: f64) -> Result<Plan> {
         match self {
-            RowSolver::Traffic { route, model, base } => {
-                let o = PlanOptions {
-                    final_time: Some(final_time),
-                    ..(*base).clone()
-                };
-                super::plan_speed(route, model, &o)
-            }
+            RowSolver::Traffic(p) => super::plan_speed(p.route, p.model, &p.at(final_time)),
             RowSolver::Spatial {
-                route,
-                grid,
-                model,
-                base,
+                p,
                 setup,
                 warm,
                 state,
             } => {
                 let o = PlanOptions {
-                    final_time: Some(final_time),
                     warm_start: warm.take(),
-                    ..(*base).clone()
+                    ..p.at(final_time)
                 };
-                let p = if o.method == Method::Reference {
-                    plan_reference(route, grid, model, &o)?
+                let plan = if o.method == Method::Reference {
+                    plan_reference(p.route, p.grid, p.model, &o)?
                 } else {
-                    let (p, next) =
-                        plan_spatial_from(route, grid, model, setup, &o, state.as_deref())?;
+                    let from = state.as_deref();
+                    let (plan, next) =
+                        plan_spatial_from(p.route, p.grid, p.model, setup, &o, from)?;
                     *state = next.map(Box::new);
-                    p
+                    plan
                 };
-                *warm = p.node_speed.clone();
-                Ok(p)
+                *warm = plan.node_speed.clone();
+                Ok(plan)
             }
             #[cfg(not(target_arch = "wasm32"))]
             RowSolver::Temporal {
-                route,
-                grid,
-                model,
-                base,
+                p,
                 mt,
                 ref_min,
                 warm,
             } => {
-                let o = PlanOptions {
-                    final_time: Some(final_time),
-                    ..(*base).clone()
-                };
-                let p = plan_on_grid(
-                    route,
-                    grid,
-                    model,
-                    &o,
-                    Some((mt, warm.as_deref())),
-                    *ref_min,
-                )?;
-                if p.status != PlanStatus::Infeasible {
-                    *warm = Some(p.v.clone());
+                let o = p.at(final_time);
+                let start = Some((&*mt, warm.as_deref()));
+                let plan = plan_on_grid(p.route, p.grid, p.model, &o, start, *ref_min)?;
+                if plan.status != PlanStatus::Infeasible {
+                    *warm = Some(plan.v.clone());
                 }
-                Ok(p)
+                Ok(plan)
             }
         }
     }

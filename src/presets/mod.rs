@@ -40,16 +40,9 @@ pub fn route_from_signs(
             .map_or(signs[0].1, |s| s.1)
             * KMH
     };
-    Route {
-        speed_limit: xs.iter().map(|&x| limit(x)).collect(),
-        slope: xs.iter().map(|&x| slope(x)).collect(),
-        x: xs,
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: Vec::new(),
-        signals: Vec::new(),
-        time_windows: Vec::new(),
-    }
+    let speed_limit = xs.iter().map(|&x| limit(x)).collect();
+    let slope = xs.iter().map(|&x| slope(x)).collect();
+    Route::from_rest(xs, speed_limit, slope)
 }
 
 pub use crate::sim::case_a_slope;

@@ -197,23 +197,14 @@ fn validate_cycle(c: &CustomCycle) -> Result<()> {
             });
         }
         if !(c.v[k].is_finite() && c.v[k] >= 0.0) {
-            return Err(Error::OutOfRange {
-                row: k + 1,
-                column: "v".into(),
-                value: c.v[k],
-                min: 0.0,
-                max: f64::INFINITY,
-                unit: "m/s".into(),
-                hint: "cycle speeds must be finite and non-negative".into(),
-            });
+            return Err(Error::negative_speed(
+                k + 1,
+                c.v[k],
+                "cycle speeds must be finite and non-negative",
+            ));
         }
         if k > 0 && c.t[k] <= c.t[k - 1] {
-            return Err(Error::NonIncreasingTime {
-                row: k + 1,
-                column: "t".into(),
-                value: c.t[k],
-                previous: c.t[k - 1],
-            });
+            return Err(Error::time_not_increasing(k, &c.t));
         }
     }
     Ok(())

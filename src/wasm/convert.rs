@@ -877,6 +877,16 @@ fn tagged(variant: &str, value: &JsValue) -> SerResult {
     Ok(o.into())
 }
 
+/// The integer methods of [`Ser`]: every integer becomes a JS number (an f64; integers beyond
+/// 2⁵³ round, as in `JSON.parse`).
+macro_rules! numbers_as_f64 {
+    ($($name:ident: $ty:ty),* $(,)?) => {
+        $(fn $name(self, v: $ty) -> SerResult {
+            Ok(JsValue::from_f64(v as f64))
+        })*
+    };
+}
+
 impl ser::Serializer for Ser {
     type Ok = JsValue;
     type Error = SerError;
@@ -891,30 +901,7 @@ impl ser::Serializer for Ser {
     fn serialize_bool(self, v: bool) -> SerResult {
         Ok(JsValue::from_bool(v))
     }
-    fn serialize_i8(self, v: i8) -> SerResult {
-        Ok(JsValue::from_f64(v.into()))
-    }
-    fn serialize_i16(self, v: i16) -> SerResult {
-        Ok(JsValue::from_f64(v.into()))
-    }
-    fn serialize_i32(self, v: i32) -> SerResult {
-        Ok(JsValue::from_f64(v.into()))
-    }
-    fn serialize_i64(self, v: i64) -> SerResult {
-        Ok(JsValue::from_f64(v as f64))
-    }
-    fn serialize_u8(self, v: u8) -> SerResult {
-        Ok(JsValue::from_f64(v.into()))
-    }
-    fn serialize_u16(self, v: u16) -> SerResult {
-        Ok(JsValue::from_f64(v.into()))
-    }
-    fn serialize_u32(self, v: u32) -> SerResult {
-        Ok(JsValue::from_f64(v.into()))
-    }
-    fn serialize_u64(self, v: u64) -> SerResult {
-        Ok(JsValue::from_f64(v as f64))
-    }
+    numbers_as_f64!(serialize_i8: i8, serialize_i16: i16, serialize_i32: i32, serialize_i64: i64, serialize_u8: u8, serialize_u16: u16, serialize_u32: u32, serialize_u64: u64);
     fn serialize_f32(self, v: f32) -> SerResult {
         Ok(JsValue::from_f64(v.into()))
     }
@@ -1162,8 +1149,17 @@ impl ser::SerializeStructVariant for VariantSer<MapSer> {
 /// a `Vec<f64>` never gives).
 struct NumberSer;
 
-fn not_a_number() -> Result<f64, SerError> {
+fn not_a_number<T>() -> Result<T, SerError> {
     Err(SerError("a series element that is not an f64".into()))
+}
+
+/// The scalar methods of [`NumberSer`] other than `serialize_f64`/`serialize_f32`: errors.
+macro_rules! reject_scalars {
+    ($($name:ident: $ty:ty),* $(,)?) => {
+        $(fn $name(self, _: $ty) -> Result<f64, SerError> {
+            not_a_number()
+        })*
+    };
 }
 
 impl ser::Serializer for NumberSer {
@@ -1183,42 +1179,7 @@ impl ser::Serializer for NumberSer {
     fn serialize_f32(self, v: f32) -> Result<f64, SerError> {
         Ok(v.into())
     }
-    fn serialize_bool(self, _: bool) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_i8(self, _: i8) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_i16(self, _: i16) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_i32(self, _: i32) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_i64(self, _: i64) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_u8(self, _: u8) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_u16(self, _: u16) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_u32(self, _: u32) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_u64(self, _: u64) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_char(self, _: char) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_str(self, _: &str) -> Result<f64, SerError> {
-        not_a_number()
-    }
-    fn serialize_bytes(self, _: &[u8]) -> Result<f64, SerError> {
-        not_a_number()
-    }
+    reject_scalars!(serialize_bool: bool, serialize_i8: i8, serialize_i16: i16, serialize_i32: i32, serialize_i64: i64, serialize_u8: u8, serialize_u16: u16, serialize_u32: u32, serialize_u64: u64, serialize_char: char, serialize_str: &str, serialize_bytes: &[u8]);
     fn serialize_none(self) -> Result<f64, SerError> {
         not_a_number()
     }
@@ -1256,17 +1217,17 @@ impl ser::Serializer for NumberSer {
         not_a_number()
     }
     fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, SerError> {
-        Err(SerError("a series element that is not an f64".into()))
+        not_a_number()
     }
     fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, SerError> {
-        Err(SerError("a series element that is not an f64".into()))
+        not_a_number()
     }
     fn serialize_tuple_struct(
         self,
         _: &'static str,
         _: usize,
     ) -> Result<Self::SerializeTupleStruct, SerError> {
-        Err(SerError("a series element that is not an f64".into()))
+        not_a_number()
     }
     fn serialize_tuple_variant(
         self,
@@ -1275,17 +1236,17 @@ impl ser::Serializer for NumberSer {
         _: &'static str,
         _: usize,
     ) -> Result<Self::SerializeTupleVariant, SerError> {
-        Err(SerError("a series element that is not an f64".into()))
+        not_a_number()
     }
     fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, SerError> {
-        Err(SerError("a series element that is not an f64".into()))
+        not_a_number()
     }
     fn serialize_struct(
         self,
         _: &'static str,
         _: usize,
     ) -> Result<Self::SerializeStruct, SerError> {
-        Err(SerError("a series element that is not an f64".into()))
+        not_a_number()
     }
     fn serialize_struct_variant(
         self,
@@ -1294,6 +1255,6 @@ impl ser::Serializer for NumberSer {
         _: &'static str,
         _: usize,
     ) -> Result<Self::SerializeStructVariant, SerError> {
-        Err(SerError("a series element that is not an f64".into()))
+        not_a_number()
     }
 }

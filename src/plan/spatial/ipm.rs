@@ -570,16 +570,8 @@ impl<'a> Ipm<'a> {
         let lanes = self.seg.chunks_exact_mut(m);
         for (k, (lanes, defs)) in lanes.zip(self.rows.seg.chunks_exact(m)).enumerate() {
             let (dx, sk) = (self.grid.dx[k], self.s[k]);
-            let ((w0, i0), (w1, i1)) = (self.speed[k], self.speed[k + 1]);
             let (e0, e1) = (self.e[k], self.e[k + 1]);
-            let ends = Ends {
-                e0,
-                e1,
-                w0,
-                w1,
-                i0,
-                i1,
-            };
+            let ends = Ends::with_speeds(e0, e1, self.speed[k], self.speed[k + 1]);
             let t = duration_at(dx, &ends);
             let w = self.ph.work_at(dx, self.grid.slope[k], &ends, &t);
             self.tau[k] = t;

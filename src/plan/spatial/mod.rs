@@ -205,7 +205,15 @@ pub(crate) fn plan_state(
         let p = assemble(grid, &setup.ph, &rows, e, tf, tmin, st, 0, started);
         return Ok((p, None));
     }
-    let r = solve_rows(grid, setup, req, &rows, &wins, tf);
+    let solve = Solve {
+        grid,
+        setup,
+        req,
+        rows: &rows,
+        wins: &wins,
+        tf,
+    };
+    let r = solve.run();
     let status = match r.status {
         IpmStatus::Optimal => PlanStatus::Optimal,
         IpmStatus::IterationLimit => PlanStatus::IterationLimit,
@@ -255,70 +263,65 @@ fn feasible_final_time(
     Ok((wins, least, tf))
 }
 
-/// The start of the interior-point method when no state is given: the warm node speeds of
-/// the request, else one that passes each window inside it ([`start`]), else the greatest
-/// profile scaled to the final time; and whether it is a warm start.
-fn start_point(
-    grid: &Grid,
-    setup: &Setup,
-    req: &Request,
-    rows: &Rows,
-    wins: &[NodeWindow],
+/// One solve of the rows of a request at final time `tf`.
+struct Solve<'a> {
+    grid: &'a Grid,
+    setup: &'a Setup,
+    req: &'a Request<'a>,
+    rows: &'a Rows,
+    wins: &'a [NodeWindow],
     tf: f64,
-) -> (Vec<f64>, bool) {
-    let warm = req
-        .warm
-        .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
-    if let Some(w) = warm {
-        return (w.iter().map(|v| 0.5 * v * v).collect(), true);
-    }
-    let within = (!wins.is_empty())
-        .then(|| start::window_start(grid, setup, rows, wins, tf))
-        .flatten();
-    let start = within.unwrap_or_else(|| {
-        let c2 = setup.min_time() / tf;
-        setup.emax.iter().map(|e| e * c2).collect()
-    });
-    (start, false)
 }
 
-/// The interior-point method on `rows`, from the request's state or [`start_point`], and the
-/// convex–concave rounds after it when lower time bounds kept it from `optimal`.
-fn solve_rows(
-    grid: &Grid,
-    setup: &Setup,
-    req: &Request,
-    rows: &Rows,
-    wins: &[NodeWindow],
-    tf: f64,
-) -> ipm::IpmResult {
-    let mut ipm = Ipm::new(
-        grid,
-        &setup.ph,
-        rows,
-        &setup.cap,
-        &setup.fixed,
-        req.settings,
-    );
-    if !req.state.is_some_and(|st| ipm.start_from(st)) {
-        let (start, warm) = start_point(grid, setup, req, rows, wins, tf);
-        ipm.start(&start, warm);
-    }
-    let mut r = ipm.run();
-    // lower time bounds (non-convex): the run above drops their negative curvature and may
-    // end near, not at, the optimum; the convex-concave rounds from its point finish it
-    if rows.has_lower_time_bounds()
-        && r.status != IpmStatus::Optimal
-        && r.e.iter().all(|v| v.is_finite())
-    {
-        let polished = convex_concave(grid, setup, rows, req.settings, r.e.clone());
-        if polished.status == IpmStatus::Optimal {
-            let it = r.iterations + polished.iterations;
-            r = polished;
-            r.iterations = it;
+impl Solve<'_> {
+    /// The start of the interior-point method when no state is given: the warm node speeds
+    /// of the request, else one that passes each window inside it ([`start`]), else the
+    /// greatest profile scaled to the final time; and whether it is a warm start.
+    fn start_point(&self) -> (Vec<f64>, bool) {
+        let (grid, setup) = (self.grid, self.setup);
+        let warm = self
+            .req
+            .warm
+            .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
+        if let Some(w) = warm {
+            return (w.iter().map(|v| 0.5 * v * v).collect(), true);
         }
+        let within = (!self.wins.is_empty())
+            .then(|| start::window_start(grid, setup, self.rows, self.wins, self.tf))
+            .flatten();
+        let start = within.unwrap_or_else(|| {
+            let c2 = setup.min_time() / self.tf;
+            setup.emax.iter().map(|e| e * c2).collect()
+        });
+        (start, false)
     }
-    r
+
+    /// The interior-point method on the rows, from the request's state or
+    /// [`Solve::start_point`], and the convex–concave rounds after it when lower time bounds
+    /// kept it from `optimal`.
+    fn run(&self) -> ipm::IpmResult {
+        let (grid, setup, rows, settings) = (self.grid, self.setup, self.rows, self.req.settings);
+        let mut ipm = Ipm::new(grid, &setup.ph, rows, &setup.cap, &setup.fixed, settings);
+        if !self.req.state.is_some_and(|st| ipm.start_from(st)) {
+            let (start, warm) = self.start_point();
+            ipm.start(&start, warm);
+        }
+        let mut r = ipm.run();
+        // lower time bounds (non-convex): the run above drops their negative curvature and may
+        // end near, not at, the optimum; the convex-concave rounds from its point finish it
+        if rows.has_lower_time_bounds()
+            && r.status != IpmStatus::Optimal
+            && r.e.iter().all(|v| v.is_finite())
+        {
+            let polished = convex_concave(grid, setup, rows, settings, r.e.clone());
+            if polished.status == IpmStatus::Optimal {
+                let it = r.iterations + polished.iterations;
+                r = polished;
+                r.iterations = it;
+            }
+        }
+        r
+    }
 }
 
 /// The plan's reason for a status short of `optimal`, in words.
@@ -479,11 +482,8 @@ fn assemble(
         u.push(ph.input(dx, w.v, tau.v));
         power.push(ek / tau.v);
     }
+    let base = Plan::base(status, Method::Spatial, final_time, min_time);
     Plan {
-        status,
-        method: Method::Spatial,
-        final_time,
-        min_time: Some(min_time),
         x: grid.x.clone(),
         t,
         node_speed: Some(node_speed),
@@ -499,14 +499,7 @@ fn assemble(
         energy,
         iterations,
         constraint_violation: violation(grid, ph, rows, e),
-        solve_time_ms: started.elapsed().as_secs_f64() * 1e3,
-        reference: None,
-        loss_energy: None,
-        reason: None,
-        dwell: Vec::new(),
-        signals: Vec::new(),
-        signal_search: None,
-        payload: None,
+        ..base.timed(started)
     }
 }
 

@@ -84,7 +84,13 @@ impl Ends {
     /// The ends of a segment from its node energies.
     #[inline]
     pub fn of(e0: f64, e1: f64) -> Ends {
-        let ((w0, i0), (w1, i1)) = (speed_inv(e0), speed_inv(e1));
+        Ends::with_speeds(e0, e1, speed_inv(e0), speed_inv(e1))
+    }
+
+    /// The ends from their node energies and the speeds and reciprocals (w, 1/w) already
+    /// computed for them ([`speed_inv`]).
+    #[inline]
+    pub fn with_speeds(e0: f64, e1: f64, (w0, i0): (f64, f64), (w1, i1): (f64, f64)) -> Ends {
         Ends {
             e0,
             e1,
