@@ -1,4 +1,4 @@
-//! The exported functions of the npm package `ecodrive` (see DESIGN.md, "JS API").
+//! The exported functions of the npm package `ecodrive` (the README, "From JavaScript", shows them in use).
 
 use super::convert::{from_js, js_error, strict, text_arg, to_js};
 use wasm_bindgen::prelude::*;
@@ -100,7 +100,7 @@ pub fn fit_model(
     to_js(&crate::estimate::fit_with_progress(&log, &spec, cb).map_err(js_error)?)
 }
 
-/// Fits the electric-vehicle preset (issue 9) to a battery-power log: split drive/regen power,
+/// Fits the electric-vehicle preset to a battery-power log: split drive/regen power,
 /// auxiliary power and road load within physical bounds, refined on the measured power; see
 /// `EvPresetOptions`. Returns the model to predict with, the PEM report and the implied physics.
 /// `onProgress(done, total)` is called as the fit advances (the speed fit, then each
