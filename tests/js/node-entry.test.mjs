@@ -112,9 +112,11 @@ test("npm installs the ecodrive command", () => {
 });
 
 // The download: the wasm within its 450 KB gzip -9 budget (pack.test.mjs) plus the JS entries,
-// the command, the typings and the package README within 30 KB more. Deterministic for the
-// pinned toolchain: not a timing test.
-test("the npm tarball is within 480 KB (the wasm's 450 KB and 30 KB of JS and README)", () => {
+// the command, the typings and the package README within 35 KB more (gzip -9 on 2026-12-22:
+// typings 13.2 KB since they declare every status and field the boundary check requires, glue
+// 6.7 KB, command 10.7 KB, README 4.1 KB; 30 KB until then). Deterministic for the pinned
+// toolchain: not a timing test.
+test("the npm tarball is within 485 KB (the wasm's 450 KB and 35 KB of JS, typings and README)", () => {
   const { size } = statSync(tgz);
-  assert.ok(size < 480_000, `${size} bytes`);
+  assert.ok(size < 485_000, `${size} bytes`);
 });
