@@ -379,16 +379,7 @@ fn reference_builder_rejects_bad_input_without_panicking() {
         Reference::from_speed(t.clone(), vec![1.0, -1.0, 1.0], 0.0, None),
         Err(Error::OutOfRange { row: 2, .. })
     ));
-    let ragged = Route {
-        x: vec![0.0, 10.0],
-        speed_limit: vec![10.0, 10.0],
-        slope: vec![0.0],
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: Vec::new(),
-        signals: Vec::new(),
-        time_windows: Vec::new(),
-    };
+    let ragged = Route::from_rest(vec![0.0, 10.0], vec![10.0, 10.0], vec![0.0]);
     assert!(matches!(
         Reference::from_speed(t, vec![1.0; 3], 0.0, Some(&ragged)),
         Err(Error::InvalidRoute { .. })

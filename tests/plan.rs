@@ -317,16 +317,7 @@ fn every_bad_input_is_a_typed_error() {
         Err(Error::InvalidOption { field, .. }) => assert_eq!(field, f),
         other => panic!("expected InvalidOption({f}), got {other:?}"),
     };
-    route_err(Route {
-        x: vec![],
-        speed_limit: vec![],
-        slope: vec![],
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: Vec::new(),
-        signals: Vec::new(),
-        time_windows: Vec::new(),
-    });
+    route_err(Route::from_rest(vec![], vec![], vec![]));
     let mut r = good.clone();
     r.x[5] = r.x[4];
     route_err(r);
@@ -343,16 +334,7 @@ fn every_bad_input_is_a_typed_error() {
     r.slope[2] = f64::NAN;
     route_err(r);
     // a single segment: 1000 m at 1000 m spacing without signs
-    let one = Route {
-        x: vec![0.0, 1000.0],
-        speed_limit: vec![10.0, 10.0],
-        slope: vec![0.0, 0.0],
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: Vec::new(),
-        signals: Vec::new(),
-        time_windows: Vec::new(),
-    };
+    let one = Route::from_rest(vec![0.0, 1000.0], vec![10.0, 10.0], vec![0.0, 0.0]);
     assert!(matches!(
         plan::plan_speed(
             &one,

@@ -470,28 +470,14 @@ fn bad_input_is_a_typed_error() {
         matches!(simulate(&r), Err(Error::InvalidOption { ref field, .. }) if field == "disturbance.massFactor")
     );
     let mut r = good.clone();
-    r.route = Some(Route {
-        x: vec![],
-        speed_limit: vec![],
-        slope: vec![],
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: Vec::new(),
-        signals: Vec::new(),
-        time_windows: Vec::new(),
-    });
+    r.route = Some(Route::from_rest(vec![], vec![], vec![]));
     assert!(matches!(simulate(&r), Err(Error::Empty { .. })));
     let mut r = good.clone();
-    r.route = Some(Route {
-        x: vec![0.0, 0.0],
-        speed_limit: vec![10.0, 10.0],
-        slope: vec![0.0, 0.0],
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: Vec::new(),
-        signals: Vec::new(),
-        time_windows: Vec::new(),
-    });
+    r.route = Some(Route::from_rest(
+        vec![0.0, 0.0],
+        vec![10.0, 10.0],
+        vec![0.0, 0.0],
+    ));
     assert!(matches!(
         simulate(&r),
         Err(Error::InvalidRoute { index: 1, .. })

@@ -10,7 +10,7 @@ use ecodrive::plan::{
     minimum_time, plan_speed, resample, trajectory_energy, Limits, Plan, PlanOptions, PlanStatus,
     TimePlan,
 };
-use ecodrive::presets::bus185::{bus185_model, bus185_recorded, bus185_route, BUS_ACCEL_MAX};
+use ecodrive::presets::bus185::{bus185_limits, bus185_model, bus185_recorded, bus185_route};
 use ecodrive::Error;
 
 /// Green at t by the definition: t − greenStart modulo the cycle lies in [0, greenDuration].
@@ -43,16 +43,7 @@ fn standing_time(tp: &TimePlan, x: f64) -> f64 {
 }
 
 fn flat(length: f64, limit: f64) -> Route {
-    Route {
-        x: vec![0.0, length],
-        speed_limit: vec![limit, limit],
-        slope: vec![0.0, 0.0],
-        start_speed: 0.0,
-        end_speed: 0.0,
-        stops: Vec::new(),
-        signals: Vec::new(),
-        time_windows: Vec::new(),
-    }
+    Route::from_rest(vec![0.0, length], vec![limit, limit], vec![0.0, 0.0])
 }
 
 fn opts(tf: Option<f64>) -> PlanOptions {
@@ -220,10 +211,7 @@ fn bus_route_185_threads_every_green_and_holds_every_stop() {
     let route = bus185_route();
     let model = bus185_model();
     let rec = bus185_recorded();
-    let limits = Limits {
-        accel_max: BUS_ACCEL_MAX,
-        ..Limits::default()
-    };
+    let limits = bus185_limits();
     let t_rec = rec.t[rec.t.len() - 1];
     let o = PlanOptions {
         final_time: Some(t_rec),

@@ -3,8 +3,8 @@
 //! energy function), the plan at the recorded run's total time and at the least time the
 //! signals and stops allow, the saving, stops at red and solve times.
 
-use ecodrive::plan::{minimum_time, plan_speed, trajectory_energy, Limits, Plan, PlanOptions};
-use ecodrive::presets::bus185::{bus185_model, bus185_recorded, bus185_route, BUS_ACCEL_MAX};
+use ecodrive::plan::{minimum_time, plan_speed, trajectory_energy, Plan, PlanOptions};
+use ecodrive::presets::bus185::{bus185_limits, bus185_model, bus185_recorded, bus185_route};
 use serde_json::{json, Value};
 
 const KWH: f64 = 1.0 / 3.6e6;
@@ -33,10 +33,7 @@ pub fn run() -> Value {
     let route = bus185_route();
     let model = bus185_model();
     let rec = bus185_recorded();
-    let limits = Limits {
-        accel_max: BUS_ACCEL_MAX,
-        ..Limits::default()
-    };
+    let limits = bus185_limits();
     let spacing = 10.0;
     let recorded_energy = trajectory_energy(&route, &model, &rec.x, &rec.v).expect("recorded run");
     let t_rec = rec.t[rec.t.len() - 1];

@@ -26,6 +26,7 @@
 use super::KMH;
 use crate::data::{Route, Signal, Stop};
 use crate::model::{Efficiency, InputKind, Model, Term};
+use crate::plan::Limits;
 
 const PROFILE: &str = include_str!("../../data/routes/singapore_bus185_tum_profile.csv");
 const EVENTS: &str = include_str!("../../data/routes/singapore_bus185_tum_events.csv");
@@ -49,6 +50,14 @@ pub const BUS_ACCEL_MAX: f64 = 1.0;
 const G: f64 = 9.81;
 /// The sampling step [s] of the recorded run.
 pub const BUS_RECORDED_STEP: f64 = 1.0;
+
+/// The bus's planning limits: |v̇| ≤ [`BUS_ACCEL_MAX`], no input or power limit.
+pub fn bus185_limits() -> Limits {
+    Limits {
+        accel_max: BUS_ACCEL_MAX,
+        ..Limits::default()
+    }
+}
 
 /// The bus as a model (module doc).
 pub fn bus185_model() -> Model {
