@@ -1709,8 +1709,9 @@ fn spatial_known_bug_a_binding_window_closed_on_both_sides_is_a_numerical_error(
 
 #[test]
 fn spatial_known_bug_warm_start_takes_more_iterations_than_a_cold_start() {
-    // FIXED (measured on branch speed: 13 warm against 16 cold); the sweep now also carries
-    // every slack and multiplier from row to row (`Ipm::start_from`).
+    // FIXED: measured 2026-12-22, 11 warm against 12 cold (a start from node speeds centres
+    // its slacks and multipliers at 3·10⁻², `Start::Speeds`); the sweep also carries every
+    // slack and multiplier from row to row (`Ipm::start_from`).
     // SOLVER BUG (reported): case A at 20 m, planned at 1.128 T_min, then re-planned at
     // 1.01 × that final time from the first plan's node speeds takes more interior-point
     // iterations than the cold start (measured: 19 warm against 16 cold; the sweep's

@@ -344,7 +344,6 @@ pub fn minimum_time_by(
                 time_windows: Vec::new(),
                 ..route.clone()
             },
-            limits,
             final_time: None,
             settings: spatial::IpmSettings::default(),
             warm: None,
@@ -542,7 +541,6 @@ pub(crate) fn plan_spatial_from(
     let started = Instant::now();
     let req = spatial::Request {
         route,
-        limits: &opts.limits,
         final_time: opts.final_time,
         settings: opts.ipm,
         warm: opts.warm_start.as_deref(),

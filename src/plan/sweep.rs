@@ -160,7 +160,7 @@ enum RowSolver<'a> {
     Traffic(Problem<'a>),
     Spatial {
         p: Problem<'a>,
-        setup: spatial::Setup,
+        setup: Box<spatial::Setup>,
         warm: Option<Vec<f64>>,
         state: Option<Box<spatial::IpmState>>,
     },
@@ -216,7 +216,7 @@ impl<'a> RowSolver<'a> {
             let tmin = super::minimum_time_by(route, model, lim, dx, method)?.time;
             return Ok((RowSolver::Traffic(p), tmin));
         }
-        let setup = spatial::Setup::new(grid, model, &base.limits)?;
+        let setup = Box::new(spatial::Setup::new(grid, model, &base.limits)?);
         let tmin = setup.min_time();
         let (warm, state) = (None, None);
         Ok((
@@ -252,7 +252,12 @@ impl<'a> RowSolver<'a> {
                     *state = next.map(Box::new);
                     plan
                 };
-                *warm = plan.node_speed.clone();
+                // the minimum-time plan (no iterations: the greatest profile) sits on every
+                // bound, a worse start than a cold one (case A at 10 m, the 1 % row: 21
+                // iterations from it, 13 cold)
+                *warm = (plan.iterations > 0)
+                    .then(|| plan.node_speed.clone())
+                    .flatten();
                 Ok(plan)
             }
             #[cfg(not(target_arch = "wasm32"))]

@@ -182,7 +182,7 @@ impl Passes<'_> {
     /// node moved by more than 10⁻¹³ of its cap. A fixed node that would have to move is an
     /// error.
     fn pass(&self, e: &mut [f64], side: Side) -> Result<bool> {
-        let (n, m) = (self.grid.segments(), self.rows.per_segment);
+        let n = self.grid.segments();
         let mut moved = false;
         let mut visit = |k: usize| -> Result<()> {
             let (from, to) = if side == Side::Upper {
@@ -190,7 +190,7 @@ impl Passes<'_> {
             } else {
                 (k + 1, k)
             };
-            let r = &self.rows.seg[k * m..(k + 1) * m];
+            let r = self.rows.segment(k);
             let (dx, alpha) = (self.grid.dx[k], self.grid.slope[k]);
             let b = bound(r, self.ph, dx, alpha, e[from], self.cap[to], side)
                 .ok_or_else(|| self.fail(k))?;
@@ -216,9 +216,8 @@ impl Passes<'_> {
     /// target `plan`: |a| 3.6e-4 above the limit after 200 passes). Never return that as the
     /// greatest feasible profile.
     fn check_unsettled(&self, e: &[f64], max_passes: usize) -> Result<()> {
-        let m = self.rows.per_segment;
         for k in 0..self.grid.segments() {
-            let r = &self.rows.seg[k * m..(k + 1) * m];
+            let r = self.rows.segment(k);
             let (dx, al) = (self.grid.dx[k], self.grid.slope[k]);
             if r.iter().any(|row| {
                 row.side != Side::Energy && row_value(row, self.ph, dx, al, e[k], e[k + 1]) > 1e-9

@@ -32,10 +32,10 @@
 //!
 //! **Mehrotra predictor–corrector.** The affine direction (t = 0) gives the longest steps
 //! α_p, α_d to the boundary and μ_aff; the centring σ_c = (μ_aff/μ)³; the corrector uses
-//! t_i = σ_c μ − Δσ_aff,i Δλ_aff,i on the same factorisation. One step length serves the
-//! primal and the dual variables (separate ones left the dual residual of this nonlinear
-//! problem stuck near 10⁻⁷): a fraction [`IpmSettings::step_fraction`] of the way to the
-//! boundary of σ, λ and of E > 0 (kept by the step, not by a row: a node near rest only costs
+//! t_i = σ_c μ − Δσ_aff,i Δλ_aff,i on the same factorisation. The primal variables (E, ŝ, σ) take the step α_p and the
+//! multipliers α_d, each a fraction [`IpmSettings::step_fraction`] of the way to the
+//! boundary (of σ and E > 0, and of λ; one common step took 329 instead of 314 iterations on
+//! the case A sweep of 30 final times at 10 m). E > 0 is kept by the step, not by a row: a node near rest only costs
 //! time, so no optimum sits there). Non-convex rows (power limits, a `v` term) can make H indefinite: a failed
 //! factorisation is retried with δ·I added (δ from 10⁻¹⁰ of the largest diagonal, ×100 per
 //! retry, eight retries).
@@ -160,8 +160,8 @@ pub(crate) struct IpmState {
     glob: Vec<Glob>,
 }
 
-/// One local row (a segment or node row): value, gradient, slack, multiplier, their
-/// reciprocals and the predictor's product Δσ_aff Δλ_aff (64 bytes; every pass reads all of
+/// One local row (a segment or node row): value, gradient, slack, multiplier, the slack's
+/// reciprocal and the predictor's product Δσ_aff Δλ_aff (56 bytes; every pass reads all of
 /// it). Its directions are not stored: they are recomputed from Δy where needed,
 /// Δσ = −r_p − JΔy, Δλ = (λ(JΔy + r_p) + t)/σ − λ.
 #[derive(Debug, Clone, Copy, Default)]
@@ -176,8 +176,6 @@ struct Lane {
     lam: f64,
     /// 1/σ.
     isig: f64,
-    /// 1/λ.
-    ilam: f64,
     /// Δσ_aff Δλ_aff.
     pa: f64,
 }
@@ -192,9 +190,17 @@ impl Lane {
 
     /// Moves σ, λ by `a` along the direction of `jd`, `t`.
     #[inline(always)]
-    fn advance(&mut self, jd: f64, t: f64, a: f64) {
+    fn advance(&mut self, jd: f64, t: f64, a: (f64, f64)) {
+        self.step(jd, t, a);
+        self.isig = 1.0 / self.sig;
+    }
+
+    /// [`Lane::advance`] without updating 1/σ (the caller does, for several rows at once).
+    #[inline(always)]
+    fn step(&mut self, jd: f64, t: f64, a: (f64, f64)) {
         let (ds, dl) = self.dir(jd, t);
-        self.set(self.sig + a * ds, self.lam + a * dl);
+        self.sig += a.0 * ds;
+        self.lam += a.1 * dl;
     }
 
     #[inline(always)]
@@ -202,7 +208,6 @@ impl Lane {
         self.sig = sig;
         self.lam = lam;
         self.isig = 1.0 / sig;
-        self.ilam = 1.0 / lam;
     }
 }
 
@@ -230,7 +235,10 @@ impl Bound {
     #[inline(always)]
     fn lane(&mut self, l: &Lane, ds: f64, dl: f64) {
         self.p = larger(self.p, -ds * l.isig);
-        self.d = larger(self.d, -dl * l.ilam);
+        // −Δλ/λ > d, compared without the division (λ > 0); divides only when the bound grows
+        if -dl > self.d * l.lam {
+            self.d = -dl / l.lam;
+        }
     }
 
     /// The primal and dual step lengths keeping a fraction `f` of the distance to the boundary,
@@ -319,6 +327,35 @@ fn larger(a: f64, b: f64) -> f64 {
 /// smaller gaps some rows ended at the reduced tolerance with a visibly different energy.
 const WARM_MU: f64 = 1e-2;
 
+/// What a start point [`Ipm::start`] is: how far its slacks and multipliers are centred.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Start {
+    /// A point that says nothing of the solution (the greatest profile scaled to T_f, a
+    /// point inside the windows).
+    Cold,
+    /// The node speeds of a nearby plan (another final time or limit): its E only.
+    Speeds,
+    /// A point already close to the solution (the convex–concave rounds).
+    Near,
+}
+
+impl Start {
+    /// The margin of ŝ above the largest piece, the slack floor and μ₀ (one value for all
+    /// three): 10⁻¹ cold, 3·10⁻² from node speeds, 10⁻² near. Measured on case A at 20 m,
+    /// re-planned at 1.01 T_f from the plan at T_f, T_f/T_min − 1 = 1, 5, 10, 12.8, 20 and
+    /// 30 %: from node speeds 12, 14, 13, 11, 10, 9 iterations at 3·10⁻² against 13, 15, 15,
+    /// 12, 13, 11 cold (10⁻¹: 13, 13, 13, 12, 11, 10; 2·10⁻²: 14, 14, 13, 11, 11, 8; 5·10⁻²
+    /// 12, 13, 13, 16, 11, 9); the convex–concave rounds' 10⁻² saved about 10 % of their
+    /// iterations on case A sweeps at 5, 10 and 20 m.
+    fn centring(self) -> f64 {
+        match self {
+            Start::Cold => 1e-1,
+            Start::Speeds => 3e-2,
+            Start::Near => 1e-2,
+        }
+    }
+}
+
 /// Most energy pieces a segment has (drive and regeneration).
 const MAX_PIECES: usize = 2;
 
@@ -328,6 +365,10 @@ pub(crate) struct Ipm<'a> {
     ph: &'a Physics,
     rows: &'a Rows,
     cap: &'a [f64],
+    /// 1/E_lim,j
+    inv_cap: Vec<f64>,
+    /// the time rows' Hessian weights ([`Ipm::time_weights`])
+    gl: Vec<(usize, f64)>,
     free: Vec<bool>,
     /// the pinned (fixed) nodes
     pinned: Vec<usize>,
@@ -341,7 +382,7 @@ pub(crate) struct Ipm<'a> {
     tau: Vec<Pair>,
     /// prefix sums of τ: t_j
     times: Vec<f64>,
-    /// segment rows, segment k at k·per_segment
+    /// segment rows, segment k at `rows.lanes(k)`
     seg: Vec<Lane>,
     /// one per node: E/E_lim − 1 ≤ 0 (pinned nodes: inert); E > 0 is kept by the step
     node: Vec<Lane>,
@@ -398,34 +439,49 @@ struct SegSums {
 }
 
 impl SegSums {
+    /// The sums every row adds to: the dual residual and its magnitude, the primal residual,
+    /// the gap, the Hessian weights and the right-hand sides' node parts; returns D = λ/σ.
     #[inline(always)]
-    fn row(&mut self, l: &Lane, r: &Row) {
+    fn common(&mut self, l: &Lane, r: &Row) -> f64 {
         let (a0, a1) = (l.lam * l.g0, l.lam * l.g1);
         self.r0 += a0;
         self.r1 += a1;
         self.m0 += a0.abs();
         self.m1 += a1.abs();
-        self.rs += l.lam * r.cs;
         self.pinf = larger(self.pinf, (l.c + l.sig).abs());
         self.gap += l.sig * l.lam;
         self.lp += l.lam * r.p;
-        self.lq += l.lam * r.q;
-        let dd = l.lam * l.isig;
-        if r.cs != 0.0 && self.np < MAX_PIECES {
-            self.pieces[self.np] = (dd, l.g0, l.g1);
-            self.np += 1;
-        } else {
-            self.h[0] += dd * l.g0 * l.g0;
-            self.h[1] += dd * l.g0 * l.g1;
-            self.h[2] += dd * l.g1 * l.g1;
-        }
         let rho = l.lam * l.c * l.isig;
         self.b[0] += rho * l.g0;
         self.b[1] += rho * l.g1;
-        self.b[2] += rho * r.cs;
         self.w[0] += l.isig * l.g0;
         self.w[1] += l.isig * l.g1;
-        self.w[2] += l.isig * r.cs;
+        rho
+    }
+
+    /// An energy piece (cs = −1, no time term): its ŝ parts, and its (D, g) kept for
+    /// [`SegSums::block`].
+    #[inline(always)]
+    fn piece(&mut self, l: &Lane, r: &Row) {
+        let rho = self.common(l, r);
+        self.rs -= l.lam;
+        self.b[2] -= rho;
+        self.w[2] -= l.isig;
+        if self.np < MAX_PIECES {
+            self.pieces[self.np] = (l.lam * l.isig, l.g0, l.g1);
+            self.np += 1;
+        }
+    }
+
+    /// Any other row (cs = 0): its time term's weight and D g gᵀ.
+    #[inline(always)]
+    fn row(&mut self, l: &Lane, r: &Row) {
+        self.common(l, r);
+        self.lq += l.lam * r.q;
+        let dd = l.lam * l.isig;
+        self.h[0] += dd * l.g0 * l.g0;
+        self.h[1] += dd * l.g0 * l.g1;
+        self.h[2] += dd * l.g1 * l.g1;
     }
 
     /// The segment's 2 × 2 block on (E_k, E_{k+1}) with ŝ_k eliminated, in the
@@ -472,7 +528,8 @@ impl<'a> Ipm<'a> {
         let nn = n + 1;
         let ng = rows.global.len();
         let z = |k: usize| vec![0.0; k];
-        debug_assert!(rows.seg.chunks_exact(rows.per_segment).all(|r| r
+        #[cfg(debug_assertions)]
+        debug_assert!(rows.all_sets().all(|r| r
             .iter()
             .enumerate()
             .all(|(i, r)| r.cs == if i < rows.pieces { -1.0 } else { 0.0 })));
@@ -487,6 +544,8 @@ impl<'a> Ipm<'a> {
             ph,
             rows,
             cap,
+            inv_cap: cap.iter().map(|c| 1.0 / c).collect(),
+            gl: Vec::with_capacity(ng),
             free: fixed.iter().map(|f| f.is_none()).collect(),
             pinned: (0..nn).filter(|&j| fixed[j].is_some()).collect(),
             settings,
@@ -497,7 +556,7 @@ impl<'a> Ipm<'a> {
             speed: vec![(0.0, 0.0); nn],
             tau: vec![Pair::default(); n],
             times: z(nn),
-            seg: vec![inert; rows.seg.len()],
+            seg: vec![inert; rows.count()],
             node: vec![inert; nn],
             glob: vec![Glob::default(); ng],
             gg: z(ng * nn),
@@ -529,7 +588,7 @@ impl<'a> Ipm<'a> {
     /// `step` = (α, σ_c μ) along the last corrector direction (their directions are not
     /// stored), and builds the Newton system: the tridiagonal matrix with ŝ eliminated and the
     /// predictor and centring right-hand sides. Returns the convergence measures.
-    fn evaluate(&mut self, step: Option<(f64, f64)>) -> Measures {
+    fn evaluate(&mut self, step: Option<((f64, f64), f64)>) -> Measures {
         for (sp, &e) in self.speed.iter_mut().zip(&self.e) {
             *sp = speed_inv(e);
         }
@@ -562,13 +621,14 @@ impl<'a> Ipm<'a> {
     }
 
     /// The segment rows' part of [`Ipm::evaluate`] (one pass over them).
-    fn segments(&mut self, step: Option<(f64, f64)>, acc: &mut Measures) {
-        let m = self.rows.per_segment;
-        let (a, sm) = step.unwrap_or((0.0, 0.0));
-        let ts = self.rows.time_scale;
+    fn segments(&mut self, step: Option<((f64, f64), f64)>, acc: &mut Measures) {
+        let (rows, np) = (self.rows, self.rows.pieces);
+        let (a, sm) = step.unwrap_or(((0.0, 0.0), 0.0));
+        self.time_weights();
+        let (mut gl, mut next) = (self.gl.iter().map(|w| w.1).sum::<f64>(), 0);
         self.times[0] = 0.0;
-        let lanes = self.seg.chunks_exact_mut(m);
-        for (k, (lanes, defs)) in lanes.zip(self.rows.seg.chunks_exact(m)).enumerate() {
+        for k in 0..self.s.len() {
+            let (lanes, defs) = (&mut self.seg[rows.lanes(k)], rows.segment(k));
             let (dx, sk) = (self.grid.dx[k], self.s[k]);
             let (e0, e1) = (self.e[k], self.e[k + 1]);
             let ends = Ends::with_speeds(e0, e1, self.speed[k], self.speed[k + 1]);
@@ -581,21 +641,38 @@ impl<'a> Ipm<'a> {
                 rs: 1.0,
                 ..SegSums::default()
             };
-            for (l, r) in lanes.iter_mut().zip(defs) {
-                if step.is_some() {
-                    l.advance(l.g0 * d0 + l.g1 * d1 + r.cs * dsk, sm - l.pa, a);
+            let (pieces, others) = lanes.split_at_mut(np);
+            let (piece_defs, other_defs) = defs.split_at(np);
+            if step.is_some() {
+                for l in pieces.iter_mut() {
+                    l.step(l.g0 * d0 + l.g1 * d1 - dsk, sm - l.pa, a);
                 }
-                l.c = r.p * w.v + r.q * t.v + r.l0 * e0 + r.l1 * e1 + r.cs * sk + r.r;
+                for l in others.iter_mut() {
+                    l.step(l.g0 * d0 + l.g1 * d1, sm - l.pa, a);
+                }
+                // the rows' divisions together, independent of each other
+                for l in pieces.iter_mut().chain(others.iter_mut()) {
+                    l.isig = 1.0 / l.sig;
+                }
+            }
+            // energy pieces: c = p·N − ŝ (their only coefficients, [`super::rows`])
+            for (l, r) in pieces.iter_mut().zip(piece_defs) {
+                l.c = r.p * w.v - sk;
+                l.g0 = r.p * w.d0;
+                l.g1 = r.p * w.d1;
+                sums.piece(l, r);
+            }
+            for (l, r) in others.iter_mut().zip(other_defs) {
+                l.c = r.p * w.v + r.q * t.v + r.l0 * e0 + r.l1 * e1 + r.r;
                 l.g0 = r.p * w.d0 + r.q * t.d0 + r.l0;
                 l.g1 = r.p * w.d1 + r.q * t.d1 + r.l1;
                 sums.row(l, r);
             }
-            // the curvature of the time rows that sum this segment; a lower time bound's
-            // (−τ, concave) is left out, which keeps the matrix positive definite
-            let gl: f64 = (self.rows.global.iter().zip(&self.glob))
-                .filter(|(row, _)| k < row.end && row.tangent.is_none() && row.sign > 0.0)
-                .map(|(row, st)| st.lam * row.sign / ts)
-                .sum();
+            // the curvature of the time rows that sum this segment ([`Ipm::time_weights`])
+            while next < self.gl.len() && self.gl[next].0 <= k {
+                gl -= self.gl[next].1;
+                next += 1;
+            }
             let [h00, h01, h11, a0, a1, ass] = sums.block(&w, &t, gl);
             let ipiv = 1.0 / ass;
             (self.a0[k], self.a1[k], self.ipiv[k]) = (a0, a1, ipiv);
@@ -621,14 +698,36 @@ impl<'a> Ipm<'a> {
         }
     }
 
+    /// The weights λ_g·sign/T_s of ∇²τ_k from the time rows that sum segment k, as (end, weight)
+    /// by increasing end: a row weighs segments k < end. A lower time bound's (−τ, concave)
+    /// and a tangent row's (linear) are left out, which keeps the matrix positive definite.
+    fn time_weights(&mut self) {
+        let ts = self.rows.time_scale;
+        self.gl.clear();
+        for (row, st) in self.rows.global.iter().zip(&self.glob) {
+            if row.tangent.is_none() && row.sign > 0.0 {
+                self.gl.push((row.end, st.lam * row.sign / ts));
+            }
+        }
+        // by increasing end (an insertion sort: a handful of rows, and no sorting code in
+        // the wasm)
+        for i in 1..self.gl.len() {
+            let mut j = i;
+            while j > 0 && self.gl[j - 1].0 > self.gl[j].0 {
+                self.gl.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+    }
+
     /// The node rows' part of [`Ipm::evaluate`]: E_j/E_lim,j − 1 ≤ 0 for the free nodes.
-    fn nodes(&mut self, step: Option<(f64, f64)>, acc: &mut Measures) {
-        let (a, sm) = step.unwrap_or((0.0, 0.0));
+    fn nodes(&mut self, step: Option<((f64, f64), f64)>, acc: &mut Measures) {
+        let (a, sm) = step.unwrap_or(((0.0, 0.0), 0.0));
         for (j, l) in self.node.iter_mut().enumerate() {
             if !self.free[j] {
                 continue;
             }
-            let ic = 1.0 / self.cap[j];
+            let ic = self.inv_cap[j];
             if step.is_some() {
                 l.advance(ic * self.de[j], sm - l.pa, a);
             }
@@ -778,9 +877,10 @@ impl<'a> Ipm<'a> {
         self.de.copy_from_slice(&self.b.e);
         self.rhs_s.copy_from_slice(&self.b.s);
         self.solve(None);
-        let (m, np) = (self.rows.per_segment, self.rows.pieces);
+        let (rows, np) = (self.rows, self.rows.pieces);
         let (mut bd, mut af) = (Bound::default(), Affine::default());
-        for (k, lanes) in self.seg.chunks_exact_mut(m).enumerate() {
+        for k in 0..self.s.len() {
+            let lanes = &mut self.seg[rows.lanes(k)];
             let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
             let mut ps = [0.0; 3];
             for (i, l) in lanes.iter_mut().enumerate() {
@@ -792,7 +892,9 @@ impl<'a> Ipm<'a> {
                 let q = l.pa * l.isig;
                 ps[0] += q * l.g0;
                 ps[1] += q * l.g1;
-                ps[2] -= if piece { q } else { 0.0 };
+                if piece {
+                    ps[2] -= q;
+                }
             }
             let (a0, a1, ipiv) = (self.a0[k], self.a1[k], self.ipiv[k]);
             self.p.add_segment(k, ps, a0, a1, ipiv, k == 0);
@@ -828,9 +930,10 @@ impl<'a> Ipm<'a> {
             *r = self.b.s[k] + sm * self.w.s[k] - self.p.s[k];
         }
         self.solve(Some(sm));
-        let (m, np) = (self.rows.per_segment, self.rows.pieces);
+        let (rows, np) = (self.rows, self.rows.pieces);
         let mut bd = Bound::default();
-        for (k, lanes) in self.seg.chunks_exact(m).enumerate() {
+        for k in 0..self.s.len() {
+            let lanes = &self.seg[rows.lanes(k)];
             let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
             for (i, l) in lanes.iter().enumerate() {
                 let jd = l.g0 * d0 + l.g1 * d1 - if i < np { dsk } else { 0.0 };
@@ -854,15 +957,15 @@ impl<'a> Ipm<'a> {
     }
 
     /// Starts from node energies `e0` (fixed nodes keep their values): ŝ a margin above the
-    /// largest piece, σ = max(−c, floor), λ = μ₀/σ, with (margin, floor, μ₀) = 10⁻¹ cold and
-    /// 10⁻² from a warm start (measured on case A sweeps at 5, 10 and 20 m: the smaller
-    /// values save about 10 % of the iterations; 10⁻³ costs more than it saves).
-    pub fn start(&mut self, e0: &[f64], warm: bool) {
-        let (floor, mu0, margin) = if warm {
-            (1e-2, 1e-2, 1e-2)
-        } else {
-            (1e-1, 1e-1, 1e-1)
-        };
+    /// largest piece, σ = max(−c, floor), λ = μ₀/σ, with (margin, floor, μ₀) by what the
+    /// start is ([`Start::centring`]). The final-time row's multiplier is then raised to the
+    /// start's marginal energy per time ([`Ipm::marginal_energy`]) when that is larger: μ₀/σ
+    /// (about 1 to 10) is orders of magnitude below its value at the optimum (10²–10³ on case
+    /// A), and a start that far off spends its first iterations on short steps (case A at
+    /// 20 m at 1.05 T_min: 16 → 13 iterations).
+    pub fn start(&mut self, e0: &[f64], from: Start) {
+        let v = from.centring();
+        let (floor, mu0, margin) = (v, v, v);
         for (j, &v) in e0.iter().enumerate().take(self.e.len()) {
             if self.free[j] {
                 self.e[j] = v.clamp(1e-6 * self.cap[j], self.cap[j] * (1.0 - 1e-6));
@@ -870,8 +973,9 @@ impl<'a> Ipm<'a> {
         }
         self.s.iter_mut().for_each(|v| *v = 0.0);
         self.evaluate(None);
-        let (m, np) = (self.rows.per_segment, self.rows.pieces);
-        for (s, lanes) in self.s.iter_mut().zip(self.seg.chunks_exact(m)) {
+        let (rows, np) = (self.rows, self.rows.pieces);
+        for (k, s) in self.s.iter_mut().enumerate() {
+            let lanes = &self.seg[rows.lanes(k)];
             let top = lanes[..np]
                 .iter()
                 .map(|l| l.c)
@@ -893,6 +997,42 @@ impl<'a> Ipm<'a> {
         }
         for st in &mut self.glob {
             (st.sig, st.lam) = init(st.c);
+        }
+        let marginal = self.marginal_energy();
+        if let Some(g) = self.glob.first_mut() {
+            if marginal.is_finite() && marginal > g.lam {
+                g.lam = marginal;
+            }
+        }
+    }
+
+    /// The marginal energy per time of the last evaluated point along its own ray: with
+    /// F(θ) = Σ_k max(pieces) and T(θ) = Σ_k τ_k at the free node energies scaled by θ, the
+    /// multiplier −T_s F'(1)/T'(1) that the final-time row (T/T_s − 1 ≤ 0) would need for the
+    /// Lagrangian to be stationary along the ray. F' and T' are the directional derivatives
+    /// Σ ∂/∂E_j · E_j over the free nodes, from the largest piece's gradient and ∇τ of
+    /// [`Ipm::evaluate`]. Not finite when the ray does not change the time (every node fixed).
+    fn marginal_energy(&self) -> f64 {
+        let np = self.rows.pieces;
+        let (mut df, mut dt) = (0.0, 0.0);
+        for k in 0..self.s.len() {
+            let lanes = &self.seg[self.rows.lanes(k)][..np];
+            let top = lanes
+                .iter()
+                .fold(&lanes[0], |a, l| if l.c > a.c { l } else { a });
+            let (e0, e1) = (self.ray_part(k), self.ray_part(k + 1));
+            df += top.g0 * e0 + top.g1 * e1;
+            dt += self.tau[k].d0 * e0 + self.tau[k].d1 * e1;
+        }
+        -self.rows.time_scale * df / dt
+    }
+
+    /// E_j when node j is free (it moves along the ray), else 0.
+    fn ray_part(&self, j: usize) -> f64 {
+        if self.free[j] {
+            self.e[j]
+        } else {
+            0.0
         }
     }
 
@@ -942,7 +1082,7 @@ impl<'a> Ipm<'a> {
 
     /// Moves E, ŝ and the global rows by `a` (the local rows move in the next
     /// [`Ipm::evaluate`]).
-    fn take(&mut self, a: f64) {
+    fn take(&mut self, (a, ad): (f64, f64)) {
         for ((e, d), free) in self.e.iter_mut().zip(&self.de).zip(&self.free) {
             if *free {
                 *e += a * d;
@@ -953,7 +1093,7 @@ impl<'a> Ipm<'a> {
         }
         for st in &mut self.glob {
             st.sig += a * st.dsig;
-            st.lam += a * st.dlam;
+            st.lam += ad * st.dlam;
         }
     }
 
@@ -1016,8 +1156,8 @@ impl<'a> Ipm<'a> {
             let a = ap.min(ad);
             short_steps = if a < 1e-3 { short_steps + 1 } else { 0 };
             a_last = a;
-            self.take(a);
-            step = Some((a, target));
+            self.take((ap, ad));
+            step = Some(((ap, ad), target));
         }
         let e = if status == IpmStatus::Optimal && best.0 > st.tolerance {
             best.1

@@ -27,6 +27,7 @@
 mod greatest;
 pub(crate) mod ipm;
 pub(crate) mod physics;
+mod presolve;
 pub(crate) mod rows;
 mod start;
 mod tridiag;
@@ -38,7 +39,7 @@ use crate::model::Model;
 use crate::Result;
 pub use ipm::IpmSettings;
 pub(crate) use ipm::IpmState;
-use ipm::{Ipm, IpmStatus};
+use ipm::{Ipm, IpmStatus, Start};
 use physics::{duration, speed, Physics};
 use rows::{NodeWindow, Rows};
 use web_time::Instant;
@@ -47,6 +48,12 @@ use web_time::Instant;
 pub(crate) struct Setup {
     /// Model relations.
     pub ph: Physics,
+    /// The segment rows of the grid, model and limits (global rows for T_f = 1 s, none for
+    /// windows; [`Rows::at`] retargets them).
+    pub rows: Rows,
+    /// The rows the interior-point method solves: `rows` without those no profile within the
+    /// node limits can make active ([`presolve`]).
+    pub solve_rows: Rows,
     /// Node caps E_lim,j (fixed nodes: their value).
     pub cap: Vec<f64>,
     /// Fixed node energies (start, end, stops).
@@ -79,8 +86,12 @@ impl Setup {
         let rows = Rows::new(grid, &ph, limits, 1.0, &[]);
         let emax = greatest::greatest(grid, &ph, &rows, &cap, &fixed)?;
         let tmin_nodes = node_times(grid, &emax);
+        let solve_rows =
+            presolve::without_inactive(grid, &ph, &rows, &cap, &fixed, limits.accel_max);
         Ok(Setup {
             ph,
+            rows,
+            solve_rows,
             cap,
             fixed,
             emax,
@@ -168,8 +179,6 @@ fn windows(
 pub(crate) struct Request<'a> {
     /// The route (for windows and the assembly).
     pub route: &'a Route,
-    /// Limits.
-    pub limits: &'a Limits,
     /// T_f; `None` = the minimum time.
     pub final_time: Option<f64>,
     /// Interior-point settings.
@@ -199,10 +208,10 @@ pub(crate) fn plan_state(
         Ok(w) => w,
         Err(p) => return Ok((*p, None)),
     };
-    let rows = Rows::new(grid, &setup.ph, req.limits, tf, &wins);
+    let (rows, all) = (setup.solve_rows.at(tf, &wins), setup.rows.at(tf, &wins));
     if wins.is_empty() && tf <= tmin * (1.0 + 1e-9) {
         let (e, st) = (&setup.emax, PlanStatus::Optimal);
-        let p = assemble(grid, &setup.ph, &rows, e, tf, tmin, st, 0, started);
+        let p = assemble(grid, &setup.ph, &all, e, tf, tmin, st, 0, started);
         return Ok((p, None));
     }
     let solve = Solve {
@@ -226,7 +235,7 @@ pub(crate) fn plan_state(
         return Ok((p, None));
     }
     let (e, it) = (&r.e, r.iterations);
-    let mut plan = assemble(grid, &setup.ph, &rows, e, tf, least, status, it, started);
+    let mut plan = assemble(grid, &setup.ph, &all, e, tf, least, status, it, started);
     plan.reason = stop_reason(status, &req.settings, plan.constraint_violation);
     let state = (status == PlanStatus::Optimal).then_some(r.state);
     Ok((plan, state))
@@ -276,15 +285,15 @@ struct Solve<'a> {
 impl Solve<'_> {
     /// The start of the interior-point method when no state is given: the warm node speeds
     /// of the request, else one that passes each window inside it ([`start`]), else the
-    /// greatest profile scaled to the final time; and whether it is a warm start.
-    fn start_point(&self) -> (Vec<f64>, bool) {
+    /// greatest profile scaled to the final time; and which kind of start it is.
+    fn start_point(&self) -> (Vec<f64>, Start) {
         let (grid, setup) = (self.grid, self.setup);
         let warm = self
             .req
             .warm
             .filter(|w| w.len() == grid.x.len() && w.iter().all(|v| v.is_finite() && *v >= 0.0));
         if let Some(w) = warm {
-            return (w.iter().map(|v| 0.5 * v * v).collect(), true);
+            return (w.iter().map(|v| 0.5 * v * v).collect(), Start::Speeds);
         }
         let within = (!self.wins.is_empty())
             .then(|| start::window_start(grid, setup, self.rows, self.wins, self.tf))
@@ -293,7 +302,7 @@ impl Solve<'_> {
             let c2 = setup.min_time() / self.tf;
             setup.emax.iter().map(|e| e * c2).collect()
         });
-        (start, false)
+        (start, Start::Cold)
     }
 
     /// The interior-point method on the rows, from the request's state or
@@ -303,8 +312,8 @@ impl Solve<'_> {
         let (grid, setup, rows, settings) = (self.grid, self.setup, self.rows, self.req.settings);
         let mut ipm = Ipm::new(grid, &setup.ph, rows, &setup.cap, &setup.fixed, settings);
         if !self.req.state.is_some_and(|st| ipm.start_from(st)) {
-            let (start, warm) = self.start_point();
-            ipm.start(&start, warm);
+            let (start, kind) = self.start_point();
+            ipm.start(&start, kind);
         }
         let mut r = ipm.run();
         // lower time bounds (non-convex): the run above drops their negative curvature and may
@@ -375,7 +384,7 @@ fn convex_concave(
             &setup.fixed,
             settings,
         );
-        ipm.start(&point, true);
+        ipm.start(&point, Start::Near);
         let mut r = ipm.run();
         iterations += r.iterations;
         round += 1;
@@ -401,10 +410,9 @@ fn convex_concave(
 /// Largest row value max(0, c_i(E)) over every row but the energy pieces: the relative
 /// violation of each limit, of the final time and of the windows.
 fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64]) -> f64 {
-    let m = rows.per_segment;
     let mut worst: f64 = 0.0;
     for k in 0..grid.segments() {
-        for r in rows.seg[k * m..(k + 1) * m].iter().filter(|r| r.cs == 0.0) {
+        for r in rows.segment(k).iter().filter(|r| r.cs == 0.0) {
             let c = greatest::row_value(r, ph, grid.dx[k], grid.slope[k], e[k], e[k + 1]);
             worst = worst.max(c);
         }

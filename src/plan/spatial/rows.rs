@@ -28,6 +28,7 @@
 
 use super::physics::{InputForm, Physics};
 use crate::plan::{Grid, Limits};
+use std::sync::Arc;
 
 /// One segment row: c = p·N + q·τ + l0·E_k + l1·E_{k+1} + cs·ŝ + r.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -78,17 +79,70 @@ pub(crate) struct Global {
 /// The rows of one problem.
 #[derive(Debug, Clone)]
 pub(crate) struct Rows {
-    /// Rows per segment.
-    pub per_segment: usize,
     /// Energy pieces per segment (1 or 2): the first `pieces` rows of every segment, with
     /// cs = −1; every other row has cs = 0.
     pub pieces: usize,
-    /// Segment rows, segment k at `k·per_segment ..`.
-    pub seg: Vec<Row>,
+    /// The segment rows, shared by the problems of one grid (another final time or window
+    /// set only changes the global rows).
+    sets: Arc<SegmentRows>,
     /// Time scale T_s [s] of the global rows.
     pub time_scale: f64,
     /// Global rows.
     pub global: Vec<Global>,
+}
+
+/// The row sets of a grid's segments. A segment's rows depend on its length (and, after
+/// [`Rows::without`], on which rows were found redundant), so the segments of one length
+/// share a set: most of a grid.
+#[derive(Debug)]
+struct SegmentRows {
+    /// The sets back to back.
+    rows: Vec<Row>,
+    /// (start, length) of each set in `rows`.
+    sets: Vec<(u32, u32)>,
+    /// The set of each segment.
+    set_of: Vec<u32>,
+    /// Where segment k's rows start in a flat array of every segment's rows (N + 1 entries:
+    /// segment k has `offset[k] .. offset[k + 1]`).
+    offset: Vec<u32>,
+}
+
+impl SegmentRows {
+    /// Segment rows from a key per segment that identifies its set exactly (equal keys,
+    /// equal rows) and the set of a segment, `make(k)`, called once per key.
+    fn build(keys: &[(u64, u64)], make: &mut dyn FnMut(usize) -> Vec<Row>) -> SegmentRows {
+        let mut out = SegmentRows {
+            rows: Vec::new(),
+            sets: Vec::new(),
+            set_of: Vec::with_capacity(keys.len()),
+            offset: Vec::with_capacity(keys.len() + 1),
+        };
+        out.offset.push(0);
+        // the keys seen, sorted, with their set (a binary search; no hashing code in the wasm)
+        let mut known: Vec<((u64, u64), u32)> = Vec::new();
+        let mut last: Option<((u64, u64), u32)> = None;
+        for (k, key) in keys.iter().enumerate() {
+            let id = match last {
+                Some((lk, id)) if lk == *key => id,
+                _ => match known.binary_search_by(|e| e.0.cmp(key)) {
+                    Ok(i) => known[i].1,
+                    Err(i) => {
+                        let set = make(k);
+                        out.sets.push((out.rows.len() as u32, set.len() as u32));
+                        out.rows.extend(set);
+                        let id = (out.sets.len() - 1) as u32;
+                        known.insert(i, (*key, id));
+                        id
+                    }
+                },
+            };
+            last = Some((*key, id));
+            out.set_of.push(id);
+            let end = out.offset[k] + out.sets[id as usize].1;
+            out.offset.push(end);
+        }
+        out
+    }
 }
 
 /// A time window at a grid node: the time at which the node is passed [s].
@@ -173,23 +227,84 @@ impl Rows {
         final_time: f64,
         windows: &[NodeWindow],
     ) -> Rows {
-        let n = grid.segments();
         let vmax = grid.limit.iter().copied().fold(0.0, f64::max);
         let energy_scale = ph.drive * limits.accel_max * grid.mean_spacing();
-        let mut seg = Vec::new();
-        let mut per_segment = 0;
-        for k in 0..n {
-            let rows = segment_rows(ph, limits, grid.dx[k], vmax, energy_scale);
-            per_segment = rows.len();
-            seg.extend(rows);
-        }
+        let keys: Vec<(u64, u64)> = grid.dx.iter().map(|dx| (dx.to_bits(), u64::MAX)).collect();
+        let sets = SegmentRows::build(&keys, &mut |k| {
+            segment_rows(ph, limits, grid.dx[k], vmax, energy_scale)
+        });
         Rows {
-            per_segment,
             pieces: if ph.regen != ph.drive { 2 } else { 1 },
-            seg,
+            sets: Arc::new(sets),
             time_scale: final_time,
-            global: global_rows(n, final_time, windows),
+            global: global_rows(grid.segments(), final_time, windows),
         }
+    }
+
+    /// The same segment rows with final time `final_time` and the windows (the segment rows
+    /// are shared, not copied).
+    pub fn at(&self, final_time: f64, windows: &[NodeWindow]) -> Rows {
+        Rows {
+            pieces: self.pieces,
+            sets: Arc::clone(&self.sets),
+            time_scale: final_time,
+            global: global_rows(self.segments(), final_time, windows),
+        }
+    }
+
+    /// These rows without the segment rows for which `drop(k, row)` holds (never an energy
+    /// piece), with the same global rows.
+    pub fn without(&self, drop: impl Fn(usize, &Row) -> bool) -> Rows {
+        let np = self.pieces;
+        let keep = |k: usize, i: usize, r: &Row| i < np || !drop(k, r);
+        let keys: Vec<(u64, u64)> = (0..self.segments())
+            .map(|k| {
+                let rows = self.segment(k).iter().enumerate();
+                let mask = rows.fold(0u64, |m, (i, r)| m | u64::from(keep(k, i, r)) << i);
+                (u64::from(self.sets.set_of[k]), mask)
+            })
+            .collect();
+        let sets = SegmentRows::build(&keys, &mut |k| {
+            let rows = self.segment(k).iter().enumerate();
+            rows.filter(|(i, r)| keep(k, *i, r))
+                .map(|(_, r)| *r)
+                .collect()
+        });
+        Rows {
+            pieces: np,
+            sets: Arc::new(sets),
+            time_scale: self.time_scale,
+            global: self.global.clone(),
+        }
+    }
+
+    /// Number of segments.
+    pub fn segments(&self) -> usize {
+        self.sets.set_of.len()
+    }
+
+    /// The rows of segment k.
+    #[inline(always)]
+    pub fn segment(&self, k: usize) -> &[Row] {
+        let (start, len) = self.sets.sets[self.sets.set_of[k] as usize];
+        &self.sets.rows[start as usize..(start + len) as usize]
+    }
+
+    /// Where segment k's rows are in a flat array of every segment's rows.
+    #[inline(always)]
+    pub fn lanes(&self, k: usize) -> std::ops::Range<usize> {
+        self.sets.offset[k] as usize..self.sets.offset[k + 1] as usize
+    }
+
+    /// Segment rows in all.
+    pub fn count(&self) -> usize {
+        self.sets.offset[self.segments()] as usize
+    }
+
+    /// Every row of every set (for checks over all of them).
+    #[cfg(debug_assertions)]
+    pub fn all_sets(&self) -> impl Iterator<Item = &[Row]> {
+        (self.sets.sets.iter()).map(|&(s, l)| &self.sets.rows[s as usize..(s + l) as usize])
     }
 }
 

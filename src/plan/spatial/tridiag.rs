@@ -8,8 +8,8 @@
 /// Factorisation workspace (sized once).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Tridiag {
-    /// Pivots D_j.
-    pub piv: Vec<f64>,
+    /// Reciprocal pivots 1/D_j.
+    pub ipiv: Vec<f64>,
     /// Multipliers l_j.
     pub mult: Vec<f64>,
 }
@@ -18,7 +18,7 @@ impl Tridiag {
     /// A workspace for n unknowns.
     pub fn new(n: usize) -> Tridiag {
         Tridiag {
-            piv: vec![0.0; n],
+            ipiv: vec![0.0; n],
             mult: vec![0.0; n],
         }
     }
@@ -36,25 +36,31 @@ impl Tridiag {
             if dj.is_nan() || dj <= 1e-13 * d[j].abs() || !dj.is_finite() {
                 return false;
             }
-            self.piv[j] = dj;
+            let inv = 1.0 / dj;
+            self.ipiv[j] = inv;
             if j + 1 < n {
-                self.mult[j] = o[j] / dj;
+                self.mult[j] = o[j] * inv;
             }
             prev = dj;
         }
         prev > 0.0
     }
 
-    /// Solves K x = b in place.
+    /// Solves K x = b in place: L y = b and z = D⁻¹y in one forward sweep (y carried in a
+    /// register), then Lᵀx = z backward.
     pub fn solve(&self, b: &mut [f64]) {
         let n = b.len();
-        for j in 1..n {
-            b[j] -= self.mult[j - 1] * b[j - 1];
+        if n == 0 {
+            return;
         }
-        for (v, p) in b.iter_mut().zip(&self.piv) {
-            *v /= p;
+        let mut y = b[0];
+        b[0] = y * self.ipiv[0];
+        let rest = b[1..].iter_mut().zip(&self.mult).zip(&self.ipiv[1..]);
+        for ((bj, &l), &ip) in rest {
+            y = *bj - l * y;
+            *bj = y * ip;
         }
-        for j in (0..n.saturating_sub(1)).rev() {
+        for j in (0..n - 1).rev() {
             b[j] -= self.mult[j] * b[j + 1];
         }
     }

@@ -300,7 +300,6 @@ pub(crate) fn solve(
     settings.max_iterations = settings.max_iterations.max(TRAFFIC_MIN_ITERATIONS);
     let req = spatial::Request {
         route: &route,
-        limits: &opts.limits,
         final_time: Some(tf),
         settings,
         warm: opts.warm_start.as_deref(),
