@@ -29,9 +29,15 @@ use crate::{Error, Result};
 pub(crate) fn row_value(row: &Row, ph: &Physics, dx: f64, alpha: f64, e0: f64, e1: f64) -> f64 {
     let tau = duration(dx, e0, e1);
     let n = ph.work(dx, alpha, e0, e1, &tau);
+    row_value_of(row, n.v, tau.v, e0, e1)
+}
+
+/// [`row_value`] from the segment's work `n` and duration `tau` (shared by its rows).
+#[inline]
+pub(crate) fn row_value_of(row: &Row, n: f64, tau: f64, e0: f64, e1: f64) -> f64 {
     // skip absent terms: at rest on both nodes τ = ∞, and 0·∞ would be NaN
     let term = |c: f64, v: f64| if c == 0.0 { 0.0 } else { c * v };
-    term(row.p, n.v) + term(row.q, tau.v) + row.l0 * e0 + row.l1 * e1 + row.r
+    term(row.p, n) + term(row.q, tau) + row.l0 * e0 + row.l1 * e1 + row.r
 }
 
 const SLACK: f64 = 1e-12;

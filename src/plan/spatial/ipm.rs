@@ -60,6 +60,7 @@
 //! that fails after every regularisation, or a stall above the reduced tolerance. The best
 //! iterate (least max of the three measures) is returned. It never loops without bound.
 
+use super::f2::F2;
 use super::physics::{duration_at, speed_inv, Ends, Pair, Physics};
 use super::rows::{Row, Rows};
 use super::tridiag::Tridiag;
@@ -176,8 +177,10 @@ struct Lane {
     lam: f64,
     /// 1/σ.
     isig: f64,
-    /// Δσ_aff Δλ_aff.
+    /// Δσ_aff Δλ_aff after the predictor; the corrector's Δσ after the corrector.
     pa: f64,
+    /// The corrector's Δλ.
+    dl: f64,
 }
 
 impl Lane {
@@ -190,17 +193,25 @@ impl Lane {
 
     /// Moves σ, λ by `a` along the direction of `jd`, `t`.
     #[inline(always)]
-    fn advance(&mut self, jd: f64, t: f64, a: (f64, f64)) {
-        self.step(jd, t, a);
+    fn advance(&mut self, a: (f64, f64)) {
+        self.step(a);
         self.isig = 1.0 / self.sig;
     }
 
-    /// [`Lane::advance`] without updating 1/σ (the caller does, for several rows at once).
+    /// Moves σ, λ by `a` = (α_p, α_d) along the corrector's direction, stored by
+    /// [`Ipm::corrector`], without updating 1/σ (the caller does, for several rows at once).
     #[inline(always)]
-    fn step(&mut self, jd: f64, t: f64, a: (f64, f64)) {
-        let (ds, dl) = self.dir(jd, t);
-        self.sig += a.0 * ds;
-        self.lam += a.1 * dl;
+    fn step(&mut self, a: (f64, f64)) {
+        self.sig += a.0 * self.pa;
+        self.lam += a.1 * self.dl;
+    }
+
+    /// Keeps the corrector's direction for [`Lane::step`] (Δσ_aff Δλ_aff is not needed
+    /// after the corrector).
+    #[inline(always)]
+    fn keep(&mut self, ds: f64, dl: f64) {
+        self.pa = ds;
+        self.dl = dl;
     }
 
     #[inline(always)]
@@ -417,23 +428,25 @@ pub(crate) struct Ipm<'a> {
 /// One segment's sums over its rows in the evaluation pass.
 #[derive(Debug, Clone, Copy, Default)]
 struct SegSums {
-    /// Σ λ g0, Σ λ g1 (dual residual), Σ |λ g0|, Σ |λ g1|, 1 + Σ λ cs
-    r0: f64,
-    r1: f64,
-    m0: f64,
-    m1: f64,
+    /// (Σ λ g0, Σ λ g1) (dual residual), (Σ |λ g0|, Σ |λ g1|), 1 + Σ λ cs
+    r: F2,
+    m: F2,
     rs: f64,
     /// Σ λ p, Σ λ q: the weights of ∇²N and ∇²τ in the Hessian of the Lagrangian
     lp: f64,
     lq: f64,
-    /// Σ D g gᵀ of the rows that are not energy pieces
-    h: [f64; 3],
+    /// Σ D g gᵀ of the rows that are not energy pieces: (h00, h01) and h11
+    h: F2,
+    h11: f64,
     /// (D, g0, g1) of the energy pieces
     pieces: [(f64, f64, f64); MAX_PIECES],
     np: usize,
-    /// predictor right-hand side Σ ρ (g0, g1, cs), ρ = λc/σ, and centring Σ (g0, g1, cs)/σ
-    b: [f64; 3],
-    w: [f64; 3],
+    /// predictor right-hand side Σ ρ (g0, g1), Σ ρ cs, ρ = λc/σ, and centring Σ (g0, g1)/σ,
+    /// Σ cs/σ
+    b: F2,
+    b2: f64,
+    w: F2,
+    w2: f64,
     pinf: f64,
     gap: f64,
 }
@@ -442,31 +455,27 @@ impl SegSums {
     /// The sums every row adds to: the dual residual and its magnitude, the primal residual,
     /// the gap, the Hessian weights and the right-hand sides' node parts; returns D = λ/σ.
     #[inline(always)]
-    fn common(&mut self, l: &Lane, r: &Row) -> f64 {
-        let (a0, a1) = (l.lam * l.g0, l.lam * l.g1);
-        self.r0 += a0;
-        self.r1 += a1;
-        self.m0 += a0.abs();
-        self.m1 += a1.abs();
+    fn common(&mut self, l: &Lane, r: &Row, g: F2) -> f64 {
+        let a = F2::splat(l.lam).mul(g);
+        self.r = self.r.add(a);
+        self.m = self.m.add(a.abs());
         self.pinf = larger(self.pinf, (l.c + l.sig).abs());
         self.gap += l.sig * l.lam;
         self.lp += l.lam * r.p;
         let rho = l.lam * l.c * l.isig;
-        self.b[0] += rho * l.g0;
-        self.b[1] += rho * l.g1;
-        self.w[0] += l.isig * l.g0;
-        self.w[1] += l.isig * l.g1;
+        self.b = self.b.add(F2::splat(rho).mul(g));
+        self.w = self.w.add(F2::splat(l.isig).mul(g));
         rho
     }
 
     /// An energy piece (cs = −1, no time term): its ŝ parts, and its (D, g) kept for
     /// [`SegSums::block`].
     #[inline(always)]
-    fn piece(&mut self, l: &Lane, r: &Row) {
-        let rho = self.common(l, r);
+    fn piece(&mut self, l: &Lane, r: &Row, g: F2) {
+        let rho = self.common(l, r, g);
         self.rs -= l.lam;
-        self.b[2] -= rho;
-        self.w[2] -= l.isig;
+        self.b2 -= rho;
+        self.w2 -= l.isig;
         if self.np < MAX_PIECES {
             self.pieces[self.np] = (l.lam * l.isig, l.g0, l.g1);
             self.np += 1;
@@ -475,13 +484,12 @@ impl SegSums {
 
     /// Any other row (cs = 0): its time term's weight and D g gᵀ.
     #[inline(always)]
-    fn row(&mut self, l: &Lane, r: &Row) {
-        self.common(l, r);
+    fn row(&mut self, l: &Lane, r: &Row, g: F2) {
+        self.common(l, r, g);
         self.lq += l.lam * r.q;
         let dd = l.lam * l.isig;
-        self.h[0] += dd * l.g0 * l.g0;
-        self.h[1] += dd * l.g0 * l.g1;
-        self.h[2] += dd * l.g1 * l.g1;
+        self.h = self.h.add(F2::splat(dd * l.g0).mul(g));
+        self.h11 += dd * l.g1 * l.g1;
     }
 
     /// The segment's 2 × 2 block on (E_k, E_{k+1}) with ŝ_k eliminated, in the
@@ -492,9 +500,9 @@ impl SegSums {
     fn block(&self, w: &Pair, t: &Pair, gl: f64) -> [f64; 6] {
         let lq = self.lq + gl;
         let mut h = [
-            self.lp * w.h00 + lq * t.h00 + self.h[0],
-            self.lp * w.h01 + lq * t.h01 + self.h[1],
-            self.lp * w.h11 + lq * t.h11 + self.h[2],
+            self.lp * w.h00 + lq * t.h00 + self.h.lo(),
+            self.lp * w.h01 + lq * t.h01 + self.h.hi(),
+            self.lp * w.h11 + lq * t.h11 + self.h11,
         ];
         let ps = &self.pieces[..self.np];
         let ass: f64 = ps.iter().map(|p| p.0).sum();
@@ -585,10 +593,10 @@ impl<'a> Ipm<'a> {
     }
 
     /// Evaluates every row at the current point, after moving the local rows' σ, λ by
-    /// `step` = (α, σ_c μ) along the last corrector direction (their directions are not
-    /// stored), and builds the Newton system: the tridiagonal matrix with ŝ eliminated and the
+    /// `step` = (α_p, α_d) along the last corrector direction (kept in each row by
+    /// [`Ipm::corrector`]), and builds the Newton system: the tridiagonal matrix with ŝ eliminated and the
     /// predictor and centring right-hand sides. Returns the convergence measures.
-    fn evaluate(&mut self, step: Option<((f64, f64), f64)>) -> Measures {
+    fn evaluate(&mut self, step: Option<(f64, f64)>) -> Measures {
         for (sp, &e) in self.speed.iter_mut().zip(&self.e) {
             *sp = speed_inv(e);
         }
@@ -621,9 +629,9 @@ impl<'a> Ipm<'a> {
     }
 
     /// The segment rows' part of [`Ipm::evaluate`] (one pass over them).
-    fn segments(&mut self, step: Option<((f64, f64), f64)>, acc: &mut Measures) {
+    fn segments(&mut self, step: Option<(f64, f64)>, acc: &mut Measures) {
         let (rows, np) = (self.rows, self.rows.pieces);
-        let (a, sm) = step.unwrap_or(((0.0, 0.0), 0.0));
+        let a = step.unwrap_or((0.0, 0.0));
         self.time_weights();
         let (mut gl, mut next) = (self.gl.iter().map(|w| w.1).sum::<f64>(), 0);
         self.times[0] = 0.0;
@@ -636,7 +644,6 @@ impl<'a> Ipm<'a> {
             let w = self.ph.work_at(dx, self.grid.slope[k], &ends, &t);
             self.tau[k] = t;
             self.times[k + 1] = self.times[k] + t.v;
-            let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
             let mut sums = SegSums {
                 rs: 1.0,
                 ..SegSums::default()
@@ -644,29 +651,28 @@ impl<'a> Ipm<'a> {
             let (pieces, others) = lanes.split_at_mut(np);
             let (piece_defs, other_defs) = defs.split_at(np);
             if step.is_some() {
-                for l in pieces.iter_mut() {
-                    l.step(l.g0 * d0 + l.g1 * d1 - dsk, sm - l.pa, a);
+                // the rows' steps, then their divisions together, independent of each other
+                for l in pieces.iter_mut().chain(others.iter_mut()) {
+                    l.step(a);
                 }
-                for l in others.iter_mut() {
-                    l.step(l.g0 * d0 + l.g1 * d1, sm - l.pa, a);
-                }
-                // the rows' divisions together, independent of each other
                 for l in pieces.iter_mut().chain(others.iter_mut()) {
                     l.isig = 1.0 / l.sig;
                 }
             }
             // energy pieces: c = p·N − ŝ (their only coefficients, [`super::rows`])
+            let (wd, td) = (F2::new(w.d0, w.d1), F2::new(t.d0, t.d1));
             for (l, r) in pieces.iter_mut().zip(piece_defs) {
                 l.c = r.p * w.v - sk;
-                l.g0 = r.p * w.d0;
-                l.g1 = r.p * w.d1;
-                sums.piece(l, r);
+                let g = F2::splat(r.p).mul(wd);
+                (l.g0, l.g1) = (g.lo(), g.hi());
+                sums.piece(l, r, g);
             }
             for (l, r) in others.iter_mut().zip(other_defs) {
                 l.c = r.p * w.v + r.q * t.v + r.l0 * e0 + r.l1 * e1 + r.r;
-                l.g0 = r.p * w.d0 + r.q * t.d0 + r.l0;
-                l.g1 = r.p * w.d1 + r.q * t.d1 + r.l1;
-                sums.row(l, r);
+                let g = F2::splat(r.p).mul(wd).add(F2::splat(r.q).mul(td));
+                let g = g.add(F2::new(r.l0, r.l1));
+                (l.g0, l.g1) = (g.lo(), g.hi());
+                sums.row(l, r, g);
             }
             // the curvature of the time rows that sum this segment ([`Ipm::time_weights`])
             while next < self.gl.len() && self.gl[next].0 <= k {
@@ -682,15 +688,15 @@ impl<'a> Ipm<'a> {
             self.diag[k] += h00;
             self.off[k] = h01;
             self.diag[k + 1] = h11;
-            self.rd_e[k] += sums.r0;
-            self.rd_e[k + 1] = sums.r1;
-            self.mag_e[k] += sums.m0;
-            self.mag_e[k + 1] = sums.m1;
+            self.rd_e[k] += sums.r.lo();
+            self.rd_e[k + 1] = sums.r.hi();
+            self.mag_e[k] += sums.m.lo();
+            self.mag_e[k + 1] = sums.m.hi();
             self.rd_s[k] = sums.rs;
-            let mut bs = sums.b;
-            bs[2] += sums.rs;
+            let bs = [sums.b.lo(), sums.b.hi(), sums.b2 + sums.rs];
+            let ws = [sums.w.lo(), sums.w.hi(), sums.w2];
             self.b.add_segment(k, bs, a0, a1, ipiv, k == 0);
-            self.w.add_segment(k, sums.w, a0, a1, ipiv, k == 0);
+            self.w.add_segment(k, ws, a0, a1, ipiv, k == 0);
             acc.dinf = larger(acc.dinf, sums.rs.abs());
             acc.pinf = larger(acc.pinf, sums.pinf);
             acc.gap += sums.gap;
@@ -721,15 +727,15 @@ impl<'a> Ipm<'a> {
     }
 
     /// The node rows' part of [`Ipm::evaluate`]: E_j/E_lim,j − 1 ≤ 0 for the free nodes.
-    fn nodes(&mut self, step: Option<((f64, f64), f64)>, acc: &mut Measures) {
-        let (a, sm) = step.unwrap_or(((0.0, 0.0), 0.0));
+    fn nodes(&mut self, step: Option<(f64, f64)>, acc: &mut Measures) {
+        let a = step.unwrap_or((0.0, 0.0));
         for (j, l) in self.node.iter_mut().enumerate() {
             if !self.free[j] {
                 continue;
             }
             let ic = self.inv_cap[j];
             if step.is_some() {
-                l.advance(ic * self.de[j], sm - l.pa, a);
+                l.advance(a);
             }
             l.c = self.e[j] * ic - 1.0;
             l.g0 = ic;
@@ -933,18 +939,20 @@ impl<'a> Ipm<'a> {
         let (rows, np) = (self.rows, self.rows.pieces);
         let mut bd = Bound::default();
         for k in 0..self.s.len() {
-            let lanes = &self.seg[rows.lanes(k)];
+            let lanes = &mut self.seg[rows.lanes(k)];
             let (d0, d1, dsk) = (self.de[k], self.de[k + 1], self.ds[k]);
-            for (i, l) in lanes.iter().enumerate() {
+            for (i, l) in lanes.iter_mut().enumerate() {
                 let jd = l.g0 * d0 + l.g1 * d1 - if i < np { dsk } else { 0.0 };
                 let (dsg, dl) = l.dir(jd, sm - l.pa);
                 bd.lane(l, dsg, dl);
+                l.keep(dsg, dl);
             }
         }
-        for (j, l) in self.node.iter().enumerate() {
+        for (j, l) in self.node.iter_mut().enumerate() {
             if self.free[j] {
                 let (dsg, dl) = l.dir(l.g0 * self.de[j], sm - l.pa);
                 bd.lane(l, dsg, dl);
+                l.keep(dsg, dl);
                 let iw = self.speed[j].1;
                 bd.p = larger(bd.p, -2.0 * self.de[j] * iw * iw);
             }
@@ -1157,7 +1165,7 @@ impl<'a> Ipm<'a> {
             short_steps = if a < 1e-3 { short_steps + 1 } else { 0 };
             a_last = a;
             self.take((ap, ad));
-            step = Some(((ap, ad), target));
+            step = Some((ap, ad));
         }
         let e = if status == IpmStatus::Optimal && best.0 > st.tolerance {
             best.1

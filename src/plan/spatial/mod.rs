@@ -24,6 +24,7 @@
 //! [`crate::model::POWER_INPUT_MIN_SPEED`] here: the spatial work N_k is the exact integral of
 //! the input's share of the acceleration, at every speed.
 
+mod f2;
 mod greatest;
 pub(crate) mod ipm;
 pub(crate) mod physics;
@@ -412,9 +413,11 @@ fn convex_concave(
 fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64]) -> f64 {
     let mut worst: f64 = 0.0;
     for k in 0..grid.segments() {
+        let (dx, e0, e1) = (grid.dx[k], e[k], e[k + 1]);
+        let tau = duration(dx, e0, e1);
+        let n = ph.work(dx, grid.slope[k], e0, e1, &tau).v;
         for r in rows.segment(k).iter().filter(|r| r.cs == 0.0) {
-            let c = greatest::row_value(r, ph, grid.dx[k], grid.slope[k], e[k], e[k + 1]);
-            worst = worst.max(c);
+            worst = worst.max(greatest::row_value_of(r, n, tau.v, e0, e1));
         }
     }
     for (j, &v) in e.iter().enumerate() {
