@@ -161,10 +161,51 @@ pub(crate) struct IpmState {
     glob: Vec<Glob>,
 }
 
+impl Drop for IpmState {
+    /// Its rows' buffers go back to [`SPARE_LANES`] for the next solve.
+    fn drop(&mut self) {
+        give_lanes(std::mem::take(&mut self.seg));
+        give_lanes(std::mem::take(&mut self.node));
+    }
+}
+
+thread_local! {
+    /// Row buffers of finished solves, reused by the next ones on this thread: the rows are
+    /// the solver's one large allocation (64 bytes a row, 0.3 MB for case A at 20 m), and a
+    /// fresh one each solve costs its page faults natively (about 8 % of a case A plan).
+    static SPARE_LANES: std::cell::RefCell<Vec<Vec<Lane>>> = const {
+        std::cell::RefCell::new(Vec::new())
+    };
+}
+
+/// Buffers kept in [`SPARE_LANES`] at most.
+const SPARE_BUFFERS: usize = 4;
+
+/// `n` copies of `fill`, in a spare buffer when there is one.
+fn take_lanes(n: usize, fill: Lane) -> Vec<Lane> {
+    let mut v = SPARE_LANES
+        .with(|s| s.borrow_mut().pop())
+        .unwrap_or_default();
+    v.clear();
+    v.resize(n, fill);
+    v
+}
+
+/// Keeps `v` for [`take_lanes`] (up to [`SPARE_BUFFERS`]).
+fn give_lanes(v: Vec<Lane>) {
+    if v.capacity() > 0 {
+        SPARE_LANES.with(|s| {
+            let mut s = s.borrow_mut();
+            if s.len() < SPARE_BUFFERS {
+                s.push(v);
+            }
+        });
+    }
+}
+
 /// One local row (a segment or node row): value, gradient, slack, multiplier, the slack's
-/// reciprocal and the predictor's product Δσ_aff Δλ_aff (56 bytes; every pass reads all of
-/// it). Its directions are not stored: they are recomputed from Δy where needed,
-/// Δσ = −r_p − JΔy, Δλ = (λ(JΔy + r_p) + t)/σ − λ.
+/// reciprocal, the predictor's product Δσ_aff Δλ_aff and the corrector's direction (64
+/// bytes; every pass reads all of it).
 #[derive(Debug, Clone, Copy, Default)]
 struct Lane {
     /// c(y).
@@ -564,8 +605,8 @@ impl<'a> Ipm<'a> {
             speed: vec![(0.0, 0.0); nn],
             tau: vec![Pair::default(); n],
             times: z(nn),
-            seg: vec![inert; rows.count()],
-            node: vec![inert; nn],
+            seg: take_lanes(rows.count(), inert),
+            node: take_lanes(nn, inert),
             glob: vec![Glob::default(); ng],
             gg: z(ng * nn),
             rd_e: z(nn),

@@ -15,8 +15,8 @@
 //! not affine keep every row. The energy pieces are always kept. The plan's reported
 //! violation is still measured on every row.
 
-use super::greatest::row_value;
-use super::physics::Physics;
+use super::greatest::row_value_of;
+use super::physics::{Ends, Pair, Physics};
 use super::rows::{Row, Rows, Side};
 use crate::plan::Grid;
 
@@ -42,12 +42,22 @@ pub(crate) fn without_inactive(
         if r.q != 0.0 || r.side == Side::Energy || is_acceleration(r) {
             return false;
         }
-        let corners = corners(range(k), range(k + 1), accel_max * grid.dx[k]);
         let (dx, alpha) = (grid.dx[k], grid.slope[k]);
-        let most = corners
-            .iter()
-            .map(|&(e0, e1)| row_value(r, ph, dx, alpha, e0, e1))
-            .fold(f64::NEG_INFINITY, f64::max);
+        let mut most = f64::NEG_INFINITY;
+        for (e0, e1) in corners(range(k), range(k + 1), accel_max * dx)
+            .into_iter()
+            .flatten()
+        {
+            // affine work: no node speeds and no duration needed
+            let ends = Ends {
+                e0,
+                e1,
+                ..Ends::default()
+            };
+            let n = ph.work_at(dx, alpha, &ends, &Pair::default()).v;
+            let c = row_value_of(r, n, 0.0, e0, e1);
+            most = if c > most { c } else { most };
+        }
         most.is_finite() && most < -MARGIN
     })
 }
@@ -59,8 +69,8 @@ fn is_acceleration(r: &Row) -> bool {
 
 /// The corners of P = [a0, b0] × [a1, b1] ∩ {|E1 − E0| ≤ w}: of the box corners and the
 /// points where the band's edges E1 = E0 ± w cross the box's edges, those inside P (a convex
-/// polygon's vertices are among them).
-fn corners((a0, b0): (f64, f64), (a1, b1): (f64, f64), w: f64) -> Vec<(f64, f64)> {
+/// polygon's vertices are among them); `None` for the others.
+fn corners((a0, b0): (f64, f64), (a1, b1): (f64, f64), w: f64) -> [Option<(f64, f64)>; 12] {
     let tol = 1e-12 * (b0.abs() + b1.abs() + w).max(1.0);
     let candidates = [
         (a0, a1),
@@ -76,14 +86,14 @@ fn corners((a0, b0): (f64, f64), (a1, b1): (f64, f64), w: f64) -> Vec<(f64, f64)
         (a1 + w, a1),
         (b1 + w, b1),
     ];
-    let inside = |&(e0, e1): &(f64, f64)| {
-        e0 >= a0 - tol
+    candidates.map(|(e0, e1)| {
+        let inside = e0 >= a0 - tol
             && e0 <= b0 + tol
             && e1 >= a1 - tol
             && e1 <= b1 + tol
-            && (e1 - e0).abs() <= w + tol
-    };
-    candidates.into_iter().filter(inside).collect()
+            && (e1 - e0).abs() <= w + tol;
+        inside.then_some((e0, e1))
+    })
 }
 
 #[cfg(test)]
@@ -94,7 +104,10 @@ mod tests {
     fn the_corners_of_a_box_cut_by_a_band_are_its_vertices() {
         // [0, 10] × [0, 10] with |E1 − E0| ≤ 4: a hexagon (0,0), (0,4), (6,10), (10,10),
         // (10,6), (4,0)
-        let got = corners((0.0, 10.0), (0.0, 10.0), 4.0);
+        let got: Vec<_> = corners((0.0, 10.0), (0.0, 10.0), 4.0)
+            .into_iter()
+            .flatten()
+            .collect();
         for v in [
             (0.0, 0.0),
             (0.0, 4.0),
@@ -110,7 +123,10 @@ mod tests {
             && (0.0..=10.0).contains(&b)
             && (b - a).abs() <= 4.0));
         // a fixed start node: a segment, its two ends
-        let fixed = corners((0.0, 0.0), (0.0, 10.0), 4.0);
+        let fixed: Vec<_> = corners((0.0, 0.0), (0.0, 10.0), 4.0)
+            .into_iter()
+            .flatten()
+            .collect();
         assert!(fixed.contains(&(0.0, 4.0)) && fixed.contains(&(0.0, 0.0)));
         assert!(fixed.iter().all(|&(a, b)| a == 0.0 && b <= 4.0));
     }

@@ -256,17 +256,18 @@ impl Rows {
     /// piece), with the same global rows.
     pub fn without(&self, drop: impl Fn(usize, &Row) -> bool) -> Rows {
         let np = self.pieces;
-        let keep = |k: usize, i: usize, r: &Row| i < np || !drop(k, r);
-        let keys: Vec<(u64, u64)> = (0..self.segments())
+        let masks: Vec<u64> = (0..self.segments())
             .map(|k| {
                 let rows = self.segment(k).iter().enumerate();
-                let mask = rows.fold(0u64, |m, (i, r)| m | u64::from(keep(k, i, r)) << i);
-                (u64::from(self.sets.set_of[k]), mask)
+                rows.fold(0u64, |m, (i, r)| m | u64::from(i < np || !drop(k, r)) << i)
             })
+            .collect();
+        let keys: Vec<(u64, u64)> = (masks.iter().enumerate())
+            .map(|(k, &mask)| (u64::from(self.sets.set_of[k]), mask))
             .collect();
         let sets = SegmentRows::build(&keys, &mut |k| {
             let rows = self.segment(k).iter().enumerate();
-            rows.filter(|(i, r)| keep(k, *i, r))
+            rows.filter(|(i, _)| masks[k] >> i & 1 == 1)
                 .map(|(_, r)| *r)
                 .collect()
         });
