@@ -45,9 +45,12 @@
 //! gradients, residuals, the tridiagonal matrix and the predictor's right-hand side b and the
 //! centring one w = L(1/σ)), the predictor (its direction, step bounds, the sums that give
 //! μ_aff as a quadratic in the step lengths, and p = L(Δσ_aff Δλ_aff/σ)), and the corrector's
-//! step bounds. A row's direction is recomputed from Δy (a few products) rather than stored,
-//! and by linearity of the right-hand side L(ρ) in ρ the corrector's is b + σ_c μ·w − p. Node
-//! speeds w_j = √(2E_j) and 1/w_j are computed once per node per iteration.
+//! step bounds, which keeps each row's corrector direction (Δσ, Δλ) for the next evaluation's
+//! step. The predictor's direction is recomputed from Δy where needed (a few products), and by
+//! linearity of the right-hand side L(ρ) in ρ the corrector's is b + σ_c μ·w − p. Node
+//! speeds w_j = √(2E_j) and 1/w_j are computed once per node per iteration; the energy pieces
+//! (cs = −1) and the other rows (cs = 0) are summed in separate loops, the pairs over a
+//! segment's two nodes as one [`F2`].
 //!
 //! **Stop.** `optimal` when the scaled primal residual max|r_p| ≤ tol, the dual residual
 //! |r_d,j| ≤ tol_dual·(1 + Σ_i |λ_i ∂c_i/∂y_j|) for every j and the complementarity σᵀλ ≤
