@@ -1010,8 +1010,8 @@ impl<'a> Ipm<'a> {
 
     /// Starts from node energies `e0` (fixed nodes keep their values): ŝ a margin above the
     /// largest piece, σ = max(−c, floor), λ = μ₀/σ, with (margin, floor, μ₀) by what the
-    /// start is ([`Start::centring`]). The final-time row's multiplier is then raised to the
-    /// start's marginal energy per time ([`Ipm::marginal_energy`]) when that is larger: μ₀/σ
+    /// start is ([`Start::centring`]). Without time windows, the final-time row's multiplier is
+    /// then raised to the start's marginal energy per time ([`Ipm::marginal_energy`]) when that is larger: μ₀/σ
     /// (about 1 to 10) is orders of magnitude below its value at the optimum (10²–10³ on case
     /// A), and a start that far off spends its first iterations on short steps (case A at
     /// 20 m at 1.05 T_min: 16 → 13 iterations).
@@ -1050,8 +1050,12 @@ impl<'a> Ipm<'a> {
         for st in &mut self.glob {
             (st.sig, st.lam) = init(st.c);
         }
-        let marginal = self.marginal_energy();
-        if let Some(g) = self.glob.first_mut() {
+        // the final-time row alone: with time windows the time is also bounded node by node,
+        // and the final time's share of the marginal energy is not known (the bus route 185's
+        // minimum-time plan through 34 signals ended 0.5 % higher with this start)
+        if self.glob.len() == 1 {
+            let marginal = self.marginal_energy();
+            let g = &mut self.glob[0];
             if marginal.is_finite() && marginal > g.lam {
                 g.lam = marginal;
             }
