@@ -183,6 +183,10 @@ thread_local! {
 
 /// Buffers kept in [`SPARE_LANES`] at most.
 const SPARE_BUFFERS: usize = 4;
+/// Largest buffer kept [bytes]: 4 MiB, the rows of about 13 000 segments; a larger plan's
+/// buffers are freed (its solve time dwarfs the page faults, and the memory goes back to the
+/// allocator for other work).
+const SPARE_BYTES: usize = 4 << 20;
 
 /// `n` copies of `fill`, in a spare buffer when there is one.
 fn take_lanes(n: usize, fill: Lane) -> Vec<Lane> {
@@ -196,7 +200,7 @@ fn take_lanes(n: usize, fill: Lane) -> Vec<Lane> {
 
 /// Keeps `v` for [`take_lanes`] (up to [`SPARE_BUFFERS`]).
 fn give_lanes(v: Vec<Lane>) {
-    if v.capacity() > 0 {
+    if v.capacity() > 0 && v.capacity() * std::mem::size_of::<Lane>() <= SPARE_BYTES {
         SPARE_LANES.with(|s| {
             let mut s = s.borrow_mut();
             if s.len() < SPARE_BUFFERS {
