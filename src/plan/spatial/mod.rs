@@ -410,7 +410,7 @@ fn convex_concave(
 
 /// Largest row value max(0, c_i(E)) over every row but the energy pieces: the relative
 /// violation of each limit, of the final time and of the windows.
-fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64]) -> f64 {
+fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64], t: &[f64]) -> f64 {
     let mut worst: f64 = 0.0;
     for k in 0..grid.segments() {
         let (dx, e0, e1) = (grid.dx[k], e[k], e[k + 1]);
@@ -424,7 +424,6 @@ fn violation(grid: &Grid, ph: &Physics, rows: &Rows, e: &[f64]) -> f64 {
         let lim = grid.limit[j.saturating_sub(1)].min(grid.limit[j.min(grid.segments() - 1)]);
         worst = worst.max(speed(v) / lim - 1.0);
     }
-    let t = node_times(grid, e);
     for g in &rows.global {
         worst = worst.max(g.sign * t[g.end] / rows.time_scale + g.r);
     }
@@ -474,6 +473,7 @@ fn assemble(
 ) -> Plan {
     let n = grid.segments();
     let t = node_times(grid, e);
+    let constraint_violation = violation(grid, ph, rows, e, &t);
     let node_speed: Vec<f64> = e.iter().map(|&v| speed(v)).collect();
     let (mut v, mut vdot, mut u, mut power) = (
         Vec::with_capacity(n),
@@ -509,7 +509,7 @@ fn assemble(
         power,
         energy,
         iterations,
-        constraint_violation: violation(grid, ph, rows, e),
+        constraint_violation,
         ..base.timed(started)
     }
 }
