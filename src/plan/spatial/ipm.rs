@@ -32,10 +32,11 @@
 //!
 //! **Mehrotra predictor–corrector.** The affine direction (t = 0) gives the longest steps
 //! α_p, α_d to the boundary and μ_aff; the centring σ_c = (μ_aff/μ)³; the corrector uses
-//! t_i = σ_c μ − Δσ_aff,i Δλ_aff,i on the same factorisation. The primal variables (E, ŝ, σ) take the step α_p and the
-//! multipliers α_d, each a fraction [`IpmSettings::step_fraction`] of the way to the
-//! boundary (of σ and E > 0, and of λ; one common step took 329 instead of 314 iterations on
-//! the case A sweep of 30 final times at 10 m). E > 0 is kept by the step, not by a row: a node near rest only costs
+//! t_i = σ_c μ − Δσ_aff,i Δλ_aff,i on the same factorisation. The primal variables (E, ŝ, σ)
+//! take the step α_p and the multipliers α_d, each a fraction
+//! [`IpmSettings::step_fraction`] of the way to the boundary (of σ and E > 0, and of λ; one
+//! common step took 329 instead of 314 iterations on the case A sweep of 30 final times at
+//! 10 m). E > 0 is kept by the step, not by a row: a node near rest only costs
 //! time, so no optimum sits there). Non-convex rows (power limits, a `v` term) can make H indefinite: a failed
 //! factorisation is retried with δ·I added (δ from 10⁻¹⁰ of the largest diagonal, ×100 per
 //! retry, eight retries).
@@ -501,7 +502,7 @@ struct SegSums {
 
 impl SegSums {
     /// The sums every row adds to: the dual residual and its magnitude, the primal residual,
-    /// the gap, the Hessian weights and the right-hand sides' node parts; returns D = λ/σ.
+    /// the gap, the Hessian weights and the right-hand sides' node parts; returns ρ = λc/σ.
     #[inline(always)]
     fn common(&mut self, l: &Lane, r: &Row, g: F2) -> f64 {
         let a = F2::splat(l.lam).mul(g);
@@ -642,7 +643,8 @@ impl<'a> Ipm<'a> {
 
     /// Evaluates every row at the current point, after moving the local rows' σ, λ by
     /// `step` = (α_p, α_d) along the last corrector direction (kept in each row by
-    /// [`Ipm::corrector`]), and builds the Newton system: the tridiagonal matrix with ŝ eliminated and the
+    /// [`Ipm::corrector`]), and builds the Newton system: the tridiagonal matrix with ŝ
+    /// eliminated and the
     /// predictor and centring right-hand sides. Returns the convergence measures.
     fn evaluate(&mut self, step: Option<(f64, f64)>) -> Measures {
         for (sp, &e) in self.speed.iter_mut().zip(&self.e) {
@@ -696,17 +698,17 @@ impl<'a> Ipm<'a> {
                 rs: 1.0,
                 ..SegSums::default()
             };
-            let (pieces, others) = lanes.split_at_mut(np);
-            let (piece_defs, other_defs) = defs.split_at(np);
             if step.is_some() {
                 // the rows' steps, then their divisions together, independent of each other
-                for l in pieces.iter_mut().chain(others.iter_mut()) {
+                for l in lanes.iter_mut() {
                     l.step(a);
                 }
-                for l in pieces.iter_mut().chain(others.iter_mut()) {
+                for l in lanes.iter_mut() {
                     l.isig = 1.0 / l.sig;
                 }
             }
+            let (pieces, others) = lanes.split_at_mut(np);
+            let (piece_defs, other_defs) = defs.split_at(np);
             // energy pieces: c = p·N − ŝ (their only coefficients, [`super::rows`])
             let (wd, td) = (F2::new(w.d0, w.d1), F2::new(t.d0, t.d1));
             for (l, r) in pieces.iter_mut().zip(piece_defs) {
@@ -1014,8 +1016,9 @@ impl<'a> Ipm<'a> {
 
     /// Starts from node energies `e0` (fixed nodes keep their values): ŝ a margin above the
     /// largest piece, σ = max(−c, floor), λ = μ₀/σ, with (margin, floor, μ₀) by what the
-    /// start is ([`Start::centring`]). Without time windows, the final-time row's multiplier is
-    /// then raised to the start's marginal energy per time ([`Ipm::marginal_energy`]) when that is larger: μ₀/σ
+    /// start is ([`Start::centring`]). Without time windows, the final-time row's multiplier
+    /// is then raised to the start's marginal energy per time ([`Ipm::marginal_energy`]) when
+    /// that is larger: μ₀/σ
     /// (about 1 to 10) is orders of magnitude below its value at the optimum (10²–10³ on case
     /// A), and a start that far off spends its first iterations on short steps (case A at
     /// 20 m at 1.05 T_min: 16 → 13 iterations).
